@@ -1,0 +1,26 @@
+# Two commands do all set-up on a fresh machine: `make demo` and `make test`.
+PYTHON ?= python3.11
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: demo test lint bench clean
+
+$(STAMP): pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/crane-sim run --scenario paper_section3 --discretization K3W3J3 --out demo
+
+test: $(STAMP)
+	$(BIN)/python -m ruff check crane_model tests
+	$(BIN)/python -m pytest -q tests
+
+bench: $(STAMP)
+	$(BIN)/crane-sim bench
+
+clean:
+	rm -rf $(VENV) demo build *.egg-info

@@ -1,0 +1,28 @@
+"""offshore-crane-sim core: the MRFEM offshore pedestal crane model.
+
+Public API (shared/interfaces.md)::
+
+    import crane_model as cm
+    spec = cm.load_spec()
+    model = cm.compile_model(spec, "K3W3J3")
+    sim = cm.Simulator(model, load_mass=10000, load_start="deck")
+    out = sim.advance(t_end=0.01, hoist_speed_cmd=0.7)
+"""
+
+from .compile import compile_model
+from .discretization import Discretization, parse_discretization
+from .equivalent_pedestal import PAPER_TABLE1, equivalent_law, equivalent_pedestal
+from .errors import CraneError, InputError, SpecError, StaticsError, StepError
+from .model import CraneModel
+from .scenarios import SCENARIOS, run_scenario
+from .signals import INPUTS, OUTPUTS, PARAMETERS
+from .simulate import SimState, Simulator
+from .spec import CraneSpec, load_spec
+
+__all__ = [
+    "PAPER_TABLE1", "SCENARIOS", "INPUTS", "OUTPUTS", "PARAMETERS",
+    "CraneError", "CraneModel", "CraneSpec", "Discretization", "InputError", "SimState", "Simulator",
+    "SpecError", "StaticsError", "StepError",
+    "compile_model", "equivalent_law", "equivalent_pedestal", "load_spec", "parse_discretization", "run_scenario",
+]
+__version__ = "0.1.0"

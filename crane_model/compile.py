@@ -1,0 +1,271 @@
+"""``compile_model``: the only constructor of :class:`CraneModel`.
+
+Builds the rigid-element chain of section 2 from a spec and a discretization:
+pedestal rfes (1,i) with three rotations per sde (eqs. 4-6), the king frame {2}
+turned by the slew angle, frame rfes (3,i) with one rotation about y (eq. 21),
+boom rfe (4,0) on the luffing pin psi and rfes (4,i) with three rotations
+(eqs. 23-24).  rfes (1,0) and (3,0) are fixed to their predecessors.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import model as M
+from .discretization import Discretization, divide_beam, parse_discretization, sde_stiffness
+from .equivalent_pedestal import equivalent_law, equivalent_pedestal
+from .errors import InputError
+from .model import CraneModel, KernelData, RigidBody
+from .spec import CraneSpec
+
+EX, EY, EZ = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)
+MINUS_EY = (0.0, -1.0, 0.0)
+
+
+def _diag(a: float, b: float, c: float) -> tuple[float, ...]:
+    return (a, 0.0, 0.0, 0.0, b, 0.0, 0.0, 0.0, c)
+
+
+def pedestal_section(spec: CraneSpec) -> tuple[float, float, float]:
+    """Area, bending second moment and polar moment of the pedestal tube."""
+    d_out = spec.pedestal.outer_diameter
+    d_in = d_out - 2.0 * spec.pedestal.wall_thickness
+    area = math.pi / 4.0 * (d_out**2 - d_in**2)
+    second_moment = math.pi / 64.0 * (d_out**4 - d_in**4)
+    return area, second_moment, 2.0 * second_moment
+
+
+def _tube_element(spec: CraneSpec, length: float) -> tuple[float, tuple[float, ...]]:
+    area, second_moment, polar = pedestal_section(spec)
+    rho = spec.pedestal.density
+    mass = rho * area * length
+    transverse = rho * second_moment * length + mass * length**2 / 12.0
+    return mass, _diag(transverse, transverse, rho * polar * length)
+
+
+def _beam_element(mass_per_length: float, rg_t: float, rg_p: float, length: float, axial: int):
+    mass = mass_per_length * length
+    transverse = mass * (rg_t**2 + length**2 / 12.0)
+    polar = mass * rg_p**2
+    diag = [transverse, transverse, transverse]
+    diag[axial] = polar
+    return mass, _diag(*diag)
+
+
+def compile_model(
+    spec: CraneSpec,
+    discretization: str | Discretization = "K1W1J1",
+    pedestal_model: str = "rfem",
+    *,
+    structure: str = "crane",
+) -> CraneModel:
+    """Compile a spec and a ``KxWyJz`` discretization into an immutable model.
+
+    ``pedestal_model`` is ``"rfem"`` (classical division) or ``"equivalent"``
+    (section 4: two elements whose first length and sde stiffness follow the
+    pedestal-top moment through Table 1; the K count is then ignored).
+    ``structure = "pedestal"`` builds the pedestal alone as a cantilever on the
+    base (no king frame, ropes or load), for verification against beam theory.
+    """
+    disc = parse_discretization(discretization)
+    if pedestal_model not in ("rfem", "equivalent"):
+        raise InputError(
+            f"`pedestal_model`: unknown pedestal model, got {pedestal_model!r}; expected one of: rfem, equivalent"
+        )
+    if structure not in ("crane", "pedestal"):
+        raise InputError(f"`structure`: unknown structure, got {structure!r}; expected one of: crane, pedestal")
+    if pedestal_model == "equivalent":
+        disc = Discretization(1, disc.frame, disc.boom)
+    if structure == "pedestal":
+        disc = Discretization(disc.pedestal, 0, 0)
+
+    bodies: list[RigidBody] = []
+    names: list[str] = []
+    ped = spec.pedestal
+    area, second_moment, polar = pedestal_section(spec)
+    ei_ped = ped.youngs_modulus * second_moment
+    gj_ped = ped.shear_modulus * polar
+    stiffness: list[float] = []
+
+    # --- pedestal (component 1)
+    eq_law = None
+    if pedestal_model == "equivalent":
+        eq_law = equivalent_law(
+            equivalent_pedestal(spec.equivalent_pedestal.fem_table, ped.height, ped.flange_radius)
+        )
+        l10 = float(eq_law.l10(0.0))
+        starts = [0.0, l10]
+        lengths = [l10, ped.height - l10]
+        n_ped = 1
+    else:
+        n_ped = disc.pedestal
+        elements, _ = divide_beam(ped.height, n_ped)
+        starts = [e.start for e in elements]
+        lengths = [e.length for e in elements]
+    for i, (start, length) in enumerate(zip(starts, lengths)):
+        mass, inertia = _tube_element(spec, length)
+        rotations: tuple = ()
+        if i > 0:
+            c0 = 3 * (i - 1)
+            rotations = ((EX, c0), (EY, c0 + 1), (EZ, c0 + 2))
+            names += [f"pedestal_{i}_x", f"pedestal_{i}_y", f"pedestal_{i}_z"]
+            if pedestal_model == "equivalent":
+                c_bend = float(eq_law.stiffness(0.0))
+                stiffness += [c_bend, c_bend, gj_ped / ped.height]
+            else:
+                c_bend = sde_stiffness(ei_ped, ped.height, n_ped)
+                stiffness += [c_bend, c_bend, sde_stiffness(gj_ped, ped.height, n_ped)]
+        offset = (0.0, 0.0, start - (starts[i - 1] if i > 0 else 0.0))
+        bodies.append(
+            RigidBody(f"rfe(1,{i})", i - 1, offset, rotations, mass, (0.0, 0.0, length / 2.0), inertia, 1)
+        )
+    top_body = len(bodies) - 1
+    top_local = (0.0, 0.0, lengths[-1])
+
+    n_frame = disc.frame
+    n_boom = disc.boom
+    n_struct = 3 * n_ped + (n_frame + 1 + 3 * n_boom if structure == "crane" else 0)
+    i_slew = n_struct + 4
+    king = apex_body = head_body = top_body
+    apex_local = head_local = drum_local = top_local
+    if structure == "crane":
+        # --- king frame (component 2), turned by the prescribed slew angle
+        kf = spec.king_frame
+        bodies.append(
+            RigidBody("king_frame", top_body, top_local, ((EZ, i_slew),), kf.mass, tuple(kf.center_of_mass),
+                      _diag(*kf.inertia), 2)
+        )
+        king = len(bodies) - 1
+        drum_local = tuple(kf.hoist_drum)
+
+        # --- frame (component 3): bending in the boom plane only (eq. 21)
+        fr = spec.frame
+        elements, _ = divide_beam(fr.height, n_frame)
+        coord = 3 * n_ped
+        parent = king
+        for i, e in enumerate(elements):
+            mass, inertia = _beam_element(
+                fr.mass_per_length, fr.radius_of_gyration_transverse, fr.radius_of_gyration_polar, e.length, 2
+            )
+            if i == 0:
+                offset, rotations = tuple(kf.frame_foot), ()
+            else:
+                offset = (0.0, 0.0, e.start - elements[i - 1].start)
+                rotations = ((EY, coord),)
+                names.append(f"frame_{i}_y")
+                stiffness.append(sde_stiffness(fr.bending_stiffness, fr.height, n_frame))
+                coord += 1
+            bodies.append(RigidBody(f"rfe(3,{i})", parent, offset, rotations, mass, (0.0, 0.0, e.length / 2.0),
+                                    inertia, 3))
+            parent = len(bodies) - 1
+        apex_body, apex_local = parent, (0.0, 0.0, elements[-1].length)
+
+        # --- boom (component 4): luffing pin psi, then three rotations per sde (eqs. 23-24)
+        bm = spec.boom
+        elements, _ = divide_beam(bm.length, n_boom)
+        i_psi = coord
+        names.append("psi")
+        stiffness.append(0.0)
+        coord += 1
+        parent = king
+        for i, e in enumerate(elements):
+            mass, inertia = _beam_element(
+                bm.mass_per_length, bm.radius_of_gyration_transverse, bm.radius_of_gyration_polar, e.length, 0
+            )
+            if i == 0:
+                offset, rotations = tuple(kf.boom_heel), ((MINUS_EY, i_psi),)
+            else:
+                offset = (e.start - elements[i - 1].start, 0.0, 0.0)
+                rotations = ((EX, coord), (EY, coord + 1), (EZ, coord + 2))
+                names += [f"boom_{i}_x", f"boom_{i}_y", f"boom_{i}_z"]
+                stiffness += [
+                    sde_stiffness(bm.torsional_stiffness, bm.length, n_boom),
+                    sde_stiffness(bm.bending_stiffness_luffing, bm.length, n_boom),
+                    sde_stiffness(bm.bending_stiffness_slewing, bm.length, n_boom),
+                ]
+                coord += 3
+            bodies.append(RigidBody(f"rfe(4,{i})", parent, offset, rotations, mass, (e.length / 2.0, 0.0, 0.0),
+                                    inertia, 4))
+            parent = len(bodies) - 1
+        head_body, head_local = parent, (elements[-1].length, 0.0, 0.0)
+        assert coord == n_struct
+    names += ["load_x", "load_y", "load_z", "hoist_drum", "slew", "luffing_winch"]
+    assert len(stiffness) == n_struct
+
+    kernel = _kernel_arrays(
+        spec, bodies, n_struct, stiffness,
+        points=((king, drum_local), (apex_body, apex_local), (head_body, head_local), (top_body, top_local)),
+        has_crane=structure == "crane", eq_law=eq_law, king=king, top_body=top_body, gj_ped=gj_ped,
+    )
+    return CraneModel(spec, disc, pedestal_model, structure, tuple(bodies), tuple(names), n_struct, kernel)
+
+
+def _kernel_arrays(spec, bodies, n_struct, stiffness, *, points, has_crane, eq_law, king, top_body, gj_ped):
+    nb = len(bodies)
+    parent = np.array([b.parent for b in bodies], dtype=np.int64)
+    offset = np.array([b.offset for b in bodies], dtype=np.float64)
+    nrot = np.array([len(b.rotations) for b in bodies], dtype=np.int64)
+    axes = np.zeros((nb, 3, 3))
+    coords = np.full((nb, 3), -1, dtype=np.int64)
+    chain = np.full((nb, max(n_struct, 1)), -1, dtype=np.int64)
+    nchain = np.zeros(nb, dtype=np.int64)
+    chains: list[list[int]] = []
+    for b, body in enumerate(bodies):
+        own = []
+        for k, (axis, c) in enumerate(body.rotations):
+            axes[b, k] = axis
+            coords[b, k] = c
+            if c < n_struct:
+                own.append(c)
+        cols = sorted((chains[body.parent] if body.parent >= 0 else []) + own)
+        chains.append(cols)
+        chain[b, : len(cols)] = cols
+        nchain[b] = len(cols)
+    stiff = np.array(stiffness, dtype=np.float64)
+    par = np.zeros(M.N_PAR)
+    par[M.P_GRAVITY] = spec.environment.gravity
+    par[M.P_REEVING] = spec.hoist_rope.reeving
+    par[M.P_DRUM_RADIUS] = spec.hoist.drum_radius
+    par[M.P_DRUM_INERTIA] = spec.hoist.drum_inertia
+    par[M.P_HOIST_EF] = spec.hoist_rope.youngs_modulus * spec.hoist_rope.area
+    par[M.P_HOIST_DAMPING_TIME] = spec.hoist_rope.damping_time
+    par[M.P_LUFF_STIFFNESS] = spec.luffing_rope.stiffness
+    par[M.P_LUFF_DAMPING_TIME] = spec.luffing_rope.damping_time
+    par[M.P_DECK_STIFFNESS] = spec.deck.stiffness
+    par[M.P_DECK_DAMPING] = spec.deck.damping
+    par[M.P_DECK_FRICTION] = spec.deck.friction
+    par[M.P_HAS_CRANE] = 1.0 if has_crane else 0.0
+    par[M.P_SDE_DAMPING_TIME] = spec.sde.damping_time
+    par[M.P_TOP_BODY] = top_body
+    area, second_moment, polar = pedestal_section(spec)
+    par[M.P_PEDESTAL_HEIGHT] = spec.pedestal.height
+    par[M.P_PEDESTAL_LINEAR_DENSITY] = spec.pedestal.density * area
+    par[M.P_PEDESTAL_ROTARY] = spec.pedestal.density * second_moment
+    par[M.P_PEDESTAL_POLAR] = spec.pedestal.density * polar
+    knots = np.zeros((3, 2))
+    if eq_law is not None:
+        par[M.P_EQUIVALENT] = 1.0
+        par[M.P_EQ_BODY] = 1
+        par[M.P_EQ_KING] = king if has_crane else -1
+        par[M.P_EQ_TORSION] = gj_ped / spec.pedestal.height
+        knots = np.array(eq_law.knots(), dtype=np.float64)
+    return KernelData(
+        body_parent=parent,
+        body_offset=offset,
+        body_nrot=nrot,
+        body_axes=axes,
+        body_coord=coords,
+        body_mass=np.array([b.mass for b in bodies], dtype=np.float64),
+        body_com=np.array([b.com for b in bodies], dtype=np.float64),
+        body_inertia=np.array([np.reshape(b.inertia, (3, 3)) for b in bodies], dtype=np.float64),
+        body_chain=chain,
+        body_nchain=nchain,
+        sde_stiffness=stiff,
+        sde_damping=stiff * spec.sde.damping_time,
+        point_body=np.array([p[0] for p in points], dtype=np.int64),
+        point_local=np.array([p[1] for p in points], dtype=np.float64),
+        par=par,
+        eq_knots=knots,
+    )

@@ -1,0 +1,629 @@
+"""Equations of motion ``A q'' = F`` (paper eq. 32): the fast, compiled form.
+
+The Lagrange equations (1) of a chain of rigid elements reduce, element by
+element, to the projected Newton-Euler form: with the element's angular and
+centre-of-mass velocity Jacobians J_w, J_c (columns = structure coordinates)
+
+    A = sum J_c^T m J_c + J_w^T I J_w                       (= sum tr(T_k H T_j^T), eq. 9)
+    e = sum J_c^T m a_c + J_w^T (I alpha + w x I w)          (velocity and base terms of eq. 9)
+    G = -sum J_c^T m g                                       (eq. 11)
+
+where a_c and alpha are the element's accelerations at q'' = 0: they carry
+the quadratic velocity terms and the base motion 0T(t) (eq. 9's last term)
+and the prescribed slew.  The Jacobians and accelerations are built in one
+recursive pass down the chain.  ``dynamics_reference`` evaluates the paper's
+trace formulas literally; the two agree to round-off (tests).
+
+Everything is allocation-free: the caller owns a :class:`Workspace`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from . import model as M
+from .forces import contact_force, hoist_rope_stiffness, motor_torque, norm3, rope_tension
+from .kinematics import axis_rotation, euler_frame, harmonic_motion, input_motion
+
+# --- per-run scalars (RunData.sim)
+S_LOAD_MASS, S_HOIST_L0, S_LUFF_L0, S_DECK_X, S_DECK_Y, S_DECK_Z, S_BASE_MODE, N_SIM = range(8)
+BASE_NONE, BASE_HARMONIC, BASE_INPUT = 0, 1, 2
+
+# --- per-step drive values (drv), set by the drive logic at each step's start
+(
+    D_ACC_DRUM,  # prescribed drum acceleration (when the drum is not dynamic)
+    D_ACC_SLEW,
+    D_ACC_LUFF,
+    D_DRUM_DYNAMIC,  # 1: drum driven by the motor or braking torque, 0: prescribed
+    D_MOTOR_ON,
+    D_MOTOR_W0,  # signed speed of zero motor torque
+    D_MOTOR_SLOPE,
+    D_MOTOR_LO,
+    D_MOTOR_HI,
+    D_BRAKE_TORQUE,  # constant braking torque while a released drum is being stopped
+    N_DRV,
+) = range(11)
+
+# --- scalars the last evaluation leaves behind (Workspace.scal)
+(
+    C_HOIST_TENSION,
+    C_HOIST_ELONGATION,
+    C_HOIST_STIFFNESS,
+    C_LUFF_TENSION,
+    C_LUFF_ELONGATION,
+    C_DECK_FORCE,
+    C_PENETRATION,
+    C_MOTOR_TORQUE,
+    C_FALL_UX,
+    C_FALL_UY,
+    C_FALL_UZ,
+    N_SCAL,
+) = range(12)
+
+
+class RunData(NamedTuple):
+    """What a simulation adds to the model: load, rope lengths, motions."""
+
+    sim: np.ndarray  # (N_SIM,)
+    base_harmonics: np.ndarray  # (k, 4)
+    deck_harmonics: np.ndarray  # (k, 4)
+    base_in: np.ndarray  # (19,) base motion given from outside
+
+
+class Workspace(NamedTuple):
+    """Scratch arrays of one simulation (never shared between threads)."""
+
+    offset: np.ndarray  # working copies of the parts the equivalent pedestal changes
+    mass: np.ndarray
+    com: np.ndarray
+    inertia: np.ndarray
+    stiffness: np.ndarray
+    damping: np.ndarray
+    point_local: np.ndarray
+    R: np.ndarray  # (nb, 3, 3) element orientation in {0}
+    pos: np.ndarray  # (nb, 3) element frame origin
+    w: np.ndarray  # (nb, 3) angular velocity
+    v: np.ndarray  # (nb, 3) origin velocity
+    al: np.ndarray  # (nb, 3) angular acceleration at q'' = 0
+    acc: np.ndarray  # (nb, 3) origin acceleration at q'' = 0
+    Jw: np.ndarray  # (nb, 3, ns)
+    Jo: np.ndarray  # (nb, 3, ns)
+    frames: np.ndarray  # (2, 6, 3): base and deck frames: p, v, w, alpha, a, spare
+    frame_R: np.ndarray  # (2, 3, 3)
+    eta: np.ndarray  # (3, 6)
+    A: np.ndarray  # (ns, ns) mass matrix
+    L: np.ndarray  # (ns, ns) Cholesky factor
+    F: np.ndarray  # (nq,) right-hand side
+    qdd: np.ndarray  # (nq,)
+    tJc: np.ndarray  # (3, ns)
+    tJw: np.ndarray  # (3, ns)
+    tIJ: np.ndarray  # (3, ns)
+    pt_pos: np.ndarray  # (N_POINTS, 3)
+    pt_vel: np.ndarray
+    pt_J: np.ndarray  # (N_POINTS, 3, ns)
+    row: np.ndarray  # (ns,) rope elongation Jacobian
+    Rrot: np.ndarray  # (3, 3)
+    scal: np.ndarray  # (N_SCAL,)
+
+
+def make_workspace(kernel: M.KernelData) -> Workspace:
+    nb = kernel.body_parent.shape[0]
+    ns = kernel.sde_stiffness.shape[0]
+    nq = ns + 6
+    nsa = max(ns, 1)
+    return Workspace(
+        offset=kernel.body_offset.copy(),
+        mass=kernel.body_mass.copy(),
+        com=kernel.body_com.copy(),
+        inertia=kernel.body_inertia.copy(),
+        stiffness=kernel.sde_stiffness.copy(),
+        damping=kernel.sde_damping.copy(),
+        point_local=kernel.point_local.copy(),
+        R=np.zeros((nb, 3, 3)),
+        pos=np.zeros((nb, 3)),
+        w=np.zeros((nb, 3)),
+        v=np.zeros((nb, 3)),
+        al=np.zeros((nb, 3)),
+        acc=np.zeros((nb, 3)),
+        Jw=np.zeros((nb, 3, nsa)),
+        Jo=np.zeros((nb, 3, nsa)),
+        frames=np.zeros((2, 6, 3)),
+        frame_R=np.zeros((2, 3, 3)),
+        eta=np.zeros((3, 6)),
+        A=np.zeros((nsa, nsa)),
+        L=np.zeros((nsa, nsa)),
+        F=np.zeros(nq),
+        qdd=np.zeros(nq),
+        tJc=np.zeros((3, nsa)),
+        tJw=np.zeros((3, nsa)),
+        tIJ=np.zeros((3, nsa)),
+        pt_pos=np.zeros((M.N_POINTS, 3)),
+        pt_vel=np.zeros((M.N_POINTS, 3)),
+        pt_J=np.zeros((M.N_POINTS, 3, nsa)),
+        row=np.zeros(nsa),
+        Rrot=np.zeros((3, 3)),
+        scal=np.zeros(N_SCAL),
+    )
+
+
+@njit(cache=True, error_model="numpy")
+def moving_frames(K, W, run, t):
+    """Crane base {A} (frame 0) and supply-vessel deck (frame 1) at time t."""
+    eta, eta_d, eta_dd = W.eta[0], W.eta[1], W.eta[2]
+    mode = int(run.sim[S_BASE_MODE])
+    if mode == BASE_INPUT:
+        input_motion(run.base_in, t, eta, eta_d, eta_dd)
+    elif mode == BASE_HARMONIC:
+        harmonic_motion(run.base_harmonics, t, eta, eta_d, eta_dd)
+    else:
+        for i in range(6):
+            eta[i] = 0.0
+            eta_d[i] = 0.0
+            eta_dd[i] = 0.0
+    f = W.frames
+    W.Rrot[0, 0] = 0.0  # origin of {A}: the base's rest position, {0}'s origin
+    zero = W.scal[N_SCAL - 1 : N_SCAL]  # noqa: F841 (keeps the slice type stable)
+    origin = np.zeros(3)
+    euler_frame(eta, eta_d, eta_dd, origin, W.frame_R[0], f[0, 0], f[0, 2], f[0, 1], f[0, 3], f[0, 4])
+    harmonic_motion(run.deck_harmonics, t, eta, eta_d, eta_dd)
+    origin[0] = run.sim[S_DECK_X]
+    origin[1] = run.sim[S_DECK_Y]
+    origin[2] = run.sim[S_DECK_Z]
+    euler_frame(eta, eta_d, eta_dd, origin, W.frame_R[1], f[1, 0], f[1, 2], f[1, 1], f[1, 3], f[1, 4])
+
+
+@njit(cache=True, error_model="numpy")
+def chain_kinematics(K, W, q, qd, drv, ns):
+    """Positions, velocities, Jacobians and q''=0 accelerations of every element."""
+    nb = K.body_parent.shape[0]
+    f = W.frames
+    for b in range(nb):
+        p = K.body_parent[b]
+        R = W.R[b]
+        if p < 0:
+            Rp = W.frame_R[0]
+            pp, vp, wp, alp, ap = f[0, 0], f[0, 1], f[0, 2], f[0, 3], f[0, 4]
+        else:
+            Rp = W.R[p]
+            pp, vp, wp, alp, ap = W.pos[p], W.v[p], W.w[p], W.al[p], W.acc[p]
+        o = W.offset[b]
+        rx = Rp[0, 0] * o[0] + Rp[0, 1] * o[1] + Rp[0, 2] * o[2]
+        ry = Rp[1, 0] * o[0] + Rp[1, 1] * o[1] + Rp[1, 2] * o[2]
+        rz = Rp[2, 0] * o[0] + Rp[2, 1] * o[1] + Rp[2, 2] * o[2]
+        W.pos[b, 0] = pp[0] + rx
+        W.pos[b, 1] = pp[1] + ry
+        W.pos[b, 2] = pp[2] + rz
+        W.v[b, 0] = vp[0] + wp[1] * rz - wp[2] * ry
+        W.v[b, 1] = vp[1] + wp[2] * rx - wp[0] * rz
+        W.v[b, 2] = vp[2] + wp[0] * ry - wp[1] * rx
+        # a = a_p + alpha_p x r + w_p x (w_p x r)
+        cx = wp[1] * rz - wp[2] * ry
+        cy = wp[2] * rx - wp[0] * rz
+        cz = wp[0] * ry - wp[1] * rx
+        W.acc[b, 0] = ap[0] + alp[1] * rz - alp[2] * ry + wp[1] * cz - wp[2] * cy
+        W.acc[b, 1] = ap[1] + alp[2] * rx - alp[0] * rz + wp[2] * cx - wp[0] * cz
+        W.acc[b, 2] = ap[2] + alp[0] * ry - alp[1] * rx + wp[0] * cy - wp[1] * cx
+        # Jacobians inherited from the parent: Jo = Jo_p + Jw_p x r
+        if p >= 0:
+            for k in range(K.body_nchain[p]):
+                c = K.body_chain[p, k]
+                jx, jy, jz = W.Jw[p, 0, c], W.Jw[p, 1, c], W.Jw[p, 2, c]
+                W.Jw[b, 0, c] = jx
+                W.Jw[b, 1, c] = jy
+                W.Jw[b, 2, c] = jz
+                W.Jo[b, 0, c] = W.Jo[p, 0, c] + jy * rz - jz * ry
+                W.Jo[b, 1, c] = W.Jo[p, 1, c] + jz * rx - jx * rz
+                W.Jo[b, 2, c] = W.Jo[p, 2, c] + jx * ry - jy * rx
+        wx, wy, wz = wp[0], wp[1], wp[2]
+        ax_, ay_, az_ = alp[0], alp[1], alp[2]
+        for i in range(3):
+            for j in range(3):
+                R[i, j] = Rp[i, j]
+        for k in range(K.body_nrot[b]):
+            a = K.body_axes[b, k]
+            c = K.body_coord[b, k]
+            ux = R[0, 0] * a[0] + R[0, 1] * a[1] + R[0, 2] * a[2]
+            uy = R[1, 0] * a[0] + R[1, 1] * a[1] + R[1, 2] * a[2]
+            uz = R[2, 0] * a[0] + R[2, 1] * a[1] + R[2, 2] * a[2]
+            rate = qd[c]
+            # alpha += w x u rate (+ u q'' for a prescribed coordinate)
+            ax_ += (wy * uz - wz * uy) * rate
+            ay_ += (wz * ux - wx * uz) * rate
+            az_ += (wx * uy - wy * ux) * rate
+            wx += ux * rate
+            wy += uy * rate
+            wz += uz * rate
+            if c < ns:
+                W.Jw[b, 0, c] = ux
+                W.Jw[b, 1, c] = uy
+                W.Jw[b, 2, c] = uz
+                W.Jo[b, 0, c] = 0.0
+                W.Jo[b, 1, c] = 0.0
+                W.Jo[b, 2, c] = 0.0
+            else:  # the slew drive (eq. 31)
+                acc = drv[D_ACC_SLEW]
+                ax_ += ux * acc
+                ay_ += uy * acc
+                az_ += uz * acc
+            axis_rotation(a, q[c], W.Rrot)
+            # R = R @ Rrot
+            for i in range(3):
+                r0, r1, r2 = R[i, 0], R[i, 1], R[i, 2]
+                for j in range(3):
+                    R[i, j] = r0 * W.Rrot[0, j] + r1 * W.Rrot[1, j] + r2 * W.Rrot[2, j]
+        W.w[b, 0] = wx
+        W.w[b, 1] = wy
+        W.w[b, 2] = wz
+        W.al[b, 0] = ax_
+        W.al[b, 1] = ay_
+        W.al[b, 2] = az_
+
+
+@njit(cache=True, error_model="numpy")
+def assemble_inertia(K, W, g, ns):
+    """Mass matrix A and the inertial + gravity part of F (eqs. 9 and 11), structure rows."""
+    A = W.A
+    F = W.F
+    for i in range(ns):
+        F[i] = 0.0
+        for j in range(ns):
+            A[i, j] = 0.0
+    nb = K.body_parent.shape[0]
+    for b in range(nb):
+        n = K.body_nchain[b]
+        if n == 0:
+            continue
+        R = W.R[b]
+        m = W.mass[b]
+        lc = W.com[b]
+        cx = R[0, 0] * lc[0] + R[0, 1] * lc[1] + R[0, 2] * lc[2]
+        cy = R[1, 0] * lc[0] + R[1, 1] * lc[1] + R[1, 2] * lc[2]
+        cz = R[2, 0] * lc[0] + R[2, 1] * lc[1] + R[2, 2] * lc[2]
+        # world inertia Iw = R I R^T
+        Ib = W.inertia[b]
+        Iw00 = Iw01 = Iw02 = Iw11 = Iw12 = Iw22 = 0.0
+        for i in range(3):
+            for j in range(3):
+                t0 = R[0, i] * Ib[i, j]
+                t1 = R[1, i] * Ib[i, j]
+                t2 = R[2, i] * Ib[i, j]
+                Iw00 += t0 * R[0, j]
+                Iw01 += t0 * R[1, j]
+                Iw02 += t0 * R[2, j]
+                Iw11 += t1 * R[1, j]
+                Iw12 += t1 * R[2, j]
+                Iw22 += t2 * R[2, j]
+        w = W.w[b]
+        al = W.al[b]
+        a = W.acc[b]
+        # centre-of-mass acceleration at q'' = 0: a + alpha x c + w x (w x c)
+        ux = w[1] * cz - w[2] * cy
+        uy = w[2] * cx - w[0] * cz
+        uz = w[0] * cy - w[1] * cx
+        acx = a[0] + al[1] * cz - al[2] * cy + w[1] * uz - w[2] * uy
+        acy = a[1] + al[2] * cx - al[0] * cz + w[2] * ux - w[0] * uz
+        acz = a[2] + al[0] * cy - al[1] * cx + w[0] * uy - w[1] * ux
+        # linear force: m (g - a_c); moment: -(I alpha + w x I w)
+        fx = -m * acx
+        fy = -m * acy
+        fz = m * (-g - acz)
+        Iwx = Iw00 * w[0] + Iw01 * w[1] + Iw02 * w[2]
+        Iwy = Iw01 * w[0] + Iw11 * w[1] + Iw12 * w[2]
+        Iwz = Iw02 * w[0] + Iw12 * w[1] + Iw22 * w[2]
+        tx = -(Iw00 * al[0] + Iw01 * al[1] + Iw02 * al[2] + w[1] * Iwz - w[2] * Iwy)
+        ty = -(Iw01 * al[0] + Iw11 * al[1] + Iw12 * al[2] + w[2] * Iwx - w[0] * Iwz)
+        tz = -(Iw02 * al[0] + Iw12 * al[1] + Iw22 * al[2] + w[0] * Iwy - w[1] * Iwx)
+        for k in range(n):
+            c = K.body_chain[b, k]
+            jx, jy, jz = W.Jw[b, 0, c], W.Jw[b, 1, c], W.Jw[b, 2, c]
+            W.tJw[0, k] = jx
+            W.tJw[1, k] = jy
+            W.tJw[2, k] = jz
+            ox = W.Jo[b, 0, c] + jy * cz - jz * cy
+            oy = W.Jo[b, 1, c] + jz * cx - jx * cz
+            oz = W.Jo[b, 2, c] + jx * cy - jy * cx
+            W.tJc[0, k] = ox
+            W.tJc[1, k] = oy
+            W.tJc[2, k] = oz
+            W.tIJ[0, k] = Iw00 * jx + Iw01 * jy + Iw02 * jz
+            W.tIJ[1, k] = Iw01 * jx + Iw11 * jy + Iw12 * jz
+            W.tIJ[2, k] = Iw02 * jx + Iw12 * jy + Iw22 * jz
+            F[c] += ox * fx + oy * fy + oz * fz + jx * tx + jy * ty + jz * tz
+        for k in range(n):
+            ck = K.body_chain[b, k]
+            c0, c1, c2 = W.tJc[0, k], W.tJc[1, k], W.tJc[2, k]
+            w0, w1, w2 = W.tJw[0, k], W.tJw[1, k], W.tJw[2, k]
+            for j in range(k, n):
+                cj = K.body_chain[b, j]
+                A[ck, cj] += m * (c0 * W.tJc[0, j] + c1 * W.tJc[1, j] + c2 * W.tJc[2, j]) + (
+                    w0 * W.tIJ[0, j] + w1 * W.tIJ[1, j] + w2 * W.tIJ[2, j]
+                )
+    for i in range(ns):
+        for j in range(i + 1, ns):
+            A[j, i] = A[i, j]
+
+
+@njit(cache=True, error_model="numpy")
+def attachment_points(K, W, ns):
+    """Position, velocity and Jacobian of the rope attachment points."""
+    for k in range(M.N_POINTS):
+        b = K.point_body[k]
+        R = W.R[b]
+        lp = W.point_local[k]
+        rx = R[0, 0] * lp[0] + R[0, 1] * lp[1] + R[0, 2] * lp[2]
+        ry = R[1, 0] * lp[0] + R[1, 1] * lp[1] + R[1, 2] * lp[2]
+        rz = R[2, 0] * lp[0] + R[2, 1] * lp[1] + R[2, 2] * lp[2]
+        w = W.w[b]
+        W.pt_pos[k, 0] = W.pos[b, 0] + rx
+        W.pt_pos[k, 1] = W.pos[b, 1] + ry
+        W.pt_pos[k, 2] = W.pos[b, 2] + rz
+        W.pt_vel[k, 0] = W.v[b, 0] + w[1] * rz - w[2] * ry
+        W.pt_vel[k, 1] = W.v[b, 1] + w[2] * rx - w[0] * rz
+        W.pt_vel[k, 2] = W.v[b, 2] + w[0] * ry - w[1] * rx
+        for j in range(K.body_nchain[b]):
+            c = K.body_chain[b, j]
+            jx, jy, jz = W.Jw[b, 0, c], W.Jw[b, 1, c], W.Jw[b, 2, c]
+            W.pt_J[k, 0, c] = W.Jo[b, 0, c] + jy * rz - jz * ry
+            W.pt_J[k, 1, c] = W.Jo[b, 1, c] + jz * rx - jx * rz
+            W.pt_J[k, 2, c] = W.Jo[b, 2, c] + jx * ry - jy * rx
+
+
+@njit(cache=True, error_model="numpy")
+def _segment(W, a, b):
+    """Unit vector, length and length rate of the segment from point a to point b."""
+    dx = W.pt_pos[b, 0] - W.pt_pos[a, 0]
+    dy = W.pt_pos[b, 1] - W.pt_pos[a, 1]
+    dz = W.pt_pos[b, 2] - W.pt_pos[a, 2]
+    length = norm3(dx, dy, dz)
+    ux, uy, uz = dx / length, dy / length, dz / length
+    rate = (
+        ux * (W.pt_vel[b, 0] - W.pt_vel[a, 0])
+        + uy * (W.pt_vel[b, 1] - W.pt_vel[a, 1])
+        + uz * (W.pt_vel[b, 2] - W.pt_vel[a, 2])
+    )
+    return ux, uy, uz, length, rate
+
+
+@njit(cache=True, error_model="numpy")
+def _add_segment_row(W, a, b, ux, uy, uz, factor, ns):
+    for c in range(ns):
+        W.row[c] += factor * (
+            ux * (W.pt_J[b, 0, c] - W.pt_J[a, 0, c])
+            + uy * (W.pt_J[b, 1, c] - W.pt_J[a, 1, c])
+            + uz * (W.pt_J[b, 2, c] - W.pt_J[a, 2, c])
+        )
+
+
+@njit(cache=True, error_model="numpy")
+def rope_and_contact_forces(K, W, run, q, qd, drv, ns):
+    """Hoist and luffing ropes (eqs. 25-27), the load's weight and deck contact,
+    and the hoist drum torque, added to F."""
+    par = K.par
+    F = W.F
+    g = par[P_G]
+    i_load = ns
+    i_drum = ns + 3
+    i_luff = ns + 5
+    mL = run.sim[S_LOAD_MASS]
+    n = par[M.P_REEVING]
+    r6 = par[M.P_DRUM_RADIUS]
+    hook_x, hook_y, hook_z = q[i_load], q[i_load + 1], q[i_load + 2]
+    hv_x, hv_y, hv_z = qd[i_load], qd[i_load + 1], qd[i_load + 2]
+
+    # hoist rope: drum -> frame apex -> boom head -> n falls -> hook (reference-crane.md)
+    u1x, u1y, u1z, l1, r1 = _segment(W, M.POINT_DRUM, M.POINT_APEX)
+    u2x, u2y, u2z, l2, r2 = _segment(W, M.POINT_APEX, M.POINT_HEAD)
+    hx = W.pt_pos[M.POINT_HEAD]
+    hv = W.pt_vel[M.POINT_HEAD]
+    dx, dy, dz = hook_x - hx[0], hook_y - hx[1], hook_z - hx[2]
+    l3 = norm3(dx, dy, dz)
+    u3x, u3y, u3z = dx / l3, dy / l3, dz / l3
+    r3 = u3x * (hv_x - hv[0]) + u3y * (hv_y - hv[1]) + u3z * (hv_z - hv[2])
+    unstretched = run.sim[S_HOIST_L0] - q[i_drum] * r6
+    c6 = hoist_rope_stiffness(par[M.P_HOIST_EF], unstretched)  # eq. (27)
+    elong = l1 + l2 + n * l3 - unstretched
+    elong_rate = r1 + r2 + n * r3 + qd[i_drum] * r6
+    tension = rope_tension(elong, elong_rate, c6, par[M.P_HOIST_DAMPING_TIME] * c6)
+    W.scal[C_HOIST_TENSION] = tension
+    W.scal[C_HOIST_ELONGATION] = elong
+    W.scal[C_HOIST_STIFFNESS] = c6
+    W.scal[C_FALL_UX] = u3x
+    W.scal[C_FALL_UY] = u3y
+    W.scal[C_FALL_UZ] = u3z
+    if tension > 0.0:
+        for c in range(ns):
+            W.row[c] = 0.0
+        _add_segment_row(W, M.POINT_DRUM, M.POINT_APEX, u1x, u1y, u1z, 1.0, ns)
+        _add_segment_row(W, M.POINT_APEX, M.POINT_HEAD, u2x, u2y, u2z, 1.0, ns)
+        for c in range(ns):
+            W.row[c] -= n * (u3x * W.pt_J[M.POINT_HEAD, 0, c] + u3y * W.pt_J[M.POINT_HEAD, 1, c]
+                             + u3z * W.pt_J[M.POINT_HEAD, 2, c])
+            F[c] -= tension * W.row[c]
+    F[i_load] = -tension * n * u3x
+    F[i_load + 1] = -tension * n * u3y
+    F[i_load + 2] = -tension * n * u3z - mL * g  # eq. (30)
+    F[i_drum] = -tension * r6
+
+    # luffing rope: frame apex -> boom head, haul-in lambda shortens it
+    u2x, u2y, u2z, l2, r2 = _segment(W, M.POINT_APEX, M.POINT_HEAD)
+    luff_len = run.sim[S_LUFF_L0] - q[i_luff]
+    kl = par[M.P_LUFF_STIFFNESS]
+    luff_elong = l2 - luff_len
+    luff_tension = rope_tension(luff_elong, r2 + qd[i_luff], kl, par[M.P_LUFF_DAMPING_TIME] * kl)
+    W.scal[C_LUFF_TENSION] = luff_tension
+    W.scal[C_LUFF_ELONGATION] = luff_elong
+    if luff_tension > 0.0:
+        for c in range(ns):
+            W.row[c] = 0.0
+        _add_segment_row(W, M.POINT_APEX, M.POINT_HEAD, u2x, u2y, u2z, 1.0, ns)
+        for c in range(ns):
+            F[c] -= luff_tension * W.row[c]
+
+    # deck contact: the load's depth below the deck plane, in the deck's frame
+    RD = W.frame_R[1]
+    pD = W.frames[1, 0]
+    vD = W.frames[1, 1]
+    wD = W.frames[1, 2]
+    ex, ey, ez = hook_x - pD[0], hook_y - pD[1], hook_z - pD[2]
+    nx, ny, nz = RD[0, 2], RD[1, 2], RD[2, 2]
+    pen = -(nx * ex + ny * ey + nz * ez)
+    W.scal[C_PENETRATION] = pen
+    W.scal[C_DECK_FORCE] = 0.0
+    if pen > 0.0:
+        # velocity of the load relative to the deck point beneath it
+        rvx = hv_x - (vD[0] + wD[1] * ez - wD[2] * ey)
+        rvy = hv_y - (vD[1] + wD[2] * ex - wD[0] * ez)
+        rvz = hv_z - (vD[2] + wD[0] * ey - wD[1] * ex)
+        vn = nx * rvx + ny * rvy + nz * rvz
+        fn = contact_force(pen, -vn, par[M.P_DECK_STIFFNESS], par[M.P_DECK_DAMPING])
+        mu = par[M.P_DECK_FRICTION]
+        W.scal[C_DECK_FORCE] = fn
+        F[i_load] += fn * nx - mu * (rvx - vn * nx)
+        F[i_load + 1] += fn * ny - mu * (rvy - vn * ny)
+        F[i_load + 2] += fn * nz - mu * (rvz - vn * nz)
+
+    # hoist drum torque: motor characteristic (Fig. 5) or the brake stopping it
+    torque = 0.0
+    if drv[D_MOTOR_ON] > 0.0:
+        torque = motor_torque(qd[i_drum], drv[D_MOTOR_W0], drv[D_MOTOR_SLOPE], drv[D_MOTOR_LO], drv[D_MOTOR_HI])
+    else:
+        torque = drv[D_BRAKE_TORQUE]
+    W.scal[C_MOTOR_TORQUE] = torque
+    F[i_drum] += torque
+
+
+P_G = M.P_GRAVITY
+
+
+@njit(cache=True, error_model="numpy")
+def cholesky_solve(A, L, b, n):
+    """Solve A x = b in place (b becomes x) for the symmetric positive-definite A."""
+    for j in range(n):
+        s = A[j, j]
+        for k in range(j):
+            s -= L[j, k] * L[j, k]
+        if s <= 0.0:
+            return False
+        d = math.sqrt(s)
+        L[j, j] = d
+        for i in range(j + 1, n):
+            s = A[i, j]
+            for k in range(j):
+                s -= L[i, k] * L[j, k]
+            L[i, j] = s / d
+    for i in range(n):
+        s = b[i]
+        for k in range(i):
+            s -= L[i, k] * b[k]
+        b[i] = s / L[i, i]
+    for i in range(n - 1, -1, -1):
+        s = b[i]
+        for k in range(i + 1, n):
+            s -= L[k, i] * b[k]
+        b[i] = s / L[i, i]
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def mass_and_rhs(K, W, run, t, y, drv):
+    """Evaluate A (W.A, structure block) and F (W.F, all coordinates) of eq. (32)."""
+    ns = K.sde_stiffness.shape[0]
+    nq = ns + 6
+    q = y[:nq]
+    qd = y[nq:]
+    g = K.par[P_G]
+    moving_frames(K, W, run, t)
+    chain_kinematics(K, W, q, qd, drv, ns)
+    assemble_inertia(K, W, g, ns)
+    for c in range(ns):  # sde springs and dampers, eqs. (14) and (17)
+        W.F[c] -= W.stiffness[c] * q[c] + W.damping[c] * qd[c]
+    for c in range(ns, nq):
+        W.F[c] = 0.0
+    if K.par[M.P_HAS_CRANE] > 0.0:
+        attachment_points(K, W, ns)
+        rope_and_contact_forces(K, W, run, q, qd, drv, ns)
+
+
+@njit(cache=True, error_model="numpy")
+def evaluate(K, W, run, t, y, drv, ydot):
+    """State derivative ``ydot = [q', q'']``; False if the mass matrix is not positive definite."""
+    ns = K.sde_stiffness.shape[0]
+    nq = ns + 6
+    mass_and_rhs(K, W, run, t, y, drv)
+    qdd = W.qdd
+    for c in range(nq):
+        qdd[c] = W.F[c]
+    ok = cholesky_solve(W.A, W.L, qdd, ns)
+    i_load = ns
+    if K.par[M.P_HAS_CRANE] > 0.0:
+        mL = run.sim[S_LOAD_MASS]
+        for k in range(3):
+            qdd[i_load + k] = W.F[i_load + k] / mL
+    else:
+        for k in range(3):
+            qdd[i_load + k] = 0.0
+    if drv[D_DRUM_DYNAMIC] > 0.0:
+        qdd[ns + 3] = W.F[ns + 3] / K.par[M.P_DRUM_INERTIA]
+    else:
+        qdd[ns + 3] = drv[D_ACC_DRUM]
+    qdd[ns + 4] = drv[D_ACC_SLEW]
+    qdd[ns + 5] = drv[D_ACC_LUFF]
+    for c in range(nq):
+        ydot[c] = y[nq + c]
+        ydot[nq + c] = qdd[c]
+    return ok
+
+
+@njit(cache=True, error_model="numpy")
+def update_equivalent_pedestal(K, W, y):
+    """Section 4: set l(1,0) and the sde stiffness from the current pedestal-top
+    bending angle through Table 1 (held over the coming step)."""
+    if K.par[M.P_EQUIVALENT] <= 0.0:
+        return
+    phi = math.sqrt(y[0] * y[0] + y[1] * y[1])
+    kp = K.eq_knots[0]
+    km = K.eq_knots[1]
+    kl = K.eq_knots[2]
+    nk = kp.shape[0]
+    if phi <= kp[0]:
+        stiff = km[0] / kp[0]
+        l10 = kl[0]
+    elif phi >= kp[nk - 1]:
+        stiff = km[nk - 1] / kp[nk - 1]
+        l10 = kl[nk - 1]
+    else:
+        j = 0
+        while kp[j + 1] < phi:
+            j += 1
+        s = (phi - kp[j]) / (kp[j + 1] - kp[j])
+        stiff = (km[j] + s * (km[j + 1] - km[j])) / phi
+        l10 = kl[j] + s * (kl[j + 1] - kl[j])
+    par = K.par
+    height = par[M.P_PEDESTAL_HEIGHT]
+    upper = height - l10
+    b = int(par[M.P_EQ_BODY])
+    W.offset[b, 2] = l10
+    W.mass[0] = par[M.P_PEDESTAL_LINEAR_DENSITY] * l10
+    W.com[0, 2] = 0.5 * l10
+    m = par[M.P_PEDESTAL_LINEAR_DENSITY] * upper
+    W.mass[b] = m
+    W.com[b, 2] = 0.5 * upper
+    transverse = par[M.P_PEDESTAL_ROTARY] * upper + m * upper * upper / 12.0
+    W.inertia[b, 0, 0] = transverse
+    W.inertia[b, 1, 1] = transverse
+    W.inertia[b, 2, 2] = par[M.P_PEDESTAL_POLAR] * upper
+    king = int(par[M.P_EQ_KING])
+    if king >= 0:
+        W.offset[king, 2] = upper
+    W.point_local[M.POINT_PEDESTAL_TOP, 2] = upper
+    dt = par[M.P_SDE_DAMPING_TIME]
+    W.stiffness[0] = stiff
+    W.stiffness[1] = stiff
+    W.stiffness[2] = par[M.P_EQ_TORSION]
+    W.damping[0] = dt * stiff
+    W.damping[1] = dt * stiff
+    W.damping[2] = dt * par[M.P_EQ_TORSION]

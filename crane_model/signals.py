@@ -1,0 +1,110 @@
+"""The one table of inputs, outputs and parameters.
+
+The FMU, the ROS node, the CLI and the CSV/MCAP writers all take their names,
+units, ranges and descriptions from here (shared/interfaces.md).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+BASE_DOFS = ("x", "y", "z", "roll", "pitch", "yaw")
+
+
+@dataclass(frozen=True)
+class Signal:
+    """One named input, output or parameter.
+
+    ``kind`` is ``"real"``, ``"bool"`` or ``"string"``; ``minimum``/``maximum``
+    bound real values (inclusive); ``choices`` lists allowed strings.
+    """
+
+    name: str
+    unit: str
+    description: str
+    kind: str = "real"
+    default: Any = 0.0
+    minimum: float = -math.inf
+    maximum: float = math.inf
+    choices: tuple[str, ...] = ()
+
+    def expected(self) -> str:
+        if self.kind == "string":
+            return "one of: " + ", ".join(self.choices) if self.choices else "a string"
+        if self.kind == "bool":
+            return "true or false"
+        return f"a finite number from {self.minimum:g} to {self.maximum:g}"
+
+
+def _base_inputs() -> list[Signal]:
+    out = []
+    for dof in BASE_DOFS:
+        linear = dof in ("x", "y", "z")
+        unit = "m" if linear else "rad"
+        limit = 50.0 if linear else 0.5
+        out += [
+            Signal(f"base_{dof}", unit, f"base {dof} (base_motion = input)", minimum=-limit, maximum=limit),
+            Signal(f"base_{dof}_dot", f"{unit}/s", f"base {dof} rate (base_motion = input)", minimum=-20.0, maximum=20.0),
+            Signal(f"base_{dof}_ddot", f"{unit}/s2", f"base {dof} acceleration (base_motion = input)", minimum=-50.0, maximum=50.0),
+        ]
+    return out
+
+
+INPUTS: tuple[Signal, ...] = (
+    Signal("slew_speed_cmd", "rad/s", "slewing speed demand, positive counter-clockwise seen from above", minimum=-1.0, maximum=1.0),
+    Signal("luff_speed_cmd", "m/s", "luffing winch haul-in speed demand, positive raises the boom", minimum=-2.0, maximum=2.0),
+    Signal("hoist_speed_cmd", "m/s", "hook speed demand, positive up", minimum=-5.0, maximum=5.0),
+    *_base_inputs(),
+)
+
+OUTPUTS: tuple[Signal, ...] = (
+    Signal("hoist_rope_force", "N", "force of the hoist rope system on the hook (all falls), S_L of eq. (34); 0 when slack"),
+    Signal("dynamic_coefficient", "1", "eta = S_L / (m_L g), eq. (34)"),
+    Signal("load_x", "m", "load position x"),
+    Signal("load_y", "m", "load position y"),
+    Signal("load_z", "m", "load position z"),
+    Signal("load_vx", "m/s", "load velocity x"),
+    Signal("load_vy", "m/s", "load velocity y"),
+    Signal("load_vz", "m/s", "load velocity z"),
+    Signal("load_az", "m/s2", "vertical load acceleration (the paper's z double dot)"),
+    Signal("load_on_deck", "1", "the load touches the supply-vessel deck", kind="bool", default=False),
+    Signal("luff_rope_force", "N", "luffing rope force"),
+    Signal("slew_angle", "rad", "slew angle"),
+    Signal("boom_angle", "rad", "boom luffing angle psi above horizontal"),
+    Signal("hoist_drum_angle", "rad", "hoist drum angle, positive hauling in"),
+    Signal("hoist_drum_speed", "rad/s", "hoist drum speed"),
+    Signal("hoist_rope_length", "m", "unstretched hoist rope length between drum and hook"),
+    Signal("boom_head_x", "m", "boom head sheave position x"),
+    Signal("boom_head_y", "m", "boom head sheave position y"),
+    Signal("boom_head_z", "m", "boom head sheave position z"),
+    Signal("pedestal_top_tilt", "rad", "inclination of the pedestal's upper plane"),
+    Signal("base_force_x", "N", "force the crane exerts on its base at the pedestal foot, x"),
+    Signal("base_force_y", "N", "force the crane exerts on its base at the pedestal foot, y"),
+    Signal("base_force_z", "N", "force the crane exerts on its base at the pedestal foot, z"),
+    Signal("base_torque_x", "N.m", "moment the crane exerts on its base about the pedestal foot, x"),
+    Signal("base_torque_y", "N.m", "moment the crane exerts on its base about the pedestal foot, y"),
+    Signal("base_torque_z", "N.m", "moment the crane exerts on its base about the pedestal foot, z"),
+    Signal("energy_total", "J", "kinetic + potential (gravity, sdes, ropes, deck) energy of the crane and load"),
+)
+
+PARAMETERS: tuple[Signal, ...] = (
+    Signal("discretization", "", "the paper's KxWyJz: sdes in pedestal, frame, boom; 0 = rigid", kind="string", default="K1W1J1"),
+    Signal("pedestal_model", "", "rfem, or equivalent (section 4, variable-length elements)", kind="string", default="rfem", choices=("rfem", "equivalent")),
+    Signal("spec_file", "", "a crane spec TOML; empty = the built-in reference crane", kind="string", default=""),
+    Signal("load_mass", "kg", "load and hook block", default=10000.0, minimum=1.0, maximum=1.0e6),
+    Signal("initial_slew_angle", "rad", "slew angle at the start", default=0.0, minimum=-2 * math.pi, maximum=2 * math.pi),
+    Signal("initial_boom_angle", "rad", "boom angle psi at the start", default=0.5236, minimum=-0.2, maximum=1.45),
+    Signal("load_start", "", "deck (resting on the deck, rope slack by rope_slack) or hanging", kind="string", default="deck", choices=("deck", "hanging")),
+    Signal("rope_slack", "m", "initial slack of the hoist rope for load_start = deck", default=0.75, minimum=0.0, maximum=20.0),
+    Signal("hanging_rope_length", "m", "distance boom head to hook for load_start = hanging", default=30.0, minimum=1.0, maximum=200.0),
+    Signal("base_motion", "", "none, paper_eq33, paper_eq38, harmonic (from the spec) or input", kind="string", default="paper_eq33", choices=("none", "paper_eq33", "paper_eq38", "harmonic", "input")),
+    Signal("hoist_drive", "", "kinematic or torque", kind="string", default="torque", choices=("kinematic", "torque")),
+    Signal("internal_step", "s", "RK4 step; 0 = chosen from the stability limit", default=0.001, minimum=0.0, maximum=0.1),
+)
+
+INPUT_NAMES = tuple(s.name for s in INPUTS)
+OUTPUT_NAMES = tuple(s.name for s in OUTPUTS)
+PARAMETER_NAMES = tuple(s.name for s in PARAMETERS)
+BY_NAME: dict[str, Signal] = {s.name: s for s in (*INPUTS, *OUTPUTS, *PARAMETERS)}

@@ -1,0 +1,804 @@
+"""Crane spec: the typed, validated parameter set of the offshore pedestal crane.
+
+The schema is the built-in reference crane, ``crane_model/data/reference_crane.toml``
+(values explained in ``shared/reference-crane.md``): its sections and keys are the
+fields of :class:`CraneSpec` and of its section dataclasses, all frozen. SI units.
+
+A user spec (a TOML file, a dict, and/or ``overrides``) is merged over that
+default section by section, so it needs only the keys it changes. A value is
+replaced whole: a list (a vector, ``harmonics``, ``fem_table``) given by the user
+replaces the default list, it is not merged item by item.
+
+Every value is checked against the rules table :data:`RULES` (one :class:`Rule`
+per key: kind, check, expected range) plus a few checks that need more than one
+value (:data:`CROSS_CHECKS`). All problems are collected first and raised together
+as one :class:`~crane_model.errors.SpecError`; each message reads
+"`<key path>`: <what is wrong>, got <value>; expected <range>".
+
+Public functions: :func:`load_spec`, :func:`spec_from_dict`, :func:`spec_to_dict`,
+:func:`dumps_spec`.
+"""
+
+from __future__ import annotations
+
+import copy
+import decimal
+import math
+import numbers
+import os
+import re
+import tomllib
+from collections.abc import Callable
+from dataclasses import dataclass, fields, is_dataclass
+from functools import lru_cache
+from importlib.resources import files
+from typing import Any
+
+from .errors import SpecError, problem
+
+__all__ = [
+    "CROSS_CHECKS",
+    "RULES",
+    "SECTION_TYPES",
+    "BaseMotionSpec",
+    "BoomSpec",
+    "CraneSpec",
+    "DeckMotionSpec",
+    "DeckSpec",
+    "EnvironmentSpec",
+    "EquivalentPedestalSpec",
+    "FrameSpec",
+    "Harmonic",
+    "HoistRopeSpec",
+    "HoistSpec",
+    "KingFrameSpec",
+    "LuffingRopeSpec",
+    "LuffingWinchSpec",
+    "MotionSpec",
+    "PedestalSpec",
+    "Rule",
+    "SdeSpec",
+    "SlewSpec",
+    "dumps_spec",
+    "load_spec",
+    "spec_from_dict",
+    "spec_to_dict",
+]
+
+Vec3 = tuple[float, float, float]
+FemRow = tuple[float, float, float]
+
+
+# --------------------------------------------------------------------------
+# Dataclasses: one per TOML section, fields named exactly as the TOML keys.
+# --------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class EnvironmentSpec:
+    """``[environment]``."""
+
+    gravity: float  # m/s^2
+
+
+@dataclass(frozen=True)
+class PedestalSpec:
+    """``[pedestal]``: component 1, "K", a steel tube."""
+
+    height: float  # m
+    outer_diameter: float  # m
+    wall_thickness: float  # m
+    youngs_modulus: float  # Pa
+    shear_modulus: float  # Pa
+    density: float  # kg/m^3
+    flange_radius: float  # m, external radius of the upper flange
+
+
+@dataclass(frozen=True)
+class KingFrameSpec:
+    """``[king_frame]``: component 2, rigid; points are in frame {2}."""
+
+    mass: float  # kg
+    center_of_mass: Vec3  # m
+    inertia: Vec3  # kg m^2, central Ixx, Iyy, Izz
+    boom_heel: Vec3  # m
+    frame_foot: Vec3  # m
+    hoist_drum: Vec3  # m
+    luffing_drum: Vec3  # m
+
+
+@dataclass(frozen=True)
+class FrameSpec:
+    """``[frame]``: component 3, "W"."""
+
+    height: float  # m
+    bending_stiffness: float  # N m^2
+    mass_per_length: float  # kg/m
+    radius_of_gyration_transverse: float  # m
+    radius_of_gyration_polar: float  # m
+
+
+@dataclass(frozen=True)
+class BoomSpec:
+    """``[boom]``: component 4, "J"."""
+
+    length: float  # m
+    bending_stiffness_luffing: float  # N m^2
+    bending_stiffness_slewing: float  # N m^2
+    torsional_stiffness: float  # N m^2
+    mass_per_length: float  # kg/m
+    radius_of_gyration_transverse: float  # m
+    radius_of_gyration_polar: float  # m
+
+
+@dataclass(frozen=True)
+class SdeSpec:
+    """``[sde]``: structural damping of the spring-damping elements."""
+
+    damping_time: float  # s, b = damping_time * c
+
+
+@dataclass(frozen=True)
+class HoistRopeSpec:
+    """``[hoist_rope]``."""
+
+    youngs_modulus: float  # Pa
+    area: float  # m^2
+    reeving: int  # falls between boom head and hook
+    damping_time: float  # s
+
+
+@dataclass(frozen=True)
+class LuffingRopeSpec:
+    """``[luffing_rope]``."""
+
+    stiffness: float  # N/m
+    damping_time: float  # s
+
+
+@dataclass(frozen=True)
+class HoistSpec:
+    """``[hoist]``: the hoist winch."""
+
+    drum_radius: float  # m
+    drum_inertia: float  # kg m^2
+    acceleration_limit: float  # m/s^2 at the hook
+    speed_limit: float  # m/s at the hook
+    rated_load: float  # kg
+    torque_margin: float
+    no_load_speed_ratio: float
+    max_torque_ratio: float
+    brake_torque_ratio: float
+
+
+@dataclass(frozen=True)
+class SlewSpec:
+    """``[slew]``: kinematic slewing drive."""
+
+    acceleration_limit: float  # rad/s^2
+    speed_limit: float  # rad/s
+
+
+@dataclass(frozen=True)
+class LuffingWinchSpec:
+    """``[luffing_winch]``: kinematic luffing drive."""
+
+    acceleration_limit: float  # m/s^2
+    speed_limit: float  # m/s
+
+
+@dataclass(frozen=True)
+class DeckSpec:
+    """``[deck]``: the supply-vessel deck."""
+
+    height: float  # m, in {0}
+    stiffness: float  # N/m
+    damping: float  # N s/m
+    friction: float  # N s/m
+
+
+@dataclass(frozen=True)
+class Harmonic:
+    """One term ``amplitude * sin(omega t + phase)`` on one degree of freedom."""
+
+    dof: str  # x, y, z (m) or roll, pitch, yaw (rad)
+    amplitude: float
+    omega: float  # rad/s
+    phase: float  # rad
+
+
+@dataclass(frozen=True)
+class MotionSpec:
+    """A prescribed motion: a sum of harmonics (common base of the motion sections)."""
+
+    harmonics: tuple[Harmonic, ...]
+
+
+@dataclass(frozen=True)
+class BaseMotionSpec(MotionSpec):
+    """``[base_motion]``: prescribed motion of the crane base {A}."""
+
+
+@dataclass(frozen=True)
+class DeckMotionSpec(MotionSpec):
+    """``[deck_motion]``: prescribed motion of the supply-vessel deck."""
+
+
+@dataclass(frozen=True)
+class EquivalentPedestalSpec:
+    """``[equivalent_pedestal]``: FEM rows (M_k [N m], dU_y [m], dU_z [m])."""
+
+    fem_table: tuple[FemRow, ...]
+
+
+@dataclass(frozen=True)
+class CraneSpec:
+    """The whole crane: one field per TOML section."""
+
+    environment: EnvironmentSpec
+    pedestal: PedestalSpec
+    king_frame: KingFrameSpec
+    frame: FrameSpec
+    boom: BoomSpec
+    sde: SdeSpec
+    hoist_rope: HoistRopeSpec
+    luffing_rope: LuffingRopeSpec
+    hoist: HoistSpec
+    slew: SlewSpec
+    luffing_winch: LuffingWinchSpec
+    deck: DeckSpec
+    base_motion: BaseMotionSpec
+    deck_motion: DeckMotionSpec
+    equivalent_pedestal: EquivalentPedestalSpec
+
+
+SECTION_TYPES: dict[str, type] = {
+    "environment": EnvironmentSpec,
+    "pedestal": PedestalSpec,
+    "king_frame": KingFrameSpec,
+    "frame": FrameSpec,
+    "boom": BoomSpec,
+    "sde": SdeSpec,
+    "hoist_rope": HoistRopeSpec,
+    "luffing_rope": LuffingRopeSpec,
+    "hoist": HoistSpec,
+    "slew": SlewSpec,
+    "luffing_winch": LuffingWinchSpec,
+    "deck": DeckSpec,
+    "base_motion": BaseMotionSpec,
+    "deck_motion": DeckMotionSpec,
+    "equivalent_pedestal": EquivalentPedestalSpec,
+}
+
+
+# --------------------------------------------------------------------------
+# The rules table.
+# --------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Rule:
+    """How one key is parsed and checked.
+
+    ``kind`` picks the parser: "number", "integer", "string", "vector" (3 numbers,
+    each checked by ``item``), "harmonics" or "fem_table". ``check`` is a predicate
+    on the parsed value (``None``: anything of the right kind); ``what`` is the
+    message when it fails and ``expected`` the allowed range, as printed.
+    """
+
+    kind: str
+    check: Callable[[Any], bool] | None
+    expected: str
+    what: str = "out of range"
+    item: Rule | None = None
+
+
+def _triangle(v: Vec3) -> bool:
+    """Principal moments of inertia: each <= the sum of the other two."""
+    total = sum(v)
+    return all(x <= (total - x) * (1.0 + 1e-12) for x in v)
+
+
+FINITE = Rule("number", None, "a finite number")
+POSITIVE = Rule("number", lambda v: v > 0, "a finite number > 0")
+NON_NEGATIVE = Rule("number", lambda v: v >= 0, "a finite number >= 0")
+DAMPING_TIME = Rule("number", lambda v: 0 <= v < 1, "a finite number >= 0 and < 1")
+POINT = Rule("vector", None, "a list of 3 finite numbers", item=FINITE)
+WALL_EXPECTED = "a finite number > 0 and < outer_diameter/2"
+DOFS = ("x", "y", "z", "roll", "pitch", "yaw")
+TRANSLATIONS = ("x", "y", "z")
+MAX_TRANSLATION = 50.0  # m
+MAX_ROTATION = 0.5  # rad
+AMPLITUDE_EXPECTED = (
+    f"a finite number with |amplitude| <= {MAX_TRANSLATION:g} m for x, y, z"
+    f" and <= {MAX_ROTATION:g} rad for roll, pitch, yaw"
+)
+FEM_ROW_EXPECTED = "3 finite numbers > 0: [M_k (N m), dU_y (m), dU_z (m)]"
+
+HARMONIC_RULES: dict[str, Rule] = {
+    "dof": Rule(
+        "string", lambda v: v in DOFS, "one of: " + ", ".join(DOFS),
+        what="unknown degree of freedom",
+    ),
+    "amplitude": Rule("number", None, AMPLITUDE_EXPECTED),  # bound depends on dof
+    "omega": Rule("number", lambda v: 0 <= v <= 100, "a finite number >= 0 and <= 100 (rad/s)"),
+    "phase": FINITE,
+}
+HARMONICS = Rule(
+    "harmonics", None,
+    "a list of tables with keys: " + ", ".join(HARMONIC_RULES),
+)
+
+#: section -> key -> Rule. Must hold exactly the sections and keys of the reference TOML.
+RULES: dict[str, dict[str, Rule]] = {
+    "environment": {"gravity": POSITIVE},
+    "pedestal": {
+        "height": POSITIVE,
+        "outer_diameter": POSITIVE,
+        "wall_thickness": Rule("number", lambda v: v > 0, WALL_EXPECTED),  # + a cross check
+        "youngs_modulus": POSITIVE,
+        "shear_modulus": POSITIVE,
+        "density": POSITIVE,
+        "flange_radius": POSITIVE,
+    },
+    "king_frame": {
+        "mass": POSITIVE,
+        "center_of_mass": POINT,
+        "inertia": Rule(
+            "vector", _triangle,
+            "3 finite numbers > 0, each <= the sum of the other two",
+            what="principal moments violate the triangle inequality",
+            item=POSITIVE,
+        ),
+        "boom_heel": POINT,
+        "frame_foot": POINT,
+        "hoist_drum": POINT,
+        "luffing_drum": POINT,
+    },
+    "frame": {
+        "height": POSITIVE,
+        "bending_stiffness": POSITIVE,
+        "mass_per_length": POSITIVE,
+        "radius_of_gyration_transverse": POSITIVE,
+        "radius_of_gyration_polar": POSITIVE,
+    },
+    "boom": {
+        "length": POSITIVE,
+        "bending_stiffness_luffing": POSITIVE,
+        "bending_stiffness_slewing": POSITIVE,
+        "torsional_stiffness": POSITIVE,
+        "mass_per_length": POSITIVE,
+        "radius_of_gyration_transverse": POSITIVE,
+        "radius_of_gyration_polar": POSITIVE,
+    },
+    "sde": {"damping_time": DAMPING_TIME},
+    "hoist_rope": {
+        "youngs_modulus": POSITIVE,
+        "area": POSITIVE,
+        "reeving": Rule("integer", lambda v: 1 <= v <= 12, "an integer in 1..12"),
+        "damping_time": DAMPING_TIME,
+    },
+    "luffing_rope": {"stiffness": POSITIVE, "damping_time": DAMPING_TIME},
+    "hoist": {
+        "drum_radius": POSITIVE,
+        "drum_inertia": POSITIVE,
+        "acceleration_limit": POSITIVE,
+        "speed_limit": POSITIVE,
+        "rated_load": POSITIVE,
+        "torque_margin": POSITIVE,
+        "no_load_speed_ratio": Rule("number", lambda v: v > 1, "a finite number > 1"),
+        "max_torque_ratio": Rule("number", lambda v: v >= 1, "a finite number >= 1"),
+        "brake_torque_ratio": POSITIVE,
+    },
+    "slew": {"acceleration_limit": POSITIVE, "speed_limit": POSITIVE},
+    "luffing_winch": {"acceleration_limit": POSITIVE, "speed_limit": POSITIVE},
+    "deck": {
+        "height": FINITE,
+        "stiffness": POSITIVE,
+        "damping": NON_NEGATIVE,
+        "friction": NON_NEGATIVE,
+    },
+    "base_motion": {"harmonics": HARMONICS},
+    "deck_motion": {"harmonics": HARMONICS},
+    "equivalent_pedestal": {
+        "fem_table": Rule(
+            "fem_table", None,
+            "a list of at least 2 rows of " + FEM_ROW_EXPECTED + ", M_k strictly increasing",
+        ),
+    },
+}
+
+
+# --------------------------------------------------------------------------
+# Parsers: (key path, raw value, rule, problems) -> clean value, or None if bad.
+# --------------------------------------------------------------------------
+
+
+class _Missing:
+    def __repr__(self) -> str:
+        return "nothing"
+
+
+_MISSING = _Missing()
+
+
+def _type_name(value: Any) -> str:
+    return "nothing" if value is _MISSING else type(value).__name__
+
+
+def _as_list(value: Any) -> Any:
+    """Accept tuples and numpy arrays where a list is expected."""
+    if isinstance(value, tuple):
+        return list(value)
+    if hasattr(value, "tolist") and not isinstance(value, (str, bytes)):
+        return value.tolist()
+    return value
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
+def _parse_number(key: str, value: Any, rule: Rule, problems: list[str]) -> float | None:
+    if not _is_number(value):
+        problems.append(problem(key, f"wrong type, {_type_name(value)} is not a number", value,
+                                rule.expected))
+        return None
+    try:
+        x = float(value)
+    except OverflowError:
+        x = math.inf
+    if not math.isfinite(x):
+        problems.append(problem(key, "not finite", value, rule.expected))
+        return None
+    if rule.check is not None and not rule.check(x):
+        problems.append(problem(key, rule.what, value, rule.expected))
+        return None
+    return x
+
+
+def _parse_integer(key: str, value: Any, rule: Rule, problems: list[str]) -> int | None:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        problems.append(problem(key, f"wrong type, {_type_name(value)} is not an integer", value,
+                                rule.expected))
+        return None
+    n = int(value)
+    if rule.check is not None and not rule.check(n):
+        problems.append(problem(key, rule.what, value, rule.expected))
+        return None
+    return n
+
+
+def _parse_string(key: str, value: Any, rule: Rule, problems: list[str]) -> str | None:
+    if not isinstance(value, str):
+        problems.append(problem(key, f"wrong type, {_type_name(value)} is not a string", value,
+                                rule.expected))
+        return None
+    if rule.check is not None and not rule.check(value):
+        problems.append(problem(key, rule.what, value, rule.expected))
+        return None
+    return value
+
+
+def _parse_vector(key: str, value: Any, rule: Rule, problems: list[str]) -> Vec3 | None:
+    value = _as_list(value)
+    if not isinstance(value, list):
+        problems.append(problem(key, f"wrong type, {_type_name(value)} is not a list", value,
+                                rule.expected))
+        return None
+    if len(value) != 3:
+        problems.append(problem(key, f"wrong length, {len(value)} elements instead of 3", value,
+                                rule.expected))
+        return None
+    item = rule.item or FINITE
+    items = [_parse_number(f"{key}[{i}]", v, item, problems) for i, v in enumerate(value)]
+    if any(x is None for x in items):
+        return None
+    vec = (items[0], items[1], items[2])
+    if rule.check is not None and not rule.check(vec):
+        problems.append(problem(key, rule.what, value, rule.expected))
+        return None
+    return vec
+
+
+def _parse_harmonics(key: str, value: Any, rule: Rule,
+                     problems: list[str]) -> tuple[Harmonic, ...] | None:
+    value = _as_list(value)
+    if not isinstance(value, list):
+        problems.append(problem(key, f"wrong type, {_type_name(value)} is not a list", value,
+                                rule.expected))
+        return None
+    before = len(problems)
+    out = []
+    for i, item in enumerate(value):
+        path = f"{key}[{i}]"
+        if isinstance(item, Harmonic):
+            item = _plain(item)
+        if not isinstance(item, dict):
+            problems.append(problem(path, f"wrong type, {_type_name(item)} is not a table", item,
+                                    "a table with keys: " + ", ".join(HARMONIC_RULES)))
+            continue
+        h = _parse_table(path, item, HARMONIC_RULES, problems)
+        if "dof" in h and "amplitude" in h:
+            translation = h["dof"] in TRANSLATIONS
+            limit = MAX_TRANSLATION if translation else MAX_ROTATION
+            if abs(h["amplitude"]) > limit:
+                problems.append(problem(f"{path}.amplitude", "out of range", item["amplitude"],
+                                        AMPLITUDE_EXPECTED))
+        if len(problems) == before:
+            out.append(Harmonic(**h))
+    return tuple(out) if len(problems) == before else None
+
+
+def _fem_row_fault(row: Any) -> str | None:
+    """What is wrong with one fem_table row, or None."""
+    if not isinstance(row, list):
+        return f"wrong type, {_type_name(row)} is not a list"
+    if len(row) != 3:
+        return f"wrong length, {len(row)} numbers instead of 3"
+    for x in row:
+        if not _is_number(x):
+            return f"wrong type, {_type_name(x)} is not a number"
+    if not all(math.isfinite(x) for x in row):
+        return "not finite"
+    if not all(x > 0 for x in row):
+        return "out of range"
+    return None
+
+
+def _parse_fem_table(key: str, value: Any, rule: Rule,
+                     problems: list[str]) -> tuple[FemRow, ...] | None:
+    value = _as_list(value)
+    if not isinstance(value, list):
+        problems.append(problem(key, f"wrong type, {_type_name(value)} is not a list", value,
+                                rule.expected))
+        return None
+    before = len(problems)
+    if len(value) < 2:
+        problems.append(problem(key, f"too few rows ({len(value)})", value, rule.expected))
+    rows: list[FemRow] = []
+    last: tuple[int, float] | None = None  # (index, M_k) of the last good row
+    for i, raw in enumerate(value):
+        raw = _as_list(raw)
+        fault = _fem_row_fault(raw)
+        if fault is not None:
+            problems.append(problem(f"{key}[{i}]", fault, raw, FEM_ROW_EXPECTED))
+            continue
+        row = (float(raw[0]), float(raw[1]), float(raw[2]))
+        if last is not None and not row[0] > last[1]:
+            problems.append(problem(f"{key}[{i}]", "M_k not strictly increasing", raw,
+                                    f"M_k > {last[1]!r} (the M_k of row {last[0]})"))
+        last = (i, row[0])
+        rows.append(row)
+    return tuple(rows) if len(problems) == before else None
+
+
+_PARSERS: dict[str, Callable[[str, Any, Rule, list[str]], Any]] = {
+    "number": _parse_number,
+    "integer": _parse_integer,
+    "string": _parse_string,
+    "vector": _parse_vector,
+    "harmonics": _parse_harmonics,
+    "fem_table": _parse_fem_table,
+}
+
+
+def _parse_table(prefix: str, table: dict, rules: dict[str, Rule],
+                 problems: list[str], noun: str = "key") -> dict[str, Any]:
+    """Check one table against its rules; return the clean values of the good keys."""
+    dot = f"{prefix}." if prefix else ""
+    for k in table:
+        if k not in rules:
+            problems.append(problem(f"{dot}{k}", f"unknown {noun}", k,
+                                    "one of: " + ", ".join(rules)))
+    clean = {}
+    for k, rule in rules.items():
+        value = table.get(k, _MISSING)
+        if value is _MISSING:
+            problems.append(problem(f"{dot}{k}", f"missing {noun}", value, rule.expected))
+            continue
+        parsed = _PARSERS[rule.kind](f"{dot}{k}", value, rule, problems)
+        if parsed is not None:
+            clean[k] = parsed
+    return clean
+
+
+# --------------------------------------------------------------------------
+# Checks that need more than one value; they run on the clean values only.
+# --------------------------------------------------------------------------
+
+
+def _check_wall_thickness(clean: dict[str, dict[str, Any]], problems: list[str]) -> None:
+    p = clean.get("pedestal", {})
+    if "wall_thickness" in p and "outer_diameter" in p:
+        half = p["outer_diameter"] / 2
+        if not p["wall_thickness"] < half:
+            problems.append(problem("pedestal.wall_thickness", "out of range",
+                                    p["wall_thickness"], f"{WALL_EXPECTED} = {half!r}"))
+
+
+def _check_fem_flange(clean: dict[str, dict[str, Any]], problems: list[str]) -> None:
+    radius = clean.get("pedestal", {}).get("flange_radius")
+    table = clean.get("equivalent_pedestal", {}).get("fem_table")
+    if radius is None or table is None:
+        return
+    for i, row in enumerate(table):
+        if not row[2] < radius:
+            problems.append(problem(f"equivalent_pedestal.fem_table[{i}]",
+                                    "dU_z not below the flange radius", list(row),
+                                    f"dU_z < pedestal.flange_radius = {radius!r}"))
+
+
+CROSS_CHECKS: tuple[Callable[[dict[str, dict[str, Any]], list[str]], None], ...] = (
+    _check_wall_thickness,
+    _check_fem_flange,
+)
+
+
+# --------------------------------------------------------------------------
+# Merging and building.
+# --------------------------------------------------------------------------
+
+
+@lru_cache(maxsize=1)
+def _default_data() -> dict[str, Any]:
+    resource = files("crane_model") / "data" / "reference_crane.toml"
+    return tomllib.loads(resource.read_text(encoding="utf-8"))
+
+
+def _merge(base: dict[str, Any], layer: Any, label: str, problems: list[str]) -> None:
+    """Merge one user layer over ``base`` in place, section by section."""
+    if not isinstance(layer, dict):
+        problems.append(problem(label, f"wrong type, {_type_name(layer)} is not a table", layer,
+                                "a table of sections: " + ", ".join(RULES)))
+        return
+    for name, section in layer.items():
+        if isinstance(section, dict) and isinstance(base.get(name), dict):
+            base[name] = {**base[name], **section}
+        else:
+            base[name] = section
+
+
+def _build(layers: list[tuple[str, Any]]) -> CraneSpec:
+    problems: list[str] = []
+    data = copy.deepcopy(_default_data())
+    for label, layer in layers:
+        _merge(data, layer, label, problems)
+    for name in data:
+        if name not in RULES:
+            problems.append(problem(name, "unknown section", name,
+                                    "one of: " + ", ".join(RULES)))
+    clean: dict[str, dict[str, Any]] = {}
+    for name, rules in RULES.items():
+        section = data.get(name, _MISSING)
+        if not isinstance(section, dict):
+            what = "missing section" if section is _MISSING else (
+                f"wrong type, {_type_name(section)} is not a table")
+            problems.append(problem(name, what, section, "a table with keys: " + ", ".join(rules)))
+            continue
+        clean[name] = _parse_table(name, section, rules, problems)
+    for check in CROSS_CHECKS:
+        check(clean, problems)
+    if problems:
+        raise SpecError(problems)
+    return CraneSpec(**{name: cls(**clean[name]) for name, cls in SECTION_TYPES.items()})
+
+
+def _read_toml(path: str | os.PathLike) -> dict[str, Any]:
+    name = os.fspath(path)
+    try:
+        with open(name, "rb") as f:
+            raw = f.read()
+    except OSError as e:
+        reason = e.strerror or type(e).__name__
+        raise SpecError([problem(str(name), "cannot read the spec file", reason,
+                                 "a readable TOML file")]) from e
+    try:
+        return tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError as e:
+        raise SpecError([problem(str(name), "the spec file is not UTF-8 text", str(e),
+                                 "a UTF-8 TOML file")]) from e
+    except tomllib.TOMLDecodeError as e:
+        raise SpecError([problem(str(name), "TOML syntax error", str(e),
+                                 "a valid TOML document")]) from e
+
+
+def load_spec(path: str | os.PathLike | None = None,
+              overrides: dict | None = None) -> CraneSpec:
+    """Load a crane spec.
+
+    ``path`` is a TOML file merged over the built-in reference crane (``None``: the
+    reference crane alone); ``overrides`` is a nested dict such as
+    ``{"luffing_rope": {"stiffness": 1e11}}`` merged after the file. Raises
+    :class:`SpecError` listing every problem (or the one read/syntax problem).
+    """
+    layers: list[tuple[str, Any]] = []
+    if path is not None:
+        layers.append((os.fspath(path), _read_toml(path)))
+    if overrides is not None:
+        layers.append(("<overrides>", overrides))
+    return _build(layers)
+
+
+def spec_from_dict(data: dict) -> CraneSpec:
+    """Build a validated spec from a (partial) nested dict merged over the defaults."""
+    return _build([("<spec>", data)])
+
+
+def _plain(value: Any) -> Any:
+    if is_dataclass(value) and not isinstance(value, type):
+        return {f.name: _plain(getattr(value, f.name)) for f in fields(value)}
+    if isinstance(value, (tuple, list)):
+        return [_plain(v) for v in value]
+    return value
+
+
+def spec_to_dict(spec: CraneSpec) -> dict[str, Any]:
+    """The spec as nested dicts and lists of plain values (TOML/JSON-ready).
+
+    ``spec_from_dict(spec_to_dict(spec)) == spec``.
+    """
+    return _plain(spec)
+
+
+# --------------------------------------------------------------------------
+# A tiny TOML emitter for the spec's value types.
+# --------------------------------------------------------------------------
+
+_BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
+
+
+def _toml_string(s: str) -> str:
+    escapes = {'"': '\\"', "\\": "\\\\", "\n": "\\n", "\t": "\\t", "\r": "\\r"}
+    out = []
+    for ch in s:
+        if ch in escapes:
+            out.append(escapes[ch])
+        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
+            out.append(f"\\u{ord(ch):04X}")
+        else:
+            out.append(ch)
+    return '"' + "".join(out) + '"'
+
+
+def _toml_key(key: str) -> str:
+    return key if _BARE_KEY.fullmatch(key) else _toml_string(key)
+
+
+def _toml_float(x: float) -> str:
+    """Shortest round-trip form; large values in exponent form (2.1e+11, not 210000000000.0)."""
+    text = repr(x)  # 31.9, 1e-05, 1e+16, inf, nan: all valid TOML floats
+    if math.isfinite(x) and abs(x) >= 1e6 and "e" not in text:
+        text = format(decimal.Decimal(text).normalize(), "e")
+    return text
+
+
+def _toml_value(value: Any, top: bool = False) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, numbers.Integral):
+        return str(int(value))
+    if isinstance(value, numbers.Real):
+        return _toml_float(float(value))
+    if isinstance(value, str):
+        return _toml_string(value)
+    if isinstance(value, dict):
+        if not value:
+            return "{}"
+        return "{ " + ", ".join(f"{_toml_key(k)} = {_toml_value(v)}"
+                                for k, v in value.items()) + " }"
+    if isinstance(value, (list, tuple)):
+        items = [_toml_value(v) for v in value]
+        if top and value and all(isinstance(v, (list, tuple, dict)) for v in value):
+            return "[\n" + "".join(f"  {item},\n" for item in items) + "]"
+        return "[" + ", ".join(items) + "]"
+    raise TypeError(f"cannot write {type(value).__name__} as TOML")
+
+
+def dumps_spec(spec: CraneSpec) -> str:
+    """The spec as a complete TOML document that :func:`load_spec` reads back equal."""
+    lines = ["# Crane spec written by crane_model.spec.dumps_spec (SI units)."]
+    for section, table in spec_to_dict(spec).items():
+        lines += ["", f"[{_toml_key(section)}]"]
+        lines += [f"{_toml_key(k)} = {_toml_value(v, top=True)}" for k, v in table.items()]
+    return "\n".join(lines) + "\n"

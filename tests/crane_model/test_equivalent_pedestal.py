@@ -1,0 +1,452 @@
+"""Tests of the equivalent pedestal (paper section 4, eqs. 35-37, Table 1)."""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from crane_model.equivalent_pedestal import (
+    PAPER_TABLE1,
+    PAPER_TABLE1_PRINTED,
+    EquivalentPedestalLaw,
+    EquivalentRow,
+    equivalent_law,
+    equivalent_pedestal,
+)
+from crane_model.errors import InputError
+
+H_K = 31.9  # m, pedestal height (reference crane)
+R_FLANGE = 1.945  # m, external radius of the upper flange
+ROWS = range(1, 21)  # the paper's row numbers ("No.")
+
+
+def sig3(x: float) -> float:
+    """``x`` rounded to 3 significant figures."""
+    return float(f"{x:.3g}")
+
+
+@pytest.fixture(scope="module")
+def rows() -> list[EquivalentRow]:
+    return equivalent_pedestal(PAPER_TABLE1, height=H_K, flange_radius=R_FLANGE)
+
+
+@pytest.fixture(scope="module")
+def law(rows: list[EquivalentRow]) -> EquivalentPedestalLaw:
+    return equivalent_law(rows)
+
+
+# --- the data ----------------------------------------------------------------------
+
+
+def test_paper_table1_as_printed() -> None:
+    assert len(PAPER_TABLE1) == 20
+    assert len(PAPER_TABLE1_PRINTED) == 20
+    # M_k printed as 2 000 ... 40 000 kNm in steps of 5 % of the maximum
+    assert [m for m, _, _ in PAPER_TABLE1] == [2.0e6 * n for n in ROWS]
+    assert PAPER_TABLE1[0] == (2.0e6, 4.25e-3, 0.52e-3)
+    assert PAPER_TABLE1[18] == (38.0e6, 80.73e-3, 14.94e-3)
+    assert PAPER_TABLE1[19] == (40.0e6, 84.98e-3, 15.74e-3)
+    assert PAPER_TABLE1_PRINTED[0] == (0.02, 16124.0, 5.73e6)
+    assert PAPER_TABLE1_PRINTED[19] == (0.46, 21396.0, 4.98e6)
+    for row in (*PAPER_TABLE1, *PAPER_TABLE1_PRINTED):
+        assert len(row) == 3
+        assert all(type(v) is float for v in row)
+
+
+def test_reference_crane_file_holds_the_same_table() -> None:
+    """The default spec's FEM table (crane_model/data) is Table 1 too."""
+    path = Path(__file__).resolve().parents[2] / "crane_model" / "data" / "reference_crane.toml"
+    spec = tomllib.loads(path.read_text(encoding="utf-8"))
+    table = spec["equivalent_pedestal"]["fem_table"]
+    assert [tuple(row) for row in table] == list(PAPER_TABLE1)
+    assert spec["pedestal"]["height"] == H_K
+    assert spec["pedestal"]["flange_radius"] == R_FLANGE
+
+
+# --- reproduction of Table 1 ----------------------------------------------------------
+
+
+def test_defaults_are_the_paper_case(rows: list[EquivalentRow]) -> None:
+    assert equivalent_pedestal() == rows
+    assert len(rows) == 20
+    assert all(isinstance(r, EquivalentRow) for r in rows)
+
+
+def test_row_is_frozen(rows: list[EquivalentRow]) -> None:
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        rows[0].phi = 0.0  # type: ignore[misc]
+
+
+def test_equations_35_to_37(rows: list[EquivalentRow]) -> None:
+    for no, row, (m, du_y, du_z) in zip(ROWS, rows, PAPER_TABLE1, strict=True):
+        assert (row.moment, row.du_y, row.du_z) == (m, du_y, du_z), f"row {no}"
+        assert math.sin(row.phi) == pytest.approx(du_z / R_FLANGE, rel=1e-14), f"row {no}"
+        assert row.l10 == pytest.approx(H_K - du_y / math.tan(row.phi), rel=1e-14), f"row {no}"
+        assert row.stiffness * row.phi == pytest.approx(m, rel=1e-14), f"row {no}"
+        assert row.stiffness_as_printed * math.radians(row.phi_deg_rounded) == pytest.approx(m, rel=1e-14)
+
+
+@pytest.mark.parametrize("no", ROWS, ids=lambda n: f"row{n}")
+def test_phi_as_printed(rows: list[EquivalentRow], no: int) -> None:
+    printed = PAPER_TABLE1_PRINTED[no - 1][0]
+    assert rows[no - 1].phi_deg_rounded == printed, (
+        f"row {no}: phi_k rounded to 0.01 deg = {rows[no - 1].phi_deg_rounded}, printed {printed}"
+    )
+    assert abs(math.degrees(rows[no - 1].phi) - printed) <= 0.005 + 1e-12, f"row {no}"
+
+
+@pytest.mark.parametrize("no", range(5, 21), ids=lambda n: f"row{n}")
+def test_l10_as_printed_rows_5_to_20(rows: list[EquivalentRow], no: int) -> None:
+    printed_m = PAPER_TABLE1_PRINTED[no - 1][1] / 1e3
+    got = rows[no - 1].l10
+    deviation = (got - printed_m) / printed_m
+    assert abs(deviation) <= 0.5e-2, (
+        f"row {no}: l(1,0) = {got * 1e3:.1f} mm, printed {printed_m * 1e3:.0f} mm, deviation {deviation:+.3%}"
+    )
+
+
+def test_l10_rows_1_to_4_deviations_as_documented(rows: list[EquivalentRow]) -> None:
+    """Rows 1-4 differ (row 1 by more than 0.5 %), as the module docstring says."""
+    documented = {1: -0.75e-2, 2: -0.23e-2, 3: +0.13e-2, 4: +0.07e-2}
+    for no, expected in documented.items():
+        printed_m = PAPER_TABLE1_PRINTED[no - 1][1] / 1e3
+        deviation = (rows[no - 1].l10 - printed_m) / printed_m
+        assert deviation == pytest.approx(expected, abs=0.005e-2), f"row {no}: deviation {deviation:+.3%}"
+
+
+@pytest.mark.parametrize("no", range(1, 5), ids=lambda n: f"row{n}")
+def test_l10_rows_1_to_4_explained_by_the_rounding_of_du_z(no: int) -> None:
+    """Each printed l(1,0) of rows 1-4 is met by a dU_z inside its printed rounding interval.
+
+    dU_z is printed to 0.01 mm; l(1,0) is monotone increasing in dU_z, so the printed
+    l(1,0) must lie between the values at the two ends of the interval.
+    """
+    m, du_y, du_z = PAPER_TABLE1[no - 1]
+    printed_m = PAPER_TABLE1_PRINTED[no - 1][1] / 1e3
+    half_unit = 0.005e-3
+    low, high = (
+        equivalent_pedestal([(m, du_y, z)], height=H_K, flange_radius=R_FLANGE)[0].l10
+        for z in (du_z - half_unit, du_z + half_unit)
+    )
+    assert low < printed_m < high, f"row {no}: printed {printed_m} m outside [{low}, {high}] m"
+
+
+@pytest.mark.parametrize("no", ROWS, ids=lambda n: f"row{n}")
+def test_stiffness_as_printed(rows: list[EquivalentRow], no: int) -> None:
+    printed = PAPER_TABLE1_PRINTED[no - 1][2] * 1e3  # kN m/rad -> N m/rad
+    got = rows[no - 1].stiffness_as_printed
+    assert sig3(got) == pytest.approx(printed, rel=1e-12), (
+        f"row {no}: c from rounded phi_k = {got:.4e} N m/rad, printed {printed:.2e} N m/rad"
+    )
+
+
+def test_exact_stiffness_of_last_row_agrees_with_beam_theory(rows: list[EquivalentRow]) -> None:
+    e_modulus, outer, wall = 210e9, 3.54, 0.045
+    inner = outer - 2 * wall
+    second_moment = math.pi / 64 * (outer**4 - inner**4)
+    beam = e_modulus * second_moment / H_K
+    assert beam == pytest.approx(4.97e9, rel=1e-3)  # reference-crane.md
+    assert rows[-1].stiffness == pytest.approx(beam, rel=1.5e-2)
+
+
+def test_exact_stiffness_falls_smoothly(rows: list[EquivalentRow]) -> None:
+    """Unlike the printed (rounded) column, M_k / phi_k decreases monotonically."""
+    stiffness = [r.stiffness for r in rows]
+    assert all(b < a for a, b in itertools.pairwise(stiffness))
+    assert stiffness[0] == pytest.approx(7.48e9, rel=1e-3)
+    assert stiffness[-1] == pytest.approx(4.94e9, rel=1e-3)
+
+
+def test_numpy_table_gives_the_same_rows(rows: list[EquivalentRow]) -> None:
+    assert equivalent_pedestal(np.array(PAPER_TABLE1), np.float64(H_K), np.float64(R_FLANGE)) == rows
+    assert all(type(r.phi) is float and type(r.moment) is float for r in equivalent_pedestal(np.array(PAPER_TABLE1)))
+
+
+def test_tiny_angle_rounds_to_zero_printed_stiffness_infinite() -> None:
+    (row,) = equivalent_pedestal([(1.0e3, 1.0e-9, 1.0e-5)])
+    assert row.phi_deg_rounded == 0.0
+    assert row.stiffness_as_printed == math.inf
+    assert math.isfinite(row.stiffness)
+
+
+# --- the run-time law ---------------------------------------------------------------
+
+
+def test_law_moment_at_knots(law: EquivalentPedestalLaw, rows: list[EquivalentRow]) -> None:
+    assert law.moment(0.0) == 0.0
+    for no, row in zip(ROWS, rows, strict=True):
+        assert law.moment(row.phi) == pytest.approx(row.moment, rel=1e-14), f"row {no}"
+        assert law.l10(row.phi) == pytest.approx(row.l10, rel=1e-14), f"row {no}"
+        assert law.stiffness(row.phi) == pytest.approx(row.stiffness, rel=1e-14), f"row {no}"
+
+
+def test_law_between_knots_is_linear(law: EquivalentPedestalLaw, rows: list[EquivalentRow]) -> None:
+    for a, b in itertools.pairwise(rows):
+        mid = 0.5 * (a.phi + b.phi)
+        assert law.moment(mid) == pytest.approx(0.5 * (a.moment + b.moment), rel=1e-13)
+        assert law.l10(mid) == pytest.approx(0.5 * (a.l10 + b.l10), rel=1e-13)
+    first = rows[0]
+    assert law.moment(0.5 * first.phi) == pytest.approx(0.5 * first.moment, rel=1e-14)
+
+
+def test_law_ends(law: EquivalentPedestalLaw, rows: list[EquivalentRow]) -> None:
+    first, last = rows[0], rows[-1]
+    # through the origin below the first row, held l(1,0), the first row's stiffness
+    assert law.stiffness(0.0) == first.stiffness
+    assert law.stiffness(1e-12) == pytest.approx(first.stiffness, rel=1e-14)
+    assert law.l10(0.0) == first.l10
+    assert law.l10(0.3 * first.phi) == first.l10
+    # beyond the last row: linear with the last secant stiffness, held l(1,0)
+    for factor in (1.0 + 1e-9, 1.5, 2.0, 10.0):
+        phi = factor * last.phi
+        assert law.moment(phi) == pytest.approx(factor * last.moment, rel=1e-13)
+        assert law.stiffness(phi) == pytest.approx(last.stiffness, rel=1e-14)
+        assert law.l10(phi) == last.l10
+    assert law.first_stiffness == pytest.approx(first.stiffness, rel=1e-15)
+    assert law.last_stiffness == pytest.approx(last.stiffness, rel=1e-15)
+
+
+def dense_grid(law: EquivalentPedestalLaw) -> np.ndarray:
+    phi = np.array(law.phi_knots)
+    return np.unique(np.concatenate([np.linspace(0.0, 1.5 * phi[-1], 4001), phi, phi * (1 - 1e-9), phi * (1 + 1e-9)]))
+
+
+def test_law_moment_monotone_increasing(law: EquivalentPedestalLaw) -> None:
+    m = np.array([law.moment(x) for x in dense_grid(law)])
+    assert np.all(np.diff(m) > 0)
+
+
+def test_law_l10_monotone(law: EquivalentPedestalLaw) -> None:
+    grid = dense_grid(law)
+    length = np.array([law.l10(x) for x in grid])
+    assert np.all(np.diff(length) >= 0)
+    assert length[0] == law.l10_knots[0]
+    assert length[-1] == law.l10_knots[-1]
+    assert 0 < length[0] < length[-1] < H_K
+
+
+def test_law_stiffness_continuous(law: EquivalentPedestalLaw) -> None:
+    for no, phi in zip(ROWS, law.phi_knots, strict=True):
+        left, at, right = (law.stiffness(phi * f) for f in (1 - 1e-10, 1.0, 1 + 1e-10))
+        assert left == pytest.approx(at, rel=1e-8), f"row {no}"
+        assert right == pytest.approx(at, rel=1e-8), f"row {no}"
+    grid = dense_grid(law)
+    grid = grid[grid > 0]
+    stiffness = np.array([law.stiffness(x) for x in grid])
+    # no jumps: with segment slopes between 0 and twice the secant stiffness k,
+    # |dk / dphi| <= k / phi, so a grid step changes k by at most k(a) (b - a) / a
+    assert np.all(np.abs(np.diff(stiffness)) <= stiffness[:-1] * np.diff(grid) / grid[:-1])
+    # the secant stiffness lies between the extreme row stiffnesses
+    assert np.all(stiffness <= law.first_stiffness * (1 + 1e-14))
+    assert np.all(stiffness >= min(m / p for m, p in zip(law.moment_knots, law.phi_knots, strict=True)) * (1 - 1e-14))
+
+
+def test_law_accepts_numpy_scalars(law: EquivalentPedestalLaw, rows: list[EquivalentRow]) -> None:
+    phi = rows[7].phi
+    for value in (np.float64(phi), np.float32(phi), np.array(phi)):
+        for f in (law.moment, law.l10, law.stiffness):
+            got = f(value)
+            assert type(got) is float
+            assert got == pytest.approx(f(float(np.float64(value))), rel=1e-15)
+    assert law.moment(np.int64(0)) == 0.0
+    assert law.moment(1) == pytest.approx(law.last_stiffness, rel=1e-14)
+
+
+def test_law_nan_propagates(law: EquivalentPedestalLaw) -> None:
+    for f in (law.moment, law.l10, law.stiffness):
+        assert math.isnan(f(math.nan))
+        assert math.isnan(f(np.float64("nan")))
+
+
+def test_law_is_hashable_and_frozen(law: EquivalentPedestalLaw, rows: list[EquivalentRow]) -> None:
+    assert hash(law) == hash(equivalent_law(list(rows)))
+    assert law == equivalent_law(tuple(rows))
+    assert {law: 1}[equivalent_law(rows)] == 1
+    assert all(isinstance(t, tuple) for t in (law.phi_knots, law.moment_knots, law.l10_knots))
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        law.phi_knots = ()  # type: ignore[misc]
+
+
+def test_law_knots(law: EquivalentPedestalLaw, rows: list[EquivalentRow]) -> None:
+    phi, m, length = law.knots()
+    for array in (phi, m, length):
+        assert isinstance(array, np.ndarray)
+        assert array.dtype == np.float64
+        assert array.shape == (20,)
+    np.testing.assert_array_equal(phi, [r.phi for r in rows])
+    np.testing.assert_array_equal(m, [r.moment for r in rows])
+    np.testing.assert_array_equal(length, [r.l10 for r in rows])
+    phi[0] = 99.0  # a copy: the law is unchanged
+    assert law.phi_knots[0] == rows[0].phi
+    # interpolation of the knots as a kernel would do it agrees with the law
+    grid = np.linspace(phi[1], phi[-1], 101)
+    phi[0] = rows[0].phi
+    np.testing.assert_allclose(np.interp(grid, phi, m), [law.moment(x) for x in grid], rtol=1e-13)
+    np.testing.assert_allclose(np.interp(grid, phi, length), [law.l10(x) for x in grid], rtol=1e-13)
+
+
+def test_law_of_a_single_row() -> None:
+    law = equivalent_law(equivalent_pedestal([PAPER_TABLE1[-1]]))
+    last = equivalent_pedestal()[-1]
+    assert law.moment(0.5 * last.phi) == pytest.approx(0.5 * last.moment, rel=1e-14)
+    assert law.moment(2 * last.phi) == pytest.approx(2 * last.moment, rel=1e-14)
+    assert law.stiffness(0.0) == law.stiffness(3.0) == pytest.approx(last.stiffness, rel=1e-15)
+    assert law.l10(0.0) == law.l10(1.0) == last.l10
+
+
+# --- bad inputs ---------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        (
+            {"height": 0.0},
+            "`height`: not a positive finite length in m, got 0.0; expected 0 < height < inf",
+        ),
+        (
+            {"height": -31.9},
+            "`height`: not a positive finite length in m, got -31.9; expected 0 < height < inf",
+        ),
+        (
+            {"height": math.inf},
+            "`height`: not a positive finite length in m, got inf; expected 0 < height < inf",
+        ),
+        (
+            {"height": "31.9"},
+            "`height`: not a positive finite length in m, got '31.9'; expected 0 < height < inf",
+        ),
+        (
+            {"flange_radius": math.nan},
+            "`flange_radius`: not a positive finite length in m, got nan; expected 0 < flange_radius < inf",
+        ),
+        (
+            {"flange_radius": True},
+            "`flange_radius`: not a positive finite length in m, got True; expected 0 < flange_radius < inf",
+        ),
+        (
+            {"table": []},
+            "`table`: no rows, got []; expected at least one row (M_k, dU_y, dU_z)",
+        ),
+        (
+            {"table": 5.0},
+            "`table`: not a sequence of rows (M_k, dU_y, dU_z), got 5.0; expected a sequence of at least one row",
+        ),
+        (
+            {"table": [(2.0e6, 4.25e-3, 0.52e-3), (4.0e6, 8.5e-3)]},
+            "`table[1]`: row 2 not a row of 3 numbers (M_k, dU_y, dU_z), got (4000000.0, 0.0085); expected 3 numbers",
+        ),
+        (
+            {"table": [(2.0e6, 4.25e-3, 0.52e-3), "abc"]},
+            "`table[1]`: row 2 not a row of 3 numbers (M_k, dU_y, dU_z), got 'abc'; expected 3 numbers",
+        ),
+        (
+            {"table": [(2.0e6, 4.25e-3, 0.52e-3), (4.0e6, -8.5e-3, 1.32e-3)]},
+            "`table[1][1]`: dU_y of row 2 not a positive finite number, got -0.0085; expected 0 < dU_y < inf",
+        ),
+        (
+            {"table": [(2.0e6, 4.25e-3, math.nan)]},
+            "`table[0][2]`: dU_z of row 1 not a positive finite number, got nan; expected 0 < dU_z < inf",
+        ),
+        (
+            {"table": [(2.0e6, 4.25e-3, 0.0)]},
+            "`table[0][2]`: dU_z of row 1 not a positive finite number, got 0.0; expected 0 < dU_z < inf",
+        ),
+        (
+            {"table": [(2.0e6, 4.25e-3, 0.52e-3), (None, 8.5e-3, 1.32e-3)]},
+            "`table[1][0]`: M_k of row 2 not a positive finite number, got None; expected 0 < M_k < inf",
+        ),
+        (
+            {"table": [(2.0e6, 4.25e-3, 0.52e-3), (4.0e6, 8.5e-3, 1.945)]},
+            "`table[1][2]`: dU_z of row 2 not smaller than the flange radius, got 1.945; expected 0 < dU_z < 1.945",
+        ),
+        (
+            {"table": [(2.0e6, 4.25e-3, 0.52e-3), (2.0e6, 8.5e-3, 1.32e-3)]},
+            (
+                "`table[1][0]`: M_k of row 2 not greater than M_k of row 1, got 2000000.0; "
+                "expected M_k > 2000000.0 (M_k strictly increasing)"
+            ),
+        ),
+        (
+            {"table": [(2.0e6, 4.25e-3, 0.52e-3), (4.0e6, 8.5e-3, 1.32e-3), (np.float64(3.0e6), 9e-3, 2e-3)]},
+            (
+                "`table[2][0]`: M_k of row 3 not greater than M_k of row 2, got 3000000.0; "
+                "expected M_k > 4000000.0 (M_k strictly increasing)"
+            ),
+        ),
+    ],
+)
+def test_bad_input_message(kwargs: dict, message: str) -> None:
+    with pytest.raises(InputError) as info:
+        equivalent_pedestal(**kwargs)
+    assert str(info.value) == message
+
+
+def test_bad_l10_is_rejected() -> None:
+    with pytest.raises(InputError, match=r"^`table\[0\]`: l\(1,0\) \[m\] = height - dU_y / tan\(phi_k\) of row 1 "):
+        equivalent_pedestal([(2.0e6, 1.0, 0.52e-3)])
+
+
+def test_every_problem_is_reported() -> None:
+    table = [(2.0e6, 4.25e-3, 0.52e-3), (1.0e6, -1.0, 0.52e-3), (3.0e6, 8.5e-3, 5.0)]
+    with pytest.raises(InputError) as info:
+        equivalent_pedestal(table, height=-1.0)
+    assert str(info.value).splitlines() == [
+        "4 problems in the input:",
+        "  `height`: not a positive finite length in m, got -1.0; expected 0 < height < inf",
+        "  `table[1][1]`: dU_y of row 2 not a positive finite number, got -1.0; expected 0 < dU_y < inf",
+        (
+            "  `table[1][0]`: M_k of row 2 not greater than M_k of row 1, got 1000000.0; "
+            "expected M_k > 2000000.0 (M_k strictly increasing)"
+        ),
+        "  `table[2][2]`: dU_z of row 3 not smaller than the flange radius, got 5.0; expected 0 < dU_z < 1.945",
+    ]
+
+
+def test_input_error_is_a_value_error() -> None:
+    with pytest.raises(ValueError):
+        equivalent_pedestal(height=0.0)
+
+
+def test_law_rejects_negative_and_non_scalar_angles(law: EquivalentPedestalLaw) -> None:
+    for f in (law.moment, law.l10, law.stiffness):
+        with pytest.raises(InputError) as info:
+            f(-0.001)
+        assert str(info.value) == "`phi`: negative bending angle magnitude, got -0.001; expected phi >= 0 (rad)"
+        with pytest.raises(InputError, match=r"^`phi`: not a real scalar angle, got "):
+            f(np.array([0.001, 0.002]))
+        with pytest.raises(InputError, match=r"^`phi`: not a real scalar angle, got '0.1'"):
+            f("0.1")
+
+
+def test_law_rejects_bad_rows(rows: list[EquivalentRow]) -> None:
+    with pytest.raises(InputError) as info:
+        equivalent_law([])
+    assert str(info.value) == "`rows`: no equivalent rows, got []; expected at least one EquivalentRow"
+    with pytest.raises(InputError, match=r"^`rows\[1\]`: not an EquivalentRow, got \(1, 2, 3\)"):
+        equivalent_law([rows[0], (1, 2, 3)])  # type: ignore[list-item]
+    # dU_z not increasing although M_k is: the angles are not increasing
+    swapped = equivalent_pedestal([(2.0e6, 4.25e-3, 1.32e-3), (4.0e6, 8.5e-3, 0.52e-3)])
+    with pytest.raises(InputError) as info:
+        equivalent_law(swapped)
+    assert str(info.value) == (
+        f"`rows[1].phi`: angle of row 2 not greater than that of row 1 (dU_z not increasing), "
+        f"got {swapped[1].phi!r}; expected > {swapped[0].phi!r} (strictly increasing)"
+    )
+
+
+def test_law_validates_itself() -> None:
+    with pytest.raises(InputError, match=r"^`phi_knots\[1\]`: not greater than phi_knots\[0\]"):
+        EquivalentPedestalLaw(phi_knots=(0.002, 0.001), moment_knots=(1.0, 2.0), l10_knots=(20.0, 21.0))
+    with pytest.raises(InputError, match=r"`moment_knots\[0\]`: not a positive finite number, got -1.0"):
+        EquivalentPedestalLaw(phi_knots=(0.001,), moment_knots=(-1.0,), l10_knots=(20.0,))
+    with pytest.raises(InputError, match=r"^`moment_knots, l10_knots`: lengths differ"):
+        EquivalentPedestalLaw(phi_knots=(0.001, 0.002), moment_knots=(1.0,), l10_knots=(20.0, 21.0))
+    with pytest.raises(InputError, match=r"^`phi_knots`: no knots"):
+        EquivalentPedestalLaw(phi_knots=(), moment_knots=(), l10_knots=())
