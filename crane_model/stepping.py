@@ -230,7 +230,7 @@ def outputs(K, W, run, t, y, cmds, cfg, h, out):
         out[O_LOAD_X + k] = y[ns + k]
         out[O_LOAD_VX + k] = y[nq + ns + k]
     out[O_LOAD_AZ] = qdd[ns + 2]
-    out[O_ON_DECK] = 1.0 if (has_crane and W.scal[C_PENETRATION] > 0.0) else 0.0
+    out[O_ON_DECK] = 1.0 if (has_crane and W.scal[C_DECK_FORCE] > 0.0) else 0.0  # the deck carries it
     out[O_LUFF_FORCE] = W.scal[C_LUFF_TENSION] if has_crane else 0.0
     out[O_SLEW] = y[ns + 4]
     i_psi = int(cfg[G_I_PSI])

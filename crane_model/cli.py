@@ -1,0 +1,306 @@
+"""The ``crane-sim`` command (shared/interfaces.md, "Command line").
+
+A thin layer: argument parsing, a progress bar, files and a summary.  The
+physics is in the core, the plots and CSV in :mod:`crane_model.report`, the
+benchmark in :mod:`crane_model.bench`.  Errors the core raises on purpose
+(:class:`crane_model.CraneError`) are printed as ``crane-sim: error: <message>``
+and end the command with exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from pathlib import Path
+from typing import Any, TextIO
+
+import numpy as np
+
+from . import __version__
+from . import bench as B
+from .compile import compile_model
+from .errors import CraneError, StepError
+from .report import plot_history, write_csv
+from .scenarios import SCENARIOS, run_scenario
+from .simulate import MODEL_PARAMETERS
+from .spec import load_spec
+
+PROG = "crane-sim"
+EXIT_ERROR = 2
+NOT_YET = ("paper", "build-fmu", "node", "replay")
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _error(message: str) -> int:
+    print(f"{PROG}: error: {message}", file=sys.stderr)
+    return EXIT_ERROR
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
+    return value
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be 1 or more, got {text!r}")
+    return value
+
+
+def _assignment(text: str) -> tuple[str, Any]:
+    """``NAME=VALUE`` -> ``(name, value)``; the value is a float when it parses as one, else a string."""
+    name, sep, raw = text.partition("=")
+    name = name.strip()
+    if not sep or not name:
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
+    try:
+        value: Any = float(raw)
+    except ValueError:
+        value = raw
+    return name, value
+
+
+class Progress:
+    """Text progress bar on a stream: simulated time / total, wall time, real-time factor.
+
+    On a terminal it redraws one line in place (``\\r``) about ten times a second;
+    otherwise (a log file, a pipe) it writes a new line at most once a second of
+    wall time, plus the final state.
+    """
+
+    WIDTH = 30
+
+    def __init__(self, total: float, stream: TextIO | None = None):
+        self.total = total
+        self.stream = sys.stderr if stream is None else stream
+        isatty = getattr(self.stream, "isatty", None)
+        self.tty = bool(isatty and isatty())
+        self.interval = 0.1 if self.tty else 1.0
+        self.start = time.perf_counter()
+        self._last = -math.inf
+        self._drawn = False
+        self._last_t = 0.0
+
+    def elapsed(self) -> float:
+        return time.perf_counter() - self.start
+
+    def __call__(self, t_sim: float) -> None:
+        self._last_t = t_sim
+        now = time.perf_counter()
+        if now - self._last < self.interval and t_sim < self.total:
+            return
+        self._last = now
+        self._draw(t_sim, now - self.start)
+
+    def _draw(self, t_sim: float, wall: float) -> None:
+        frac = min(1.0, max(0.0, t_sim / self.total)) if self.total > 0 else 1.0
+        filled = round(frac * self.WIDTH)
+        bar = "#" * filled + "." * (self.WIDTH - filled)
+        rtf = t_sim / wall if wall > 0 else math.inf
+        text = (f"[{bar}] {t_sim:7.2f} / {self.total:.2f} s simulated  {frac:4.0%}  "
+                f"wall {wall:6.1f} s  real-time factor {rtf:6.1f}")
+        if self.tty:
+            self.stream.write("\r" + text)
+        else:
+            self.stream.write(text + "\n")
+        self.stream.flush()
+        self._drawn = True
+
+    def finish(self) -> None:
+        """End the bar's line (on a terminal) so the next output starts on a new one."""
+        if self.tty and self._drawn:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def _lift_off_time(history: dict[str, np.ndarray]) -> float | None:
+    """Time of the first row where ``load_on_deck`` goes from 1 to 0 (None if it never does)."""
+    on = np.asarray(history["load_on_deck"]) >= 0.5
+    leaves = np.nonzero(on[:-1] & ~on[1:])[0]
+    return float(history["time"][leaves[0] + 1]) if leaves.size else None
+
+
+def _write_results(history: dict[str, np.ndarray], out_dir: Path, label: str) -> list[Path]:
+    """Write everything ``run`` produces for one history; returns the paths."""
+    paths = [write_csv(history, out_dir / "results.csv")]
+    # results.mcap goes here once the MCAP writer exists (interfaces.md, "MCAP logs"):
+    # it takes its topics from the signal table and is written without rclpy.
+    # Until then no .mcap file is written at all.
+    paths += plot_history({label: history}, out_dir)
+    return paths
+
+
+def _summary(history: dict[str, np.ndarray], label: str, scenario: str, wall: float) -> str:
+    t = history["time"]
+    simulated = float(t[-1] - t[0])
+    eta = np.asarray(history["dynamic_coefficient"])
+    i_peak = int(np.nanargmax(eta))
+    lift = _lift_off_time(history)
+    if lift is not None:
+        lift_text = f"t = {lift:.3f} s"
+    elif history["load_on_deck"][0] >= 0.5:
+        lift_text = "not within the run (the load stays on the deck)"
+    else:
+        lift_text = "n/a (the load does not start on the deck)"
+    rtf = simulated / wall if wall > 0 else math.inf
+    return "\n".join([
+        f"{label}, scenario {scenario}: {simulated:g} s simulated",
+        f"  peak dynamic coefficient eta: {eta[i_peak]:.4f} at t = {t[i_peak]:.3f} s",
+        f"  lift-off (load_on_deck goes to 0): {lift_text}",
+        f"  final load z: {history['load_z'][-1]:.4f} m",
+        f"  wall time: {wall:.2f} s (static state, stability check and integration), real-time factor {rtf:.1f}",
+    ])
+
+
+# --------------------------------------------------------------------------- commands
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    overrides = dict(args.set or [])
+    fixed = sorted(set(overrides) & set(MODEL_PARAMETERS))
+    if fixed:
+        option = {"spec_file": "--spec", "discretization": "--discretization", "pedestal_model": "--pedestal-model"}
+        return _error(f"`{fixed[0]}`: fixed when the model is compiled, got --set {fixed[0]}=...; "
+                      f"expected the option {option[fixed[0]]}")
+    out_dir = Path(args.out)
+    try:
+        spec = load_spec(args.spec)
+        model = compile_model(spec, args.discretization, pedestal_model=args.pedestal_model)
+        if args.scenario not in SCENARIOS:
+            run_scenario(model, args.scenario)  # raises the core's InputError naming the scenarios
+        total = SCENARIOS[args.scenario].t_end if args.t_end is None else args.t_end
+        print(f"{PROG}: {model.name} ({model.nq} coordinates), scenario {args.scenario}: static state and "
+              f"stability check (the first run on a machine also compiles the model code, ~30 s)",
+              file=sys.stderr)
+        progress = None if args.no_progress else Progress(total)
+        start = time.perf_counter()
+        try:
+            history = run_scenario(model, args.scenario, t_end=args.t_end, output_step=args.output_step,
+                                   progress=progress, **overrides)
+        finally:
+            if progress is not None:
+                progress.finish()
+        wall = time.perf_counter() - start
+    except StepError as err:
+        if err.history is not None and len(err.history["time"]) > 0:
+            try:
+                paths = _write_results(err.history, out_dir, model.name)
+            except OSError as io_err:
+                print(f"{PROG}: could not write the partial results: {io_err}", file=sys.stderr)
+            else:
+                print(f"{PROG}: partial results up to t = {err.history['time'][-1]:.6g} s written to "
+                      f"{', '.join(str(p) for p in paths)}", file=sys.stderr)
+        return _error(str(err))
+    except CraneError as err:
+        return _error(str(err))
+
+    try:
+        paths = _write_results(history, out_dir, model.name)
+    except OSError as err:
+        return _error(f"cannot write the results to {str(out_dir)!r}: {err}")
+    print(_summary(history, model.name, args.scenario, wall))
+    print("  wrote: " + ", ".join(str(p) for p in paths))
+    print("  results.mcap: not written (the MCAP writer is not implemented yet)")
+    return 0
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    cases = [c.strip() for c in args.cases.split(",") if c.strip()]
+    if not cases:
+        return _error(f"`cases`: no case given, got {args.cases!r}; expected e.g. K0W0J0,K1W1J1,K3W3J3")
+    try:
+        rows = B.run_core_bench(cases, args.t_end, args.repeat,
+                                log=lambda msg: print(f"{PROG}: bench: {msg}", file=sys.stderr))
+    except CraneError as err:
+        return _error(str(err))
+    print(f"scenario {B.SCENARIO}, {args.t_end:g} s simulated; median of {args.repeat} timed run(s) after one "
+          f"warm-up; a run is one whole run_scenario call (statics, stability check, RK4, outputs every 0.01 s)")
+    print(B.format_table(rows), end="")
+    return 0
+
+
+def cmd_not_yet(args: argparse.Namespace) -> int:
+    return _error(f"`{args.command}` is not available yet (see the issue tracker)")
+
+
+# --------------------------------------------------------------------------- parser
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog=PROG, description="Offshore pedestal crane simulator (MRFEM).",
+    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    run = sub.add_parser("run", help="run a scenario; write results.csv and PNG plots",
+                         description="Run a scenario; write DIR/results.csv (time, then every output) and PNG plots.")
+    run.add_argument("--spec", metavar="FILE", default=None,
+                     help="crane spec TOML merged over the built-in reference crane (default: the reference crane)")
+    run.add_argument("--discretization", default="K3W3J3", metavar="KxWyJz",
+                     help="sdes in pedestal, frame, boom; 0 = rigid (default: %(default)s)")
+    run.add_argument("--pedestal-model", default="rfem", metavar="{rfem,equivalent}",
+                     help="classical RFEM pedestal or the section-4 equivalent one (default: %(default)s)")
+    run.add_argument("--scenario", default="paper_section3",
+                     help=f"one of: {', '.join(SCENARIOS)} (default: %(default)s)")
+    run.add_argument("--t-end", type=_positive_float, default=None, metavar="S",
+                     help="simulated duration in s (default: the scenario's)")
+    run.add_argument("--output-step", type=_positive_float, default=0.01, metavar="S",
+                     help="interval of the recorded rows in s (default: %(default)s)")
+    run.add_argument("--out", default="out", metavar="DIR", help="output directory (default: %(default)s)")
+    run.add_argument("--set", action="append", type=_assignment, metavar="NAME=VALUE",
+                     help="a simulation parameter of the signal table, e.g. --set load_mass=8000 (repeatable)")
+    run.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    run.set_defaults(func=cmd_run)
+
+    bench = sub.add_parser("bench", help="core speed benchmarks (BENCHMARKS.md)",
+                           description="Time the paper's section-3 lift per discretization: one warm-up run, "
+                                       "then REPEAT timed runs; report the median and the real-time factor.")
+    bench.add_argument("--repeat", type=_positive_int, default=5, help="timed runs per case (default: %(default)s)")
+    bench.add_argument("--t-end", type=_positive_float, default=40.0, metavar="S",
+                       help="simulated duration per run in s (default: %(default)s)")
+    bench.add_argument("--cases", default=",".join(B.DEFAULT_CASES), metavar="LIST",
+                       help="comma-separated discretizations (default: %(default)s)")
+    bench.set_defaults(func=cmd_bench)
+
+    helps = {
+        "paper": "reproduce the paper's section 3 and 4 cases (not available yet)",
+        "build-fmu": "write OffshoreCrane.fmu, FMI 2.0 co-simulation (not available yet)",
+        "node": "start the ROS 2 node (not available yet)",
+        "replay": "replay an MCAP log (not available yet)",
+    }
+    for name in NOT_YET:
+        stub = sub.add_parser(name, help=helps[name], description=helps[name])
+        stub.set_defaults(func=cmd_not_yet)  # its arguments are accepted unread (see main)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``crane-sim``; returns the exit status (0 ok, 2 error)."""
+    parser = build_parser()
+    try:
+        args, extra = parser.parse_known_args(argv)
+        if extra and args.command not in NOT_YET:
+            parser.error(f"unrecognized arguments: {' '.join(extra)}")
+    except SystemExit as exc:  # --help, --version or a usage error: argparse has printed it
+        if exc.code is None:
+            return 0
+        return exc.code if isinstance(exc.code, int) else EXIT_ERROR
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

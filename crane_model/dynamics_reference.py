@@ -1,0 +1,247 @@
+"""Reference equations of motion: the paper's trace formulas, literally.
+
+For every rigid element with transformation T = 0T(t) * T-bar(q) (eq. 9) and
+pseudo-inertia matrix H:
+
+    a_kj = tr(T_k H T_j^T)                                          (eq. 9)
+    e_k  = tr(T_k H [0T (sum_jl T-bar_jl z'_j z'_l + T-bar_s s'')
+                     + 2 0T' T-bar' + 0T'' T-bar]^T)                 (eq. 9, base terms)
+    g_k  = m g theta_3 T_k r_C                                      (eq. 11)
+
+with the prescribed slew angle s among the coordinates z of the chain, plus
+the sde terms (eqs. 14, 17), the ropes (eqs. 25-27) through the points'
+derivatives T_k r, and the load (eqs. 28-30).  Slow (pure numpy, 4x4
+products) and written for readability: it checks the compiled form.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import dynamics as D
+from . import model as M
+from .forces import contact_force, motor_torque, rope_tension
+from .kinematics import harmonic_motion, input_motion
+from .model import CraneModel
+from .stepping import N_DRV  # noqa: F401  (drv layout shared with the fast form)
+
+THETA3 = np.array([0.0, 0.0, 1.0, 0.0])
+
+
+def skew4(axis) -> np.ndarray:
+    """Omega matrix: d Rot(a, q)/dq = Rot(a, q) Omega (4x4 homogeneous)."""
+    x, y, z = axis
+    out = np.zeros((4, 4))
+    out[:3, :3] = [[0, -z, y], [z, 0, -x], [-y, x, 0]]
+    return out
+
+
+def rot4(axis, angle) -> np.ndarray:
+    a = np.asarray(axis, dtype=float)
+    k = skew4(a)[:3, :3]
+    out = np.eye(4)
+    out[:3, :3] = np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * (k @ k)
+    return out
+
+
+def trans4(offset) -> np.ndarray:
+    out = np.eye(4)
+    out[:3, 3] = offset
+    return out
+
+
+def pseudo_inertia(mass: float, com, central) -> np.ndarray:
+    """H = integral of r r^T dm over the element, in its own frame (4x4)."""
+    c = np.asarray(com, dtype=float)
+    inertia_origin = np.reshape(central, (3, 3)) + mass * (c @ c * np.eye(3) - np.outer(c, c))
+    H = np.zeros((4, 4))
+    H[:3, :3] = 0.5 * np.trace(inertia_origin) * np.eye(3) - inertia_origin
+    H[:3, 3] = H[3, :3] = mass * c
+    H[3, 3] = mass
+    return H
+
+
+def euler_transform(eta, eta_d, eta_dd):
+    """0T, its first and second time derivatives for R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    axes = ((1.0, 0, 0), (0, 1.0, 0), (0, 0, 1.0))
+    # factors in application order: Rz(yaw), Ry(pitch), Rx(roll)
+    order = (5, 4, 3)
+    factors = [rot4(axes[i - 3], eta[i]) for i in order]
+
+    def product(d1=None, d2=None):
+        out = np.eye(4)
+        for k, f in enumerate(factors):
+            m = f
+            if k == d1:
+                m = m @ skew4(axes[order[k] - 3])
+            if k == d2:
+                m = m @ skew4(axes[order[k] - 3])
+            out = out @ m
+        return out
+
+    T = product()
+    T[:3, 3] = eta[:3]
+    Td = np.zeros((4, 4))
+    Tdd = np.zeros((4, 4))
+    for a in range(3):
+        Td += product(a) * eta_d[order[a]]
+        Tdd += product(a) * eta_dd[order[a]]
+        for b in range(3):
+            Tdd += product(a, b) * eta_d[order[a]] * eta_d[order[b]]
+    Td[:3, 3] = eta_d[:3]
+    Tdd[:3, 3] = eta_dd[:3]
+    Td[3, :] = Tdd[3, :] = 0.0
+    return T, Td, Tdd
+
+
+class _Element:
+    """Chain factors of one element and its derivative matrices T-bar_j, T-bar_jl."""
+
+    def __init__(self, model: CraneModel, index: int, q: np.ndarray, offsets):
+        chain = []
+        b = index
+        while b >= 0:
+            chain.append(b)
+            b = model.bodies[b].parent
+        self.factors: list[tuple[np.ndarray, int, tuple]] = []  # (matrix, coordinate or -1, axis)
+        for b in reversed(chain):
+            body = model.bodies[b]
+            self.factors.append((trans4(offsets[b]), -1, ()))
+            for axis, c in body.rotations:
+                self.factors.append((rot4(axis, q[c]), c, axis))
+        self.coords = [c for _, c, _ in self.factors if c >= 0]
+
+    def product(self, d1: int = -1, d2: int = -1) -> np.ndarray:
+        out = np.eye(4)
+        for m, c, axis in self.factors:
+            if c >= 0 and c == d1:
+                m = m @ skew4(axis)
+            if c >= 0 and c == d2:
+                m = m @ skew4(axis)
+            out = out @ m
+        return out
+
+
+def reference_mass_and_rhs(model: CraneModel, run: D.RunData, t: float, y: np.ndarray, drv: np.ndarray,
+                           workspace: D.Workspace | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """A (structure block) and F (all coordinates) of eq. (32) from the trace formulas.
+
+    ``workspace`` supplies the equivalent pedestal's current lengths and
+    stiffnesses (as set by ``dynamics.update_equivalent_pedestal``), if any.
+    """
+    k = model.kernel
+    ns, nq = model.n_struct, model.nq
+    q, qd = y[:nq], y[nq:]
+    qdd_prescribed = np.zeros(nq)
+    qdd_prescribed[model.i_slew] = drv[D.D_ACC_SLEW]
+    offsets = workspace.offset if workspace is not None else k.body_offset
+    masses = workspace.mass if workspace is not None else k.body_mass
+    coms = workspace.com if workspace is not None else k.body_com
+    inertias = workspace.inertia if workspace is not None else k.body_inertia
+    stiffness = workspace.stiffness if workspace is not None else k.sde_stiffness
+    damping = workspace.damping if workspace is not None else k.sde_damping
+    points_local = workspace.point_local if workspace is not None else k.point_local
+    g = k.par[M.P_GRAVITY]
+
+    eta = np.zeros((3, 6))
+    mode = int(run.sim[D.S_BASE_MODE])
+    if mode == D.BASE_HARMONIC:
+        harmonic_motion(run.base_harmonics, t, eta[0], eta[1], eta[2])
+    elif mode == D.BASE_INPUT:
+        input_motion(run.base_in, t, eta[0], eta[1], eta[2])
+    T0, T0d, T0dd = euler_transform(*eta)
+
+    A = np.zeros((ns, ns))
+    F = np.zeros(nq)
+    elements = [_Element(model, b, q, offsets) for b in range(len(model.bodies))]
+    for b, el in enumerate(elements):
+        if not any(c < ns for c in el.coords):
+            continue  # rfe (1,0) and elements fixed to the base: no coordinates (section 2.1)
+        H = pseudo_inertia(masses[b], coms[b], inertias[b])
+        Tbar = el.product()
+        Tbar_j = {c: el.product(c) for c in el.coords}
+        Tbar_dot = sum(Tbar_j[c] * qd[c] for c in el.coords)
+        T_k = {c: T0 @ Tbar_j[c] for c in el.coords if c < ns}
+        inner = sum(el.product(j, l) * qd[j] * qd[l] for j in el.coords for l in el.coords)
+        inner = inner + sum(Tbar_j[c] * qdd_prescribed[c] for c in el.coords if c >= ns)
+        rest = T0 @ inner + 2.0 * T0d @ Tbar_dot + T0dd @ Tbar
+        rc = np.append(coms[b], 1.0)
+        for kk, Tk in T_k.items():
+            F[kk] -= np.trace(Tk @ H @ rest.T)  # e_k
+            F[kk] -= masses[b] * g * THETA3 @ Tk @ rc  # g_k, eq. (11)
+            for jj, Tj in T_k.items():
+                A[kk, jj] += np.trace(Tk @ H @ Tj.T)
+    for c in range(ns):
+        F[c] -= stiffness[c] * q[c] + damping[c] * qd[c]  # eqs. (14), (17)
+    if model.structure != "crane":
+        return A, F
+
+    # --- attachment points: p = T r, dp/dq_k = T_k r, p' = T' r
+    def point(index):
+        el = elements[k.point_body[index]]
+        r = np.append(points_local[index], 1.0)
+        Tbar = el.product()
+        Tbar_j = {c: el.product(c) for c in el.coords}
+        T_dot = T0d @ Tbar + T0 @ sum((Tbar_j[c] * qd[c] for c in el.coords), np.zeros((4, 4)))
+        jac = np.zeros((3, ns))
+        for c, Tb in Tbar_j.items():
+            if c < ns:
+                jac[:, c] = (T0 @ Tb @ r)[:3]
+        return (T0 @ Tbar @ r)[:3], (T_dot @ r)[:3], jac
+
+    drum, apex, head = (point(i) for i in (M.POINT_DRUM, M.POINT_APEX, M.POINT_HEAD))
+    il = model.i_load
+    hook, hook_v = q[il : il + 3], qd[il : il + 3]
+    n = k.par[M.P_REEVING]
+    r6 = k.par[M.P_DRUM_RADIUS]
+
+    def segment(a, b):
+        d = b[0] - a[0]
+        length = np.linalg.norm(d)
+        u = d / length
+        return length, u @ (b[1] - a[1]), u @ (b[2] - a[2])
+
+    hook_point = (hook, hook_v, np.zeros((3, ns)))
+    l1, r1, j1 = segment(drum, apex)
+    l2, r2, j2 = segment(apex, head)
+    l3, r3, j3 = segment(head, hook_point)
+    u3 = (hook - head[0]) / l3
+    unstretched = run.sim[D.S_HOIST_L0] - q[model.i_drum] * r6
+    c6 = k.par[M.P_HOIST_EF] / unstretched  # eq. (27)
+    elong = l1 + l2 + n * l3 - unstretched
+    tension = rope_tension(elong, r1 + r2 + n * r3 + qd[model.i_drum] * r6, c6, k.par[M.P_HOIST_DAMPING_TIME] * c6)
+    F[:ns] -= tension * (j1 + j2 + n * j3)
+    F[il : il + 3] -= tension * n * u3
+    F[il + 2] -= run.sim[D.S_LOAD_MASS] * g  # eq. (30)
+    F[model.i_drum] -= tension * r6
+
+    luff_len = run.sim[D.S_LUFF_L0] - q[model.i_luff]
+    kl = k.par[M.P_LUFF_STIFFNESS]
+    ll, rl, jl = segment(apex, head)
+    luff_tension = rope_tension(ll - luff_len, rl + qd[model.i_luff], kl, k.par[M.P_LUFF_DAMPING_TIME] * kl)
+    F[:ns] -= luff_tension * jl
+
+    # deck contact: depth of the load below the deck plane
+    deck_eta = np.zeros((3, 6))
+    harmonic_motion(run.deck_harmonics, t, deck_eta[0], deck_eta[1], deck_eta[2])
+    TD, TDd, _ = euler_transform(*deck_eta)
+    origin = np.array([run.sim[D.S_DECK_X], run.sim[D.S_DECK_Y], run.sim[D.S_DECK_Z]])
+    TD[:3, 3] += origin
+    normal = TD[:3, 2]
+    pen = -normal @ (hook - TD[:3, 3])
+    if pen > 0:
+        # deck point velocity: TD' TD^-1 applied to the load's position
+        deck_point_v = (TDd @ np.linalg.inv(TD) @ np.append(hook, 1.0))[:3]
+        rel = hook_v - deck_point_v
+        vn = normal @ rel
+        fn = contact_force(pen, -vn, k.par[M.P_DECK_STIFFNESS], k.par[M.P_DECK_DAMPING])
+        F[il : il + 3] += fn * normal - k.par[M.P_DECK_FRICTION] * (rel - vn * normal)
+
+    if drv[D.D_MOTOR_ON] > 0:
+        F[model.i_drum] += motor_torque(qd[model.i_drum], drv[D.D_MOTOR_W0], drv[D.D_MOTOR_SLOPE],
+                                        drv[D.D_MOTOR_LO], drv[D.D_MOTOR_HI])
+    else:
+        F[model.i_drum] += drv[D.D_BRAKE_TORQUE]
+    return A, F

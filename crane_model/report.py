@@ -1,0 +1,128 @@
+"""Results on disk: the CSV writer, the plots of the paper's Figs. 7-8 and the signal table in Markdown.
+
+Every column name, unit and description comes from the signal table
+(:mod:`crane_model.signals`); nothing here knows a signal the table does not.
+
+``history`` is what :func:`crane_model.run_scenario` returns: ``{"time": array,
+<output name>: array, ...}``, all of the same length.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+
+import numpy as np
+
+from .signals import BY_NAME, OUTPUT_NAMES, Signal
+
+__all__ = ["CSV_COLUMNS", "PLOTS", "plot_history", "signal_table_markdown", "write_csv"]
+
+CSV_COLUMNS: tuple[str, ...] = ("time", *OUTPUT_NAMES)
+
+# One PNG per entry: (file stem, output name, axis label, scale factor applied to the values).
+PLOTS: tuple[tuple[str, str, str, float], ...] = (
+    ("load_z", "load_z", "load z [m]", 1.0),
+    ("load_az", "load_az", r"load $\ddot{z}$ [m/s$^2$]", 1.0),
+    ("hoist_rope_force", "hoist_rope_force", "hoist rope force $S_L$ [kN]", 1e-3),
+    ("dynamic_coefficient", "dynamic_coefficient", r"dynamic coefficient $\eta$ [-]", 1.0),
+)
+DPI = 150
+
+
+def _columns(history: Mapping[str, np.ndarray], names: Iterable[str]) -> list[np.ndarray]:
+    missing = [name for name in names if name not in history]
+    if missing:
+        raise KeyError(f"history lacks the column(s) {', '.join(missing)}; expected time and every output")
+    cols = [np.asarray(history[name], dtype=float).ravel() for name in names]
+    lengths = {len(c) for c in cols}
+    if len(lengths) != 1:
+        raise ValueError(f"history columns differ in length: {sorted(lengths)}")
+    return cols
+
+
+def write_csv(history: Mapping[str, np.ndarray], path: str | os.PathLike) -> Path:
+    """Write ``history`` as CSV: header ``time`` then the outputs in signal-table order, values ``%.10g``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    data = np.column_stack(_columns(history, CSV_COLUMNS))
+    np.savetxt(path, data, fmt="%.10g", delimiter=",", header=",".join(CSV_COLUMNS), comments="")
+    return path
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only, never a display
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _draw(ax, histories: Mapping[str, Mapping[str, np.ndarray]], name: str, label: str, scale: float) -> None:
+    for case, hist in histories.items():
+        time, values = _columns(hist, ("time", name))
+        ax.plot(time, values * scale, label=case, linewidth=1.2)
+    ax.set_ylabel(label)
+    ax.grid(True, alpha=0.4)
+
+
+def _legend(ax, histories: Mapping) -> None:
+    if histories:
+        ax.legend(loc="best", fontsize="small")
+
+
+def plot_history(
+    histories: Mapping[str, Mapping[str, np.ndarray]], out_dir: str | os.PathLike, prefix: str = ""
+) -> list[Path]:
+    """Plot one or more runs like the paper's Figs. 7-8; returns the written PNG paths.
+
+    ``histories`` maps a label (a case name such as ``K3W3J3``) to a history.
+    Writes ``<prefix>load_z.png``, ``<prefix>load_az.png``, ``<prefix>hoist_rope_force.png``,
+    ``<prefix>dynamic_coefficient.png`` and ``<prefix>overview.png`` (the four panels
+    stacked over a shared time axis) into ``out_dir``, at 150 dpi.
+    """
+    plt = _pyplot()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    written: list[Path] = []
+
+    for stem, name, label, scale in PLOTS:
+        fig, ax = plt.subplots(figsize=(8.0, 4.5), layout="constrained")
+        _draw(ax, histories, name, label, scale)
+        ax.set_xlabel("time [s]")
+        ax.set_title(BY_NAME[name].description, fontsize="medium")
+        _legend(ax, histories)
+        path = out / f"{prefix}{stem}.png"
+        fig.savefig(path, dpi=DPI)
+        plt.close(fig)
+        written.append(path)
+
+    fig, axes = plt.subplots(len(PLOTS), 1, figsize=(8.0, 10.0), sharex=True, layout="constrained")
+    for ax, (_stem, name, label, scale) in zip(axes, PLOTS):
+        _draw(ax, histories, name, label, scale)
+    axes[-1].set_xlabel("time [s]")
+    _legend(axes[0], histories)
+    fig.suptitle("load z, its second derivative, hoist rope force and dynamic coefficient")
+    path = out / f"{prefix}overview.png"
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    written.append(path)
+    return written
+
+
+def _cell(text: str) -> str:
+    return text.replace("|", r"\|")
+
+
+def signal_table_markdown(signals: Iterable[Signal]) -> str:
+    """A Markdown table (name, unit, meaning) of ``signals``, e.g. ``signals.OUTPUTS``.
+
+    The README's outputs table is this function's output pasted in; a test keeps them equal.
+    """
+    lines = ["| name | unit | meaning |", "|---|---|---|"]
+    for sig in signals:
+        unit = "bool" if sig.kind == "bool" else (sig.unit or "-")
+        lines.append(f"| `{sig.name}` | {_cell(unit)} | {_cell(sig.description)} |")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,58 @@
+"""RK4: order of convergence, stability limit, and the step check."""
+
+import math
+
+import numpy as np
+import pytest
+
+import crane_model as cm
+from crane_model.integrators import RK4, rk4_stability_limit, rk_step
+
+
+def _final_state(step, t_end=1.0):
+    model = cm.compile_model(cm.load_spec(), "K1W1J1")
+    sim = cm.Simulator(model, load_start="hanging", base_motion="paper_eq33", hoist_drive="kinematic",
+                       internal_step=step)
+    state = sim.get_state()
+    y = state.y.copy()
+    y[model.i_load] += 0.2  # a smooth free response: rope stays taut, no events
+    y[model.nq : model.nq + model.n_struct] += 1e-3
+    sim.set_state(cm.SimState(0.0, y, state.inputs, state.base_in))
+    sim.advance(t_end)
+    return sim.y
+
+
+def test_rk4_error_falls_sixteen_fold_when_the_step_is_halved():
+    reference = _final_state(1e-3 / 16)
+    e1 = np.abs(_final_state(2e-3) - reference).max()
+    e2 = np.abs(_final_state(1e-3) - reference).max()
+    assert 12.0 < e1 / e2 < 20.0
+
+
+def test_stability_limit_of_a_known_eigenvalue():
+    # real axis: |1 - z + z^2/2 - z^3/6 + z^4/24| = 1 at z = -2.7853
+    assert rk4_stability_limit(np.array([-1.0])) == pytest.approx(2.7853, rel=1e-4)
+    # imaginary axis: the limit is 2 sqrt(2)
+    assert rk4_stability_limit(np.array([10j, -10j])) == pytest.approx(2 * math.sqrt(2) / 10, rel=1e-6)
+    assert rk4_stability_limit(np.array([0.0, 1e-9])) == math.inf
+
+
+def test_generic_rk_step_matches_the_exponential():
+    y = rk_step(lambda t, y: -y, 0.0, np.array([1.0]), 0.1, RK4)
+    assert y[0] == pytest.approx(1 - 0.1 + 0.01 / 2 - 0.001 / 6 + 0.0001 / 24, rel=1e-15)
+
+
+def test_reference_estimate_of_the_stable_step():
+    """reference-crane.md estimates RK4 stable up to about 2.4 ms at K3W3J3."""
+    model = cm.compile_model(cm.load_spec(), "K3W3J3")
+    sim = cm.Simulator(model, load_start="deck", internal_step=0.0)
+    assert sim.stable_step == pytest.approx(2.4e-3, rel=0.1)
+    assert sim.internal_step == pytest.approx(0.8 * sim.stable_step)
+
+
+def test_too_large_a_step_is_refused_naming_the_largest_stable_step():
+    model = cm.compile_model(cm.load_spec(), "K5W5J5")
+    with pytest.raises(cm.InputError) as err:
+        cm.Simulator(model, internal_step=0.005)
+    msg = str(err.value)
+    assert "`internal_step`" in msg and "got 0.005" in msg and "expected at most 0.000" in msg
