@@ -56,7 +56,7 @@ def run_core_bench(
     spec = load_spec() if spec is None else spec
     models = [compile_model(spec, case) for case in cases]  # reject every bad name before timing anything
     rows = []
-    for case, model in zip(cases, models):
+    for case, model in zip(cases, models, strict=True):
         if log is not None:
             log(f"{case}: warming up (compiles on the first run of a process)")
         run_scenario(model, SCENARIO, t_end=t_end)
@@ -96,7 +96,7 @@ def format_table(rows: Iterable[dict[str, Any]]) -> str:
 
     def line(cells: Sequence[str]) -> str:
         first = cells[0].ljust(widths[0])
-        rest = [c.rjust(w) for c, w in zip(cells[1:], widths[1:])]
+        rest = [c.rjust(w) for c, w in zip(cells[1:], widths[1:], strict=True)]
         return "  ".join([first, *rest]).rstrip()
 
     out = [line(header), "  ".join("-" * w for w in widths)]

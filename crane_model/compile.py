@@ -104,7 +104,7 @@ def compile_model(
         elements, _ = divide_beam(ped.height, n_ped)
         starts = [e.start for e in elements]
         lengths = [e.length for e in elements]
-    for i, (start, length) in enumerate(zip(starts, lengths)):
+    for i, (start, length) in enumerate(zip(starts, lengths, strict=True)):
         mass, inertia = _tube_element(spec, length)
         rotations: tuple = ()
         if i > 0:

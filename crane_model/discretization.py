@@ -47,7 +47,7 @@ def parse_discretization(text: str | Discretization) -> Discretization:
             f"expected e.g. 'K3W3J3' with x, y, z whole numbers from 0 to {MAX_SDES}"
         )
     counts = [int(g) for g in match.groups()]
-    for label, count in zip(("pedestal (K)", "frame (W)", "boom (J)"), counts):
+    for label, count in zip(("pedestal (K)", "frame (W)", "boom (J)"), counts, strict=True):
         if count > MAX_SDES:
             raise InputError(
                 f"`discretization`: too many sdes in the {label}, got {count}; "
@@ -75,7 +75,7 @@ def divide_beam(length: float, n_sdes: int) -> tuple[list[BeamSegment], list[flo
     segment = length / n_sdes
     positions = [segment * (i + 0.5) for i in range(n_sdes)]
     bounds = [0.0, *positions, length]
-    elements = [BeamSegment(a, b - a) for a, b in zip(bounds[:-1], bounds[1:])]
+    elements = [BeamSegment(a, b - a) for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
     return elements, positions
 
 

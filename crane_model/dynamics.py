@@ -153,83 +153,91 @@ def make_workspace(kernel: M.KernelData) -> Workspace:
 @njit(cache=True, error_model="numpy")
 def moving_frames(K, W, run, t):
     """Crane base {A} (frame 0) and supply-vessel deck (frame 1) at time t."""
-    eta, eta_d, eta_dd = W.eta[0], W.eta[1], W.eta[2]
+    eta = W.eta
     mode = int(run.sim[S_BASE_MODE])
     if mode == BASE_INPUT:
-        input_motion(run.base_in, t, eta, eta_d, eta_dd)
+        input_motion(run.base_in, t, eta)
     elif mode == BASE_HARMONIC:
-        harmonic_motion(run.base_harmonics, t, eta, eta_d, eta_dd)
+        harmonic_motion(run.base_harmonics, t, eta)
     else:
         for i in range(6):
-            eta[i] = 0.0
-            eta_d[i] = 0.0
-            eta_dd[i] = 0.0
-    f = W.frames
-    W.Rrot[0, 0] = 0.0  # origin of {A}: the base's rest position, {0}'s origin
-    zero = W.scal[N_SCAL - 1 : N_SCAL]  # noqa: F841 (keeps the slice type stable)
-    origin = np.zeros(3)
-    euler_frame(eta, eta_d, eta_dd, origin, W.frame_R[0], f[0, 0], f[0, 2], f[0, 1], f[0, 3], f[0, 4])
-    harmonic_motion(run.deck_harmonics, t, eta, eta_d, eta_dd)
-    origin[0] = run.sim[S_DECK_X]
-    origin[1] = run.sim[S_DECK_Y]
-    origin[2] = run.sim[S_DECK_Z]
-    euler_frame(eta, eta_d, eta_dd, origin, W.frame_R[1], f[1, 0], f[1, 2], f[1, 1], f[1, 3], f[1, 4])
+            eta[0, i] = 0.0
+            eta[1, i] = 0.0
+            eta[2, i] = 0.0
+    euler_frame(eta, 0.0, 0.0, 0.0, W.frame_R, W.frames, 0)
+    harmonic_motion(run.deck_harmonics, t, eta)
+    euler_frame(eta, run.sim[S_DECK_X], run.sim[S_DECK_Y], run.sim[S_DECK_Z], W.frame_R, W.frames, 1)
 
 
 @njit(cache=True, error_model="numpy")
-def chain_kinematics(K, W, q, qd, drv, ns):
-    """Positions, velocities, Jacobians and q''=0 accelerations of every element."""
+def chain_kinematics(K, W, y, nq, drv, ns):
+    """Positions, velocities, Jacobians and q''=0 accelerations of every element.
+
+    Written with scalar locals and direct indexing: array views cost reference
+    counting in the innermost loop of the simulator.
+    """
     nb = K.body_parent.shape[0]
     f = W.frames
+    Rg = W.R
+    FR = W.frame_R
+    Jw = W.Jw
+    Jo = W.Jo
+    Rr = W.Rrot
     for b in range(nb):
         p = K.body_parent[b]
-        R = W.R[b]
+        ox, oy, oz = W.offset[b, 0], W.offset[b, 1], W.offset[b, 2]
         if p < 0:
-            Rp = W.frame_R[0]
-            pp, vp, wp, alp, ap = f[0, 0], f[0, 1], f[0, 2], f[0, 3], f[0, 4]
+            r00, r01, r02 = FR[0, 0, 0], FR[0, 0, 1], FR[0, 0, 2]
+            r10, r11, r12 = FR[0, 1, 0], FR[0, 1, 1], FR[0, 1, 2]
+            r20, r21, r22 = FR[0, 2, 0], FR[0, 2, 1], FR[0, 2, 2]
+            ppx, ppy, ppz = f[0, 0, 0], f[0, 0, 1], f[0, 0, 2]
+            vpx, vpy, vpz = f[0, 1, 0], f[0, 1, 1], f[0, 1, 2]
+            wx, wy, wz = f[0, 2, 0], f[0, 2, 1], f[0, 2, 2]
+            ax_, ay_, az_ = f[0, 3, 0], f[0, 3, 1], f[0, 3, 2]
+            apx, apy, apz = f[0, 4, 0], f[0, 4, 1], f[0, 4, 2]
         else:
-            Rp = W.R[p]
-            pp, vp, wp, alp, ap = W.pos[p], W.v[p], W.w[p], W.al[p], W.acc[p]
-        o = W.offset[b]
-        rx = Rp[0, 0] * o[0] + Rp[0, 1] * o[1] + Rp[0, 2] * o[2]
-        ry = Rp[1, 0] * o[0] + Rp[1, 1] * o[1] + Rp[1, 2] * o[2]
-        rz = Rp[2, 0] * o[0] + Rp[2, 1] * o[1] + Rp[2, 2] * o[2]
-        W.pos[b, 0] = pp[0] + rx
-        W.pos[b, 1] = pp[1] + ry
-        W.pos[b, 2] = pp[2] + rz
-        W.v[b, 0] = vp[0] + wp[1] * rz - wp[2] * ry
-        W.v[b, 1] = vp[1] + wp[2] * rx - wp[0] * rz
-        W.v[b, 2] = vp[2] + wp[0] * ry - wp[1] * rx
+            r00, r01, r02 = Rg[p, 0, 0], Rg[p, 0, 1], Rg[p, 0, 2]
+            r10, r11, r12 = Rg[p, 1, 0], Rg[p, 1, 1], Rg[p, 1, 2]
+            r20, r21, r22 = Rg[p, 2, 0], Rg[p, 2, 1], Rg[p, 2, 2]
+            ppx, ppy, ppz = W.pos[p, 0], W.pos[p, 1], W.pos[p, 2]
+            vpx, vpy, vpz = W.v[p, 0], W.v[p, 1], W.v[p, 2]
+            wx, wy, wz = W.w[p, 0], W.w[p, 1], W.w[p, 2]
+            ax_, ay_, az_ = W.al[p, 0], W.al[p, 1], W.al[p, 2]
+            apx, apy, apz = W.acc[p, 0], W.acc[p, 1], W.acc[p, 2]
+        rx = r00 * ox + r01 * oy + r02 * oz
+        ry = r10 * ox + r11 * oy + r12 * oz
+        rz = r20 * ox + r21 * oy + r22 * oz
+        W.pos[b, 0] = ppx + rx
+        W.pos[b, 1] = ppy + ry
+        W.pos[b, 2] = ppz + rz
+        W.v[b, 0] = vpx + wy * rz - wz * ry
+        W.v[b, 1] = vpy + wz * rx - wx * rz
+        W.v[b, 2] = vpz + wx * ry - wy * rx
         # a = a_p + alpha_p x r + w_p x (w_p x r)
-        cx = wp[1] * rz - wp[2] * ry
-        cy = wp[2] * rx - wp[0] * rz
-        cz = wp[0] * ry - wp[1] * rx
-        W.acc[b, 0] = ap[0] + alp[1] * rz - alp[2] * ry + wp[1] * cz - wp[2] * cy
-        W.acc[b, 1] = ap[1] + alp[2] * rx - alp[0] * rz + wp[2] * cx - wp[0] * cz
-        W.acc[b, 2] = ap[2] + alp[0] * ry - alp[1] * rx + wp[0] * cy - wp[1] * cx
+        cx = wy * rz - wz * ry
+        cy = wz * rx - wx * rz
+        cz = wx * ry - wy * rx
+        W.acc[b, 0] = apx + ay_ * rz - az_ * ry + wy * cz - wz * cy
+        W.acc[b, 1] = apy + az_ * rx - ax_ * rz + wz * cx - wx * cz
+        W.acc[b, 2] = apz + ax_ * ry - ay_ * rx + wx * cy - wy * cx
         # Jacobians inherited from the parent: Jo = Jo_p + Jw_p x r
         if p >= 0:
             for k in range(K.body_nchain[p]):
                 c = K.body_chain[p, k]
-                jx, jy, jz = W.Jw[p, 0, c], W.Jw[p, 1, c], W.Jw[p, 2, c]
-                W.Jw[b, 0, c] = jx
-                W.Jw[b, 1, c] = jy
-                W.Jw[b, 2, c] = jz
-                W.Jo[b, 0, c] = W.Jo[p, 0, c] + jy * rz - jz * ry
-                W.Jo[b, 1, c] = W.Jo[p, 1, c] + jz * rx - jx * rz
-                W.Jo[b, 2, c] = W.Jo[p, 2, c] + jx * ry - jy * rx
-        wx, wy, wz = wp[0], wp[1], wp[2]
-        ax_, ay_, az_ = alp[0], alp[1], alp[2]
-        for i in range(3):
-            for j in range(3):
-                R[i, j] = Rp[i, j]
+                jx, jy, jz = Jw[p, 0, c], Jw[p, 1, c], Jw[p, 2, c]
+                Jw[b, 0, c] = jx
+                Jw[b, 1, c] = jy
+                Jw[b, 2, c] = jz
+                Jo[b, 0, c] = Jo[p, 0, c] + jy * rz - jz * ry
+                Jo[b, 1, c] = Jo[p, 1, c] + jz * rx - jx * rz
+                Jo[b, 2, c] = Jo[p, 2, c] + jx * ry - jy * rx
         for k in range(K.body_nrot[b]):
-            a = K.body_axes[b, k]
+            a0, a1, a2 = K.body_axes[b, k, 0], K.body_axes[b, k, 1], K.body_axes[b, k, 2]
             c = K.body_coord[b, k]
-            ux = R[0, 0] * a[0] + R[0, 1] * a[1] + R[0, 2] * a[2]
-            uy = R[1, 0] * a[0] + R[1, 1] * a[1] + R[1, 2] * a[2]
-            uz = R[2, 0] * a[0] + R[2, 1] * a[1] + R[2, 2] * a[2]
-            rate = qd[c]
+            ux = r00 * a0 + r01 * a1 + r02 * a2
+            uy = r10 * a0 + r11 * a1 + r12 * a2
+            uz = r20 * a0 + r21 * a1 + r22 * a2
+            rate = y[nq + c]
             # alpha += w x u rate (+ u q'' for a prescribed coordinate)
             ax_ += (wy * uz - wz * uy) * rate
             ay_ += (wz * ux - wx * uz) * rate
@@ -238,23 +246,32 @@ def chain_kinematics(K, W, q, qd, drv, ns):
             wy += uy * rate
             wz += uz * rate
             if c < ns:
-                W.Jw[b, 0, c] = ux
-                W.Jw[b, 1, c] = uy
-                W.Jw[b, 2, c] = uz
-                W.Jo[b, 0, c] = 0.0
-                W.Jo[b, 1, c] = 0.0
-                W.Jo[b, 2, c] = 0.0
+                Jw[b, 0, c] = ux
+                Jw[b, 1, c] = uy
+                Jw[b, 2, c] = uz
+                Jo[b, 0, c] = 0.0
+                Jo[b, 1, c] = 0.0
+                Jo[b, 2, c] = 0.0
             else:  # the slew drive (eq. 31)
                 acc = drv[D_ACC_SLEW]
                 ax_ += ux * acc
                 ay_ += uy * acc
                 az_ += uz * acc
-            axis_rotation(a, q[c], W.Rrot)
+            axis_rotation(a0, a1, a2, y[c], Rr)
             # R = R @ Rrot
-            for i in range(3):
-                r0, r1, r2 = R[i, 0], R[i, 1], R[i, 2]
-                for j in range(3):
-                    R[i, j] = r0 * W.Rrot[0, j] + r1 * W.Rrot[1, j] + r2 * W.Rrot[2, j]
+            n00 = r00 * Rr[0, 0] + r01 * Rr[1, 0] + r02 * Rr[2, 0]
+            n01 = r00 * Rr[0, 1] + r01 * Rr[1, 1] + r02 * Rr[2, 1]
+            n02 = r00 * Rr[0, 2] + r01 * Rr[1, 2] + r02 * Rr[2, 2]
+            n10 = r10 * Rr[0, 0] + r11 * Rr[1, 0] + r12 * Rr[2, 0]
+            n11 = r10 * Rr[0, 1] + r11 * Rr[1, 1] + r12 * Rr[2, 1]
+            n12 = r10 * Rr[0, 2] + r11 * Rr[1, 2] + r12 * Rr[2, 2]
+            n20 = r20 * Rr[0, 0] + r21 * Rr[1, 0] + r22 * Rr[2, 0]
+            n21 = r20 * Rr[0, 1] + r21 * Rr[1, 1] + r22 * Rr[2, 1]
+            n22 = r20 * Rr[0, 2] + r21 * Rr[1, 2] + r22 * Rr[2, 2]
+            r00, r01, r02, r10, r11, r12, r20, r21, r22 = n00, n01, n02, n10, n11, n12, n20, n21, n22
+        Rg[b, 0, 0], Rg[b, 0, 1], Rg[b, 0, 2] = r00, r01, r02
+        Rg[b, 1, 0], Rg[b, 1, 1], Rg[b, 1, 2] = r10, r11, r12
+        Rg[b, 2, 0], Rg[b, 2, 1], Rg[b, 2, 2] = r20, r21, r22
         W.w[b, 0] = wx
         W.w[b, 1] = wy
         W.w[b, 2] = wz
@@ -277,46 +294,49 @@ def assemble_inertia(K, W, g, ns):
         n = K.body_nchain[b]
         if n == 0:
             continue
-        R = W.R[b]
+        R = W.R
         m = W.mass[b]
-        lc = W.com[b]
-        cx = R[0, 0] * lc[0] + R[0, 1] * lc[1] + R[0, 2] * lc[2]
-        cy = R[1, 0] * lc[0] + R[1, 1] * lc[1] + R[1, 2] * lc[2]
-        cz = R[2, 0] * lc[0] + R[2, 1] * lc[1] + R[2, 2] * lc[2]
+        l0, l1, l2 = W.com[b, 0], W.com[b, 1], W.com[b, 2]
+        cx = R[b, 0, 0] * l0 + R[b, 0, 1] * l1 + R[b, 0, 2] * l2
+        cy = R[b, 1, 0] * l0 + R[b, 1, 1] * l1 + R[b, 1, 2] * l2
+        cz = R[b, 2, 0] * l0 + R[b, 2, 1] * l1 + R[b, 2, 2] * l2
         # world inertia Iw = R I R^T
-        Ib = W.inertia[b]
+        Ib = W.inertia
         Iw00 = Iw01 = Iw02 = Iw11 = Iw12 = Iw22 = 0.0
         for i in range(3):
             for j in range(3):
-                t0 = R[0, i] * Ib[i, j]
-                t1 = R[1, i] * Ib[i, j]
-                t2 = R[2, i] * Ib[i, j]
-                Iw00 += t0 * R[0, j]
-                Iw01 += t0 * R[1, j]
-                Iw02 += t0 * R[2, j]
-                Iw11 += t1 * R[1, j]
-                Iw12 += t1 * R[2, j]
-                Iw22 += t2 * R[2, j]
-        w = W.w[b]
-        al = W.al[b]
-        a = W.acc[b]
+                ib = Ib[b, i, j]
+                if ib == 0.0:
+                    continue
+                t0 = R[b, 0, i] * ib
+                t1 = R[b, 1, i] * ib
+                t2 = R[b, 2, i] * ib
+                Iw00 += t0 * R[b, 0, j]
+                Iw01 += t0 * R[b, 1, j]
+                Iw02 += t0 * R[b, 2, j]
+                Iw11 += t1 * R[b, 1, j]
+                Iw12 += t1 * R[b, 2, j]
+                Iw22 += t2 * R[b, 2, j]
+        w0, w1, w2 = W.w[b, 0], W.w[b, 1], W.w[b, 2]
+        al0, al1, al2 = W.al[b, 0], W.al[b, 1], W.al[b, 2]
+        a0, a1, a2 = W.acc[b, 0], W.acc[b, 1], W.acc[b, 2]
         # centre-of-mass acceleration at q'' = 0: a + alpha x c + w x (w x c)
-        ux = w[1] * cz - w[2] * cy
-        uy = w[2] * cx - w[0] * cz
-        uz = w[0] * cy - w[1] * cx
-        acx = a[0] + al[1] * cz - al[2] * cy + w[1] * uz - w[2] * uy
-        acy = a[1] + al[2] * cx - al[0] * cz + w[2] * ux - w[0] * uz
-        acz = a[2] + al[0] * cy - al[1] * cx + w[0] * uy - w[1] * ux
+        ux = w1 * cz - w2 * cy
+        uy = w2 * cx - w0 * cz
+        uz = w0 * cy - w1 * cx
+        acx = a0 + al1 * cz - al2 * cy + w1 * uz - w2 * uy
+        acy = a1 + al2 * cx - al0 * cz + w2 * ux - w0 * uz
+        acz = a2 + al0 * cy - al1 * cx + w0 * uy - w1 * ux
         # linear force: m (g - a_c); moment: -(I alpha + w x I w)
         fx = -m * acx
         fy = -m * acy
         fz = m * (-g - acz)
-        Iwx = Iw00 * w[0] + Iw01 * w[1] + Iw02 * w[2]
-        Iwy = Iw01 * w[0] + Iw11 * w[1] + Iw12 * w[2]
-        Iwz = Iw02 * w[0] + Iw12 * w[1] + Iw22 * w[2]
-        tx = -(Iw00 * al[0] + Iw01 * al[1] + Iw02 * al[2] + w[1] * Iwz - w[2] * Iwy)
-        ty = -(Iw01 * al[0] + Iw11 * al[1] + Iw12 * al[2] + w[2] * Iwx - w[0] * Iwz)
-        tz = -(Iw02 * al[0] + Iw12 * al[1] + Iw22 * al[2] + w[0] * Iwy - w[1] * Iwx)
+        Iwx = Iw00 * w0 + Iw01 * w1 + Iw02 * w2
+        Iwy = Iw01 * w0 + Iw11 * w1 + Iw12 * w2
+        Iwz = Iw02 * w0 + Iw12 * w1 + Iw22 * w2
+        tx = -(Iw00 * al0 + Iw01 * al1 + Iw02 * al2 + w1 * Iwz - w2 * Iwy)
+        ty = -(Iw01 * al0 + Iw11 * al1 + Iw12 * al2 + w2 * Iwx - w0 * Iwz)
+        tz = -(Iw02 * al0 + Iw12 * al1 + Iw22 * al2 + w0 * Iwy - w1 * Iwx)
         for k in range(n):
             c = K.body_chain[b, k]
             jx, jy, jz = W.Jw[b, 0, c], W.Jw[b, 1, c], W.Jw[b, 2, c]
@@ -352,18 +372,18 @@ def attachment_points(K, W, ns):
     """Position, velocity and Jacobian of the rope attachment points."""
     for k in range(M.N_POINTS):
         b = K.point_body[k]
-        R = W.R[b]
-        lp = W.point_local[k]
-        rx = R[0, 0] * lp[0] + R[0, 1] * lp[1] + R[0, 2] * lp[2]
-        ry = R[1, 0] * lp[0] + R[1, 1] * lp[1] + R[1, 2] * lp[2]
-        rz = R[2, 0] * lp[0] + R[2, 1] * lp[1] + R[2, 2] * lp[2]
-        w = W.w[b]
+        R = W.R
+        l0, l1, l2 = W.point_local[k, 0], W.point_local[k, 1], W.point_local[k, 2]
+        rx = R[b, 0, 0] * l0 + R[b, 0, 1] * l1 + R[b, 0, 2] * l2
+        ry = R[b, 1, 0] * l0 + R[b, 1, 1] * l1 + R[b, 1, 2] * l2
+        rz = R[b, 2, 0] * l0 + R[b, 2, 1] * l1 + R[b, 2, 2] * l2
+        w0, w1, w2 = W.w[b, 0], W.w[b, 1], W.w[b, 2]
         W.pt_pos[k, 0] = W.pos[b, 0] + rx
         W.pt_pos[k, 1] = W.pos[b, 1] + ry
         W.pt_pos[k, 2] = W.pos[b, 2] + rz
-        W.pt_vel[k, 0] = W.v[b, 0] + w[1] * rz - w[2] * ry
-        W.pt_vel[k, 1] = W.v[b, 1] + w[2] * rx - w[0] * rz
-        W.pt_vel[k, 2] = W.v[b, 2] + w[0] * ry - w[1] * rx
+        W.pt_vel[k, 0] = W.v[b, 0] + w1 * rz - w2 * ry
+        W.pt_vel[k, 1] = W.v[b, 1] + w2 * rx - w0 * rz
+        W.pt_vel[k, 2] = W.v[b, 2] + w0 * ry - w1 * rx
         for j in range(K.body_nchain[b]):
             c = K.body_chain[b, j]
             jx, jy, jz = W.Jw[b, 0, c], W.Jw[b, 1, c], W.Jw[b, 2, c]
@@ -399,7 +419,7 @@ def _add_segment_row(W, a, b, ux, uy, uz, factor, ns):
 
 
 @njit(cache=True, error_model="numpy")
-def rope_and_contact_forces(K, W, run, q, qd, drv, ns):
+def rope_and_contact_forces(K, W, run, y, nq, drv, ns):
     """Hoist and luffing ropes (eqs. 25-27), the load's weight and deck contact,
     and the hoist drum torque, added to F."""
     par = K.par
@@ -411,22 +431,23 @@ def rope_and_contact_forces(K, W, run, q, qd, drv, ns):
     mL = run.sim[S_LOAD_MASS]
     n = par[M.P_REEVING]
     r6 = par[M.P_DRUM_RADIUS]
-    hook_x, hook_y, hook_z = q[i_load], q[i_load + 1], q[i_load + 2]
-    hv_x, hv_y, hv_z = qd[i_load], qd[i_load + 1], qd[i_load + 2]
+    hook_x, hook_y, hook_z = y[i_load], y[i_load + 1], y[i_load + 2]
+    hv_x, hv_y, hv_z = y[nq + i_load], y[nq + i_load + 1], y[nq + i_load + 2]
 
     # hoist rope: drum -> frame apex -> boom head -> n falls -> hook (reference-crane.md)
     u1x, u1y, u1z, l1, r1 = _segment(W, M.POINT_DRUM, M.POINT_APEX)
     u2x, u2y, u2z, l2, r2 = _segment(W, M.POINT_APEX, M.POINT_HEAD)
-    hx = W.pt_pos[M.POINT_HEAD]
-    hv = W.pt_vel[M.POINT_HEAD]
-    dx, dy, dz = hook_x - hx[0], hook_y - hx[1], hook_z - hx[2]
+    H = M.POINT_HEAD
+    hx0, hx1, hx2 = W.pt_pos[H, 0], W.pt_pos[H, 1], W.pt_pos[H, 2]
+    hv0, hv1, hv2 = W.pt_vel[H, 0], W.pt_vel[H, 1], W.pt_vel[H, 2]
+    dx, dy, dz = hook_x - hx0, hook_y - hx1, hook_z - hx2
     l3 = norm3(dx, dy, dz)
     u3x, u3y, u3z = dx / l3, dy / l3, dz / l3
-    r3 = u3x * (hv_x - hv[0]) + u3y * (hv_y - hv[1]) + u3z * (hv_z - hv[2])
-    unstretched = run.sim[S_HOIST_L0] - q[i_drum] * r6
+    r3 = u3x * (hv_x - hv0) + u3y * (hv_y - hv1) + u3z * (hv_z - hv2)
+    unstretched = run.sim[S_HOIST_L0] - y[i_drum] * r6
     c6 = hoist_rope_stiffness(par[M.P_HOIST_EF], unstretched)  # eq. (27)
     elong = l1 + l2 + n * l3 - unstretched
-    elong_rate = r1 + r2 + n * r3 + qd[i_drum] * r6
+    elong_rate = r1 + r2 + n * r3 + y[nq + i_drum] * r6
     tension = rope_tension(elong, elong_rate, c6, par[M.P_HOIST_DAMPING_TIME] * c6)
     W.scal[C_HOIST_TENSION] = tension
     W.scal[C_HOIST_ELONGATION] = elong
@@ -450,10 +471,10 @@ def rope_and_contact_forces(K, W, run, q, qd, drv, ns):
 
     # luffing rope: frame apex -> boom head, haul-in lambda shortens it
     u2x, u2y, u2z, l2, r2 = _segment(W, M.POINT_APEX, M.POINT_HEAD)
-    luff_len = run.sim[S_LUFF_L0] - q[i_luff]
+    luff_len = run.sim[S_LUFF_L0] - y[i_luff]
     kl = par[M.P_LUFF_STIFFNESS]
     luff_elong = l2 - luff_len
-    luff_tension = rope_tension(luff_elong, r2 + qd[i_luff], kl, par[M.P_LUFF_DAMPING_TIME] * kl)
+    luff_tension = rope_tension(luff_elong, r2 + y[nq + i_luff], kl, par[M.P_LUFF_DAMPING_TIME] * kl)
     W.scal[C_LUFF_TENSION] = luff_tension
     W.scal[C_LUFF_ELONGATION] = luff_elong
     if luff_tension > 0.0:
@@ -464,20 +485,17 @@ def rope_and_contact_forces(K, W, run, q, qd, drv, ns):
             F[c] -= luff_tension * W.row[c]
 
     # deck contact: the load's depth below the deck plane, in the deck's frame
-    RD = W.frame_R[1]
-    pD = W.frames[1, 0]
-    vD = W.frames[1, 1]
-    wD = W.frames[1, 2]
-    ex, ey, ez = hook_x - pD[0], hook_y - pD[1], hook_z - pD[2]
-    nx, ny, nz = RD[0, 2], RD[1, 2], RD[2, 2]
+    fr = W.frames
+    ex, ey, ez = hook_x - fr[1, 0, 0], hook_y - fr[1, 0, 1], hook_z - fr[1, 0, 2]
+    nx, ny, nz = W.frame_R[1, 0, 2], W.frame_R[1, 1, 2], W.frame_R[1, 2, 2]
     pen = -(nx * ex + ny * ey + nz * ez)
     W.scal[C_PENETRATION] = pen
     W.scal[C_DECK_FORCE] = 0.0
     if pen > 0.0:
         # velocity of the load relative to the deck point beneath it
-        rvx = hv_x - (vD[0] + wD[1] * ez - wD[2] * ey)
-        rvy = hv_y - (vD[1] + wD[2] * ex - wD[0] * ez)
-        rvz = hv_z - (vD[2] + wD[0] * ey - wD[1] * ex)
+        rvx = hv_x - (fr[1, 1, 0] + fr[1, 2, 1] * ez - fr[1, 2, 2] * ey)
+        rvy = hv_y - (fr[1, 1, 1] + fr[1, 2, 2] * ex - fr[1, 2, 0] * ez)
+        rvz = hv_z - (fr[1, 1, 2] + fr[1, 2, 0] * ey - fr[1, 2, 1] * ex)
         vn = nx * rvx + ny * rvy + nz * rvz
         fn = contact_force(pen, -vn, par[M.P_DECK_STIFFNESS], par[M.P_DECK_DAMPING])
         mu = par[M.P_DECK_FRICTION]
@@ -489,7 +507,7 @@ def rope_and_contact_forces(K, W, run, q, qd, drv, ns):
     # hoist drum torque: motor characteristic (Fig. 5) or the brake stopping it
     torque = 0.0
     if drv[D_MOTOR_ON] > 0.0:
-        torque = motor_torque(qd[i_drum], drv[D_MOTOR_W0], drv[D_MOTOR_SLOPE], drv[D_MOTOR_LO], drv[D_MOTOR_HI])
+        torque = motor_torque(y[nq + i_drum], drv[D_MOTOR_W0], drv[D_MOTOR_SLOPE], drv[D_MOTOR_LO], drv[D_MOTOR_HI])
     else:
         torque = drv[D_BRAKE_TORQUE]
     W.scal[C_MOTOR_TORQUE] = torque
@@ -533,19 +551,17 @@ def mass_and_rhs(K, W, run, t, y, drv):
     """Evaluate A (W.A, structure block) and F (W.F, all coordinates) of eq. (32)."""
     ns = K.sde_stiffness.shape[0]
     nq = ns + 6
-    q = y[:nq]
-    qd = y[nq:]
     g = K.par[P_G]
     moving_frames(K, W, run, t)
-    chain_kinematics(K, W, q, qd, drv, ns)
+    chain_kinematics(K, W, y, nq, drv, ns)
     assemble_inertia(K, W, g, ns)
     for c in range(ns):  # sde springs and dampers, eqs. (14) and (17)
-        W.F[c] -= W.stiffness[c] * q[c] + W.damping[c] * qd[c]
+        W.F[c] -= W.stiffness[c] * y[c] + W.damping[c] * y[nq + c]
     for c in range(ns, nq):
         W.F[c] = 0.0
     if K.par[M.P_HAS_CRANE] > 0.0:
         attachment_points(K, W, ns)
-        rope_and_contact_forces(K, W, run, q, qd, drv, ns)
+        rope_and_contact_forces(K, W, run, y, nq, drv, ns)
 
 
 @njit(cache=True, error_model="numpy")

@@ -148,9 +148,9 @@ def reference_mass_and_rhs(model: CraneModel, run: D.RunData, t: float, y: np.nd
     eta = np.zeros((3, 6))
     mode = int(run.sim[D.S_BASE_MODE])
     if mode == D.BASE_HARMONIC:
-        harmonic_motion(run.base_harmonics, t, eta[0], eta[1], eta[2])
+        harmonic_motion(run.base_harmonics, t, eta)
     elif mode == D.BASE_INPUT:
-        input_motion(run.base_in, t, eta[0], eta[1], eta[2])
+        input_motion(run.base_in, t, eta)
     T0, T0d, T0dd = euler_transform(*eta)
 
     A = np.zeros((ns, ns))
@@ -225,7 +225,7 @@ def reference_mass_and_rhs(model: CraneModel, run: D.RunData, t: float, y: np.nd
 
     # deck contact: depth of the load below the deck plane
     deck_eta = np.zeros((3, 6))
-    harmonic_motion(run.deck_harmonics, t, deck_eta[0], deck_eta[1], deck_eta[2])
+    harmonic_motion(run.deck_harmonics, t, deck_eta)
     TD, TDd, _ = euler_transform(*deck_eta)
     origin = np.array([run.sim[D.S_DECK_X], run.sim[D.S_DECK_Y], run.sim[D.S_DECK_Z]])
     TD[:3, 3] += origin

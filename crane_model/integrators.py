@@ -7,7 +7,8 @@ The compiled crane loop (``stepping.rk4_step``) is the fused form of
 
 from __future__ import annotations
 
-from typing import Callable, NamedTuple
+from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
 
@@ -32,7 +33,7 @@ def rk_step(f: Callable[[float, np.ndarray], np.ndarray], t: float, y: np.ndarra
     for i in range(len(tableau.b)):
         yi = y + h * sum(tableau.a[i, j] * stages[j] for j in range(i)) if i else y
         stages.append(np.asarray(f(t + tableau.c[i] * h, yi), dtype=float))
-    return y + h * sum(bi * k for bi, k in zip(tableau.b, stages))
+    return y + h * sum(bi * k for bi, k in zip(tableau.b, stages, strict=True))
 
 
 def rk4_amplification(z: np.ndarray) -> np.ndarray:

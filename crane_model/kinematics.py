@@ -24,12 +24,11 @@ BASE_IN_SIZE = 19
 
 
 @njit(cache=True, error_model="numpy")
-def axis_rotation(axis, angle, out):
-    """Rodrigues' formula: rotation by ``angle`` about the unit ``axis`` (3x3 into out)."""
+def axis_rotation(x, y, z, angle, out):
+    """Rodrigues' formula: rotation by ``angle`` about the unit axis (x, y, z) (3x3 into out)."""
     c = math.cos(angle)
     s = math.sin(angle)
     k = 1.0 - c
-    x, y, z = axis[0], axis[1], axis[2]
     out[0, 0] = c + k * x * x
     out[0, 1] = k * x * y - s * z
     out[0, 2] = k * x * z + s * y
@@ -42,29 +41,30 @@ def axis_rotation(axis, angle, out):
 
 
 @njit(cache=True, error_model="numpy")
-def harmonic_motion(harmonics, t, eta, eta_d, eta_dd):
+def harmonic_motion(harmonics, t, eta):
     """Sum of harmonics ``amplitude sin(omega t + phase)`` per degree of freedom.
 
     ``harmonics`` rows: (dof index, amplitude, omega, phase).  Writes the six
-    values and their first and second time derivatives.
+    values and their first and second time derivatives into rows 0, 1, 2 of
+    ``eta`` (3 x 6).
     """
     for i in range(6):
-        eta[i] = 0.0
-        eta_d[i] = 0.0
-        eta_dd[i] = 0.0
+        eta[0, i] = 0.0
+        eta[1, i] = 0.0
+        eta[2, i] = 0.0
     for r in range(harmonics.shape[0]):
         d = int(harmonics[r, 0])
         a = harmonics[r, 1]
         w = harmonics[r, 2]
         arg = w * t + harmonics[r, 3]
         s = math.sin(arg)
-        eta[d] += a * s
-        eta_d[d] += a * w * math.cos(arg)
-        eta_dd[d] -= a * w * w * s
+        eta[0, d] += a * s
+        eta[1, d] += a * w * math.cos(arg)
+        eta[2, d] -= a * w * w * s
 
 
 @njit(cache=True, error_model="numpy")
-def input_motion(base_in, t, eta, eta_d, eta_dd):
+def input_motion(base_in, t, eta):
     """Base motion given from outside, held over a communication step.
 
     Position, rate and acceleration given at ``t_ref`` are extrapolated with
@@ -75,49 +75,62 @@ def input_motion(base_in, t, eta, eta_d, eta_dd):
         p = base_in[1 + i]
         v = base_in[7 + i]
         a = base_in[13 + i]
-        eta[i] = p + v * dt + 0.5 * a * dt * dt
-        eta_d[i] = v + a * dt
-        eta_dd[i] = a
+        eta[0, i] = p + v * dt + 0.5 * a * dt * dt
+        eta[1, i] = v + a * dt
+        eta[2, i] = a
 
 
 @njit(cache=True, error_model="numpy")
-def euler_frame(eta, eta_d, eta_dd, origin, R, p, w, v, alpha, acc):
+def euler_frame(eta, ox, oy, oz, R, f, k):
     """Pose, angular velocity/acceleration and origin velocity/acceleration of a
-    frame moved by 6-DOF motion ``eta`` (x, y, z, roll, pitch, yaw) from ``origin``."""
-    cr, sr = math.cos(eta[3]), math.sin(eta[3])
-    cp, sp = math.cos(eta[4]), math.sin(eta[4])
-    cy, sy = math.cos(eta[5]), math.sin(eta[5])
-    # R = Rz(yaw) Ry(pitch) Rx(roll)
-    R[0, 0] = cy * cp
-    R[0, 1] = cy * sp * sr - sy * cr
-    R[0, 2] = cy * sp * cr + sy * sr
-    R[1, 0] = sy * cp
-    R[1, 1] = sy * sp * sr + cy * cr
-    R[1, 2] = sy * sp * cr - cy * sr
-    R[2, 0] = -sp
-    R[2, 1] = cp * sr
-    R[2, 2] = cp * cr
+    frame moved by 6-DOF motion ``eta`` (rows: values, rates, accelerations of
+    x, y, z, roll, pitch, yaw) from (ox, oy, oz), into ``R[k]`` and ``f[k]``
+    (rows of f[k]: position, velocity, angular velocity, angular acceleration,
+    acceleration)."""
+    f[k, 0, 0] = ox + eta[0, 0]
+    f[k, 0, 1] = oy + eta[0, 1]
+    f[k, 0, 2] = oz + eta[0, 2]
     for i in range(3):
-        p[i] = origin[i] + eta[i]
-        v[i] = eta_d[i]
-        acc[i] = eta_dd[i]
-    rd, pd, yd = eta_d[3], eta_d[4], eta_d[5]
+        f[k, 1, i] = eta[1, i]
+        f[k, 4, i] = eta[2, i]
+    if eta[0, 3] == 0.0 and eta[0, 4] == 0.0 and eta[0, 5] == 0.0 and eta[1, 3] == 0.0 and eta[1, 4] == 0.0 \
+            and eta[1, 5] == 0.0 and eta[2, 3] == 0.0 and eta[2, 4] == 0.0 and eta[2, 5] == 0.0:
+        for i in range(3):  # translation only (pure heave, a still deck): no trigonometry
+            f[k, 2, i] = 0.0
+            f[k, 3, i] = 0.0
+            for j in range(3):
+                R[k, i, j] = 1.0 if i == j else 0.0
+        return
+    cr, sr = math.cos(eta[0, 3]), math.sin(eta[0, 3])
+    cp, sp = math.cos(eta[0, 4]), math.sin(eta[0, 4])
+    cy, sy = math.cos(eta[0, 5]), math.sin(eta[0, 5])
+    # R = Rz(yaw) Ry(pitch) Rx(roll)
+    R[k, 0, 0] = cy * cp
+    R[k, 0, 1] = cy * sp * sr - sy * cr
+    R[k, 0, 2] = cy * sp * cr + sy * sr
+    R[k, 1, 0] = sy * cp
+    R[k, 1, 1] = sy * sp * sr + cy * cr
+    R[k, 1, 2] = sy * sp * cr - cy * sr
+    R[k, 2, 0] = -sp
+    R[k, 2, 1] = cp * sr
+    R[k, 2, 2] = cp * cr
+    rd, pd, yd = eta[1, 3], eta[1, 4], eta[1, 5]
     # axes of the three Euler rotations in {0}: e_z, Rz e_y, Rz Ry e_x
     a2x, a2y = -sy, cy
     a3x, a3y, a3z = cy * cp, sy * cp, -sp
-    w[0] = pd * a2x + rd * a3x
-    w[1] = pd * a2y + rd * a3y
-    w[2] = yd + rd * a3z
+    f[k, 2, 0] = pd * a2x + rd * a3x
+    f[k, 2, 1] = pd * a2y + rd * a3y
+    f[k, 2, 2] = yd + rd * a3z
     # time derivatives of the axes: a2' = (yd e_z) x a2, a3' = (yd e_z + pd a2) x a3
     a2dx, a2dy = -yd * a2y, yd * a2x
     ox, oy, oz = pd * a2x, pd * a2y, yd
     a3dx = oy * a3z - oz * a3y
     a3dy = oz * a3x - ox * a3z
     a3dz = ox * a3y - oy * a3x
-    rdd, pdd, ydd = eta_dd[3], eta_dd[4], eta_dd[5]
-    alpha[0] = pdd * a2x + pd * a2dx + rdd * a3x + rd * a3dx
-    alpha[1] = pdd * a2y + pd * a2dy + rdd * a3y + rd * a3dy
-    alpha[2] = ydd + rdd * a3z + rd * a3dz
+    rdd, pdd, ydd = eta[2, 3], eta[2, 4], eta[2, 5]
+    f[k, 3, 0] = pdd * a2x + pd * a2dx + rdd * a3x + rd * a3dx
+    f[k, 3, 1] = pdd * a2y + pd * a2dy + rdd * a3y + rd * a3dy
+    f[k, 3, 2] = ydd + rdd * a3z + rd * a3dz
 
 
 def harmonics_array(harmonics) -> np.ndarray:

@@ -100,7 +100,7 @@ def plot_history(
         written.append(path)
 
     fig, axes = plt.subplots(len(PLOTS), 1, figsize=(8.0, 10.0), sharex=True, layout="constrained")
-    for ax, (_stem, name, label, scale) in zip(axes, PLOTS):
+    for ax, (_stem, name, label, scale) in zip(axes, PLOTS, strict=True):
         _draw(ax, histories, name, label, scale)
     axes[-1].set_xlabel("time [s]")
     _legend(axes[0], histories)

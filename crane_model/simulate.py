@@ -11,8 +11,9 @@ good state (and, for ``run``, the history so far).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -240,7 +241,7 @@ class Simulator:
         out = np.empty(S.N_OUT)
         S.outputs(self.model.kernel, self.workspace, self.run_data, self._t, self._y, self._commands(),
                   self.cfg, self.internal_step, out)
-        values = dict(zip(OUTPUT_NAMES, out.tolist()))
+        values = dict(zip(OUTPUT_NAMES, out.tolist(), strict=True))
         values["load_on_deck"] = bool(values["load_on_deck"])
         return values
 
@@ -252,7 +253,9 @@ class Simulator:
     def advance(self, t_end: float, **inputs: float) -> dict[str, float]:
         """Advance to ``t_end`` with the given inputs held (others keep their values)."""
         if not (isinstance(t_end, (int, float)) and math.isfinite(t_end)) or t_end < self._t:
-            raise InputError(f"`t_end`: not after the current time, got {t_end!r}; expected a finite time >= {self._t!r}")
+            raise InputError(
+                f"`t_end`: not after the current time, got {t_end!r}; expected a finite time >= {self._t!r}"
+            )
         self.set_inputs(**inputs)
         if t_end > self._t:
             n, h = self._steps(t_end)

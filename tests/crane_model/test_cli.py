@@ -1,0 +1,194 @@
+"""Tests of the ``crane-sim`` command, the CSV/plot writers, the bench table and the README's outputs table."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import crane_model as cm
+from crane_model import bench, cli
+from crane_model.report import plot_history, signal_table_markdown, write_csv
+from crane_model.signals import OUTPUT_NAMES, OUTPUTS
+
+ROOT = Path(__file__).resolve().parents[2]
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+PLOT_FILES = ("load_z.png", "load_az.png", "hoist_rope_force.png", "dynamic_coefficient.png", "overview.png")
+
+
+def read_csv(path: Path) -> tuple[list[str], np.ndarray]:
+    with open(path, newline="") as f:
+        header = next(csv.reader(f))
+    return header, np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+
+
+def assert_png(path: Path) -> None:
+    assert path.is_file(), path
+    data = path.read_bytes()
+    assert len(data) > 1000, path
+    assert data.startswith(PNG_MAGIC), path
+
+
+def fake_history(n: int = 11, t_end: float = 1.0) -> dict[str, np.ndarray]:
+    t = np.linspace(0.0, t_end, n)
+    hist = {"time": t}
+    for i, name in enumerate(OUTPUT_NAMES):
+        hist[name] = np.sin(t + i)
+    hist["load_on_deck"] = (t < 0.5).astype(float)
+    return hist
+
+
+# --------------------------------------------------------------------------- run
+
+
+def test_run_writes_csv_and_plots(tmp_path, capsys):
+    assert cli.main(["run", "--discretization", "K0W0J0", "--t-end", "2", "--out", str(tmp_path)]) == 0
+    header, data = read_csv(tmp_path / "results.csv")
+    assert header == ["time", *OUTPUT_NAMES]
+    assert data.shape == (201, 1 + len(OUTPUT_NAMES))
+    assert data[0, 0] == 0.0
+    assert data[-1, 0] == pytest.approx(2.0, abs=1e-12)
+    assert np.all(np.isfinite(data))
+    for name in PLOT_FILES:
+        assert_png(tmp_path / name)
+    assert not (tmp_path / "results.mcap").exists()  # no MCAP writer yet, and no fake file
+    out = capsys.readouterr().out
+    assert "peak dynamic coefficient" in out and "real-time factor" in out
+
+
+def test_run_unknown_discretization(tmp_path, capsys):
+    assert cli.main(["run", "--discretization", "K1X", "--t-end", "1", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("crane-sim: error: ")
+    assert "discretization" in err
+
+
+def test_run_bad_parameter(tmp_path, capsys):
+    argv = ["run", "--discretization", "K0W0J0", "--t-end", "1", "--out", str(tmp_path), "--set", "load_mass=-5"]
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err
+    assert "crane-sim: error: " in err and "`load_mass`" in err
+    assert not (tmp_path / "results.csv").exists()
+
+
+def test_run_bad_spec_file(tmp_path, capsys):
+    spec = tmp_path / "crane.toml"
+    spec.write_text("[boom]\nlength = -1\n")
+    argv = ["run", "--spec", str(spec), "--discretization", "K0W0J0", "--t-end", "1", "--out", str(tmp_path)]
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err
+    assert "crane-sim: error: " in err and "boom.length" in err
+
+
+def test_run_rejects_model_parameter_in_set(tmp_path, capsys):
+    assert cli.main(["run", "--set", "discretization=K1W1J1", "--out", str(tmp_path)]) == 2
+    assert "--discretization" in capsys.readouterr().err
+
+
+def test_step_error_keeps_partial_results(tmp_path, capsys, monkeypatch):
+    partial = fake_history(6, 0.05)
+
+    def diverge(*args, **kwargs):
+        raise cm.StepError(0.05, "state not finite", None, history=partial)
+
+    monkeypatch.setattr(cli, "run_scenario", diverge)
+    assert cli.main(["run", "--discretization", "K0W0J0", "--t-end", "1", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "crane-sim: error: integration stopped" in err
+    assert "partial results" in err
+    header, data = read_csv(tmp_path / "results.csv")
+    assert header == ["time", *OUTPUT_NAMES]
+    assert data[-1, 0] == pytest.approx(0.05)
+    for name in PLOT_FILES:
+        assert_png(tmp_path / name)
+
+
+def test_set_values_parse_as_float_else_string():
+    assert cli._assignment("load_mass=8000") == ("load_mass", 8000.0)
+    assert cli._assignment("load_start=hanging") == ("load_start", "hanging")
+
+
+def test_lift_off_time():
+    hist = fake_history(11, 1.0)
+    assert cli._lift_off_time(hist) == pytest.approx(0.5)
+    hist["load_on_deck"] = np.zeros(11)
+    assert cli._lift_off_time(hist) is None
+
+
+@pytest.mark.parametrize("command", ["paper", "build-fmu", "node", "replay"])
+def test_planned_commands_are_not_faked(command, capsys):
+    assert cli.main([command]) == 2
+    assert f"crane-sim: error: `{command}` is not available yet (see the issue tracker)" in capsys.readouterr().err
+
+
+def test_help_lists_every_command(capsys):
+    assert cli.main(["--help"]) == 0
+    out = capsys.readouterr().out
+    for command in ("run", "bench", "paper", "build-fmu", "node", "replay"):
+        assert command in out
+
+
+def test_usage_error_returns_2(capsys):
+    assert cli.main(["run", "--t-end", "-1"]) == 2
+    assert cli.main([]) == 2
+
+
+# --------------------------------------------------------------------------- report
+
+
+def test_write_csv_and_plot_history_several_cases(tmp_path):
+    hist = fake_history()
+    path = write_csv(hist, tmp_path / "r.csv")
+    header, data = read_csv(path)
+    assert header == ["time", *OUTPUT_NAMES]
+    assert data[:, 0] == pytest.approx(hist["time"])
+    paths = plot_history({"K0W0J0": hist, "K3W3J3": fake_history(21)}, tmp_path, prefix="cmp_")
+    assert [p.name for p in paths] == [f"cmp_{name}" for name in PLOT_FILES]
+    for p in paths:
+        assert_png(p)
+
+
+def test_write_csv_needs_every_output(tmp_path):
+    hist = fake_history()
+    del hist["load_z"]
+    with pytest.raises(KeyError, match="load_z"):
+        write_csv(hist, tmp_path / "r.csv")
+
+
+def test_readme_outputs_table_is_generated_from_the_signal_table():
+    table = signal_table_markdown(OUTPUTS)
+    assert table.count("\n") == len(OUTPUTS) + 2
+    assert table in (ROOT / "README.md").read_text()
+
+
+# --------------------------------------------------------------------------- bench
+
+
+def test_format_table_pass_fail():
+    rows = [
+        dict(case="K0W0J0", nq=7, wall_median=0.1, rtf=400.0, target=200.0),
+        dict(case="K1W1J1", nq=14, wall_median=0.5, rtf=80.0, target=None),
+        dict(case="K3W3J3", nq=28, wall_median=4.0, rtf=10.0, target=20.0),
+    ]
+    lines = bench.format_table(rows).splitlines()
+    assert "result" in lines[0]
+    by_case = {line.split()[0]: line.split() for line in lines[2:]}
+    assert by_case["K0W0J0"][-1] == "PASS" and by_case["K0W0J0"][-2] == "200"
+    assert by_case["K1W1J1"][-2:] == ["-", "-"]
+    assert by_case["K3W3J3"][-1] == "FAIL" and by_case["K3W3J3"][-2] == "20"
+    assert by_case["K3W3J3"][1] == "28"
+
+
+def test_run_core_bench_small():
+    (row,) = bench.run_core_bench(["K0W0J0"], t_end=0.5, repeat=2)
+    assert row["case"] == "K0W0J0" and len(row["walls"]) == 2
+    assert row["nq"] == cm.compile_model(cm.load_spec(), "K0W0J0").nq
+    assert row["rtf"] == pytest.approx(0.5 / row["wall_median"])
+    assert row["target"] == 200.0 and row["status"] in ("PASS", "FAIL")
+
+
+def test_bench_rejects_bad_case_before_timing(capsys):
+    assert cli.main(["bench", "--cases", "K0W0J0,nope", "--repeat", "1", "--t-end", "0.1"]) == 2
+    assert "discretization" in capsys.readouterr().err

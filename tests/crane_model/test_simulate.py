@@ -1,0 +1,121 @@
+"""The Simulator's contract: inputs, parameters, exact restore, divergence."""
+
+import math
+
+import numpy as np
+import pytest
+
+import crane_model as cm
+from crane_model.equivalent_pedestal import equivalent_law
+
+
+@pytest.fixture(scope="module")
+def model():
+    return cm.compile_model(cm.load_spec(), "K1W1J1")
+
+
+def test_get_set_state_restores_exactly(model):
+    sim = cm.Simulator(model, base_motion="paper_eq33")
+    sim.advance(1.0, hoist_speed_cmd=0.7)
+    saved = sim.get_state()
+    first = sim.advance(1.5, hoist_speed_cmd=0.3)
+    sim.set_state(saved)
+    again = sim.advance(1.5, hoist_speed_cmd=0.3)
+    assert first == again  # bit-identical
+    sim.reset()
+    assert sim.t == 0.0
+
+
+@pytest.mark.parametrize("inputs,fragment", [
+    ({"hoist_speed_cmd": math.nan}, "`hoist_speed_cmd`: out of range, got nan; expected a finite number from -5 to 5"),
+    ({"slew_speed_cmd": 3.0}, "`slew_speed_cmd`: out of range, got 3.0; expected a finite number from -1 to 1"),
+    ({"hoist_speed": 0.5}, "`hoist_speed`: unknown input, got 0.5; expected one of: slew_speed_cmd"),
+    ({"luff_speed_cmd": "up"}, "`luff_speed_cmd`: not a number, got 'up'"),
+])
+def test_bad_inputs_are_rejected_before_the_state_is_touched(model, inputs, fragment):
+    sim = cm.Simulator(model, base_motion="none")
+    before = sim.get_state()
+    with pytest.raises(cm.InputError) as err:
+        sim.advance(0.1, **inputs)
+    assert fragment in str(err.value)
+    assert sim.t == before.t and np.array_equal(sim.y, before.y)
+
+
+@pytest.mark.parametrize("params,fragment", [
+    ({"load_mass": -5.0}, "`load_mass`: out of range, got -5.0; expected a finite number from 1 to 1e+06"),
+    ({"load_start": "air"}, "`load_start`: not allowed, got 'air'; expected one of: deck, hanging"),
+    ({"base_motion": "waves"}, "`base_motion`: not allowed, got 'waves'; expected one of: none, paper_eq33"),
+    ({"hoist_drive": 3}, "`hoist_drive`: not allowed, got 3; expected one of: kinematic, torque"),
+    ({"load_mas": 1.0}, "`load_mas`: unknown parameter, got 1.0; expected one of: load_mass"),
+])
+def test_bad_parameters_name_the_parameter(model, params, fragment):
+    with pytest.raises(cm.InputError) as err:
+        cm.Simulator(model, **params)
+    assert fragment in str(err.value)
+
+
+def test_bad_discretization_and_pedestal_model():
+    with pytest.raises(cm.InputError, match=r"`discretization`: not of the form KxWyJz, got 'K1W1'"):
+        cm.compile_model(cm.load_spec(), "K1W1")
+    with pytest.raises(cm.InputError, match=r"`discretization`: too many sdes in the boom \(J\), got 99"):
+        cm.compile_model(cm.load_spec(), "K1W1J99")
+    with pytest.raises(cm.InputError, match=r"`pedestal_model`: unknown pedestal model, got 'fem'"):
+        cm.compile_model(cm.load_spec(), "K1W1J1", pedestal_model="fem")
+
+
+def test_time_must_move_forward(model):
+    sim = cm.Simulator(model, base_motion="none")
+    sim.advance(0.5)
+    with pytest.raises(cm.InputError, match=r"`t_end`: not after the current time, got 0.2"):
+        sim.advance(0.2)
+
+
+def test_diverging_run_stops_with_step_error_and_keeps_history():
+    """A far too soft sde (a spec the stability check cannot see coming) blows up."""
+    spec = cm.load_spec(overrides={"boom": {"bending_stiffness_luffing": 2e5, "bending_stiffness_slewing": 1e5,
+                                            "torsional_stiffness": 1e5}})
+    model = cm.compile_model(spec, "K0W0J2")
+    with pytest.raises((cm.StepError, cm.StaticsError)) as err:
+        sim = cm.Simulator(model, load_start="hanging", base_motion="none", internal_step=0.0)
+        sim.run(30.0, output_step=0.01)
+    if isinstance(err.value, cm.StepError):
+        hist = err.value.history
+        assert hist is not None and len(hist["time"]) >= 1
+        assert np.all(np.isfinite(hist["time"]))
+        assert err.value.last_state is not None and np.all(np.isfinite(err.value.last_state.y))
+        assert "integration stopped at t = " in str(err.value)
+
+
+def test_kinematic_hoist_follows_the_rate_limited_demand(model):
+    spec = model.spec
+    sim = cm.Simulator(model, load_start="hanging", base_motion="none", hoist_drive="kinematic")
+    z0 = sim.outputs()["load_z"]
+    rope0 = sim.outputs()["hoist_rope_length"]
+    sim.advance(0.25, hoist_speed_cmd=0.7)  # half the ramp: 0.7 m/s is reached in 0.5 s at 1.4 m/s^2
+    drum_speed = sim.outputs()["hoist_drum_speed"]
+    assert drum_speed * spec.hoist.drum_radius / spec.hoist_rope.reeving == pytest.approx(0.35, rel=1e-9)
+    sim.advance(4.5)
+    out = sim.outputs()
+    assert out["hoist_drum_speed"] * 0.6 / 2 == pytest.approx(0.7, rel=1e-12)
+    # the drum takes in the integral of the speed profile (ramp 0.5 s, then 0.7 m/s): 0.7 (4.5 - 0.25) m of hook
+    taken_in = (rope0 - out["hoist_rope_length"]) / spec.hoist_rope.reeving
+    assert taken_in == pytest.approx(0.7 * (4.5 - 0.25), rel=1e-9)
+    # the load follows within its dynamic rope stretch (m a / k, about 1 cm, overshooting after the ramp)
+    assert out["load_z"] - z0 == pytest.approx(taken_in, abs=0.05)
+
+
+def test_equivalent_pedestal_follows_table_1(model):
+    spec = cm.load_spec()
+    eq_model = cm.compile_model(spec, "K0W0J0", pedestal_model="equivalent")
+    sim = cm.Simulator(eq_model, load_start="hanging", base_motion="none", hoist_drive="kinematic")
+    sim.advance(0.01)
+    W = sim.workspace
+    phi = math.hypot(sim.y[0], sim.y[1])
+    law = equivalent_law(cm.equivalent_pedestal(spec.equivalent_pedestal.fem_table, spec.pedestal.height,
+                                                spec.pedestal.flange_radius))
+    assert W.offset[1, 2] == pytest.approx(law.l10(phi), rel=1e-3)
+    assert W.stiffness[0] == pytest.approx(law.stiffness(phi), rel=1e-3)
+    # the pedestal-top tilt comes out close to the classical one-sde pedestal's (stiffness within 2%)
+    rfem = cm.Simulator(cm.compile_model(spec, "K1W0J0"), load_start="hanging", base_motion="none",
+                        hoist_drive="kinematic")
+    assert sim.outputs()["pedestal_top_tilt"] == pytest.approx(rfem.outputs()["pedestal_top_tilt"], rel=0.05)
