@@ -24,6 +24,7 @@ from .stepping import N_DRV
 def _derivative(model: CraneModel, W, run, t: float, y: np.ndarray) -> np.ndarray:
     ydot = np.empty_like(y)
     drv = np.zeros(N_DRV)  # drives at rest, drum held
+    D.update_equivalent_pedestal(model.kernel, W, y)  # the Table 1 law is part of the balance
     D.evaluate(model.kernel, W, run, t, y, drv, ydot)
     return ydot
 

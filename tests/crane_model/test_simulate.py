@@ -115,7 +115,10 @@ def test_equivalent_pedestal_follows_table_1(model):
                                                 spec.pedestal.flange_radius))
     assert W.offset[1, 2] == pytest.approx(law.l10(phi), rel=1e-3)
     assert W.stiffness[0] == pytest.approx(law.stiffness(phi), rel=1e-3)
-    # the pedestal-top tilt comes out close to the classical one-sde pedestal's (stiffness within 2%)
+    # both pedestals carry the same top moment (the crane's overturning moment): tilt x stiffness agree
     rfem = cm.Simulator(cm.compile_model(spec, "K1W0J0"), load_start="hanging", base_motion="none",
                         hoist_drive="kinematic")
-    assert sim.outputs()["pedestal_top_tilt"] == pytest.approx(rfem.outputs()["pedestal_top_tilt"], rel=0.05)
+    moment_eq = sim.outputs()["pedestal_top_tilt"] * W.stiffness[0]
+    moment_rfem = rfem.outputs()["pedestal_top_tilt"] * rfem.workspace.stiffness[0]
+    assert moment_eq == pytest.approx(moment_rfem, rel=5e-3)
+    assert moment_eq == pytest.approx(law.moment(phi), rel=1e-3)
