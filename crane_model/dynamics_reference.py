@@ -25,7 +25,6 @@ from . import model as M
 from .forces import contact_force, motor_torque, rope_tension
 from .kinematics import harmonic_motion, input_motion
 from .model import CraneModel
-from .stepping import N_DRV  # noqa: F401  (drv layout shared with the fast form)
 
 THETA3 = np.array([0.0, 0.0, 1.0, 0.0])
 

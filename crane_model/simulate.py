@@ -199,7 +199,6 @@ class Simulator:
 
     def _load_base_inputs(self, t_ref: float) -> None:
         self._base_in[0] = t_ref
-        self._base_in[1:] = self._inputs[3:]  # base_<d>, _dot, _ddot per dof
         # signals order is (pos, dot, ddot) per dof; base_in wants all positions, then rates, then accelerations
         vals = self._inputs[3:].reshape(6, 3)
         self._base_in[1:7] = vals[:, 0]

@@ -336,4 +336,3 @@ def outputs(K, W, run, t, y, cmds, cfg, h, out):
     out[O_TORQUE_X + 1] = my
     out[O_TORQUE_X + 2] = mz
     out[O_ENERGY] = kinetic + potential
-    _ = C_DECK_FORCE

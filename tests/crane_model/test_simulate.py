@@ -70,20 +70,21 @@ def test_time_must_move_forward(model):
         sim.advance(0.2)
 
 
-def test_diverging_run_stops_with_step_error_and_keeps_history():
-    """A far too soft sde (a spec the stability check cannot see coming) blows up."""
-    spec = cm.load_spec(overrides={"boom": {"bending_stiffness_luffing": 2e5, "bending_stiffness_slewing": 1e5,
-                                            "torsional_stiffness": 1e5}})
-    model = cm.compile_model(spec, "K0W0J2")
-    with pytest.raises((cm.StepError, cm.StaticsError)) as err:
-        sim = cm.Simulator(model, load_start="hanging", base_motion="none", internal_step=0.0)
-        sim.run(30.0, output_step=0.01)
-    if isinstance(err.value, cm.StepError):
-        hist = err.value.history
-        assert hist is not None and len(hist["time"]) >= 1
-        assert np.all(np.isfinite(hist["time"]))
-        assert err.value.last_state is not None and np.all(np.isfinite(err.value.last_state.y))
-        assert "integration stopped at t = " in str(err.value)
+def test_diverging_run_stops_with_step_error_and_keeps_history(model):
+    """A state blown up from outside (a huge sde rate) stops the run with the good part kept."""
+    sim = cm.Simulator(model, load_start="hanging", base_motion="none", hoist_drive="kinematic")
+    sim.run(0.2, output_step=0.01)
+    state = sim.get_state()
+    y = state.y.copy()
+    y[model.nq] = 2000.0  # rad/s on the first pedestal sde: beyond 0.5 rad within one step
+    sim.set_state(cm.SimState(state.t, y, state.inputs, state.base_in))
+    with pytest.raises(cm.StepError) as err:
+        sim.run(1.0, output_step=0.01)
+    error = err.value
+    assert "integration stopped at t = 0.2 s: the state blew up" in str(error)
+    assert error.t == pytest.approx(0.2)
+    np.testing.assert_array_equal(error.last_state.y, y)  # the last good state, untouched
+    assert error.history["time"][0] == pytest.approx(0.2) and np.all(np.isfinite(error.history["time"]))
 
 
 def test_kinematic_hoist_follows_the_rate_limited_demand(model):
