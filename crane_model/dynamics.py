@@ -15,6 +15,16 @@ recursive pass down the chain.  ``dynamics_reference`` evaluates the paper's
 trace formulas literally; the two agree to round-off (tests).
 
 Everything is allocation-free: the caller owns a :class:`Workspace`.
+
+Compilation (measured, see BENCHMARKS.md): the kernels are compiled with
+numba's reference counting off (``_nrt=False``).  Every array they touch is
+owned by the caller and outlives the call, and the counting of each
+named-tuple field read cost more than the arithmetic (4 us of a 5 us
+evaluation at K0W0J0).  Such a kernel must never allocate.  The parts of one
+evaluation are inlined into ``evaluate`` (``inline="always"``) because a
+call that passes the model and workspace tuples costs about 0.3 us; the
+evaluation itself stays a call (inlining it into the RK4 loop quadruples the
+compile time for another 25% of speed).
 """
 
 from __future__ import annotations
@@ -99,9 +109,9 @@ class Workspace(NamedTuple):
     L: np.ndarray  # (ns, ns) Cholesky factor
     F: np.ndarray  # (nq,) right-hand side
     qdd: np.ndarray  # (nq,)
-    tJc: np.ndarray  # (3, ns)
-    tJw: np.ndarray  # (3, ns)
-    tIJ: np.ndarray  # (3, ns)
+    comp: np.ndarray  # (nb, 10) composite inertia of each subtree: m, h, J
+    wrench: np.ndarray  # (nb, 6) subtree inertial + gravity wrench
+    motion: np.ndarray  # (ns, 6) spatial motion of each structure coordinate
     pt_pos: np.ndarray  # (N_POINTS, 3)
     pt_vel: np.ndarray
     pt_J: np.ndarray  # (N_POINTS, 3, ns)
@@ -138,9 +148,9 @@ def make_workspace(kernel: M.KernelData) -> Workspace:
         L=np.zeros((nsa, nsa)),
         F=np.zeros(nq),
         qdd=np.zeros(nq),
-        tJc=np.zeros((3, nsa)),
-        tJw=np.zeros((3, nsa)),
-        tIJ=np.zeros((3, nsa)),
+        comp=np.zeros((nb, 10)),
+        wrench=np.zeros((nb, 6)),
+        motion=np.zeros((nsa, 6)),
         pt_pos=np.zeros((M.N_POINTS, 3)),
         pt_vel=np.zeros((M.N_POINTS, 3)),
         pt_J=np.zeros((M.N_POINTS, 3, nsa)),
@@ -150,7 +160,7 @@ def make_workspace(kernel: M.KernelData) -> Workspace:
     )
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def moving_frames(K, W, run, t):
     """Crane base {A} (frame 0) and supply-vessel deck (frame 1) at time t."""
     eta = W.eta
@@ -169,7 +179,7 @@ def moving_frames(K, W, run, t):
     euler_frame(eta, run.sim[S_DECK_X], run.sim[S_DECK_Y], run.sim[S_DECK_Z], W.frame_R, W.frames, 1)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def chain_kinematics(K, W, y, nq, drv, ns):
     """Positions, velocities, Jacobians and q''=0 accelerations of every element.
 
@@ -280,53 +290,83 @@ def chain_kinematics(K, W, y, nq, drv, ns):
         W.al[b, 2] = az_
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+def body_mass_geometry(W, b):
+    """Centre-of-mass offset in {0} (from the element origin) and the world
+    central inertia R I R^T (six entries, symmetric) of element b."""
+    R = W.R
+    Ib = W.inertia
+    l0, l1, l2 = W.com[b, 0], W.com[b, 1], W.com[b, 2]
+    cx = R[b, 0, 0] * l0 + R[b, 0, 1] * l1 + R[b, 0, 2] * l2
+    cy = R[b, 1, 0] * l0 + R[b, 1, 1] * l1 + R[b, 1, 2] * l2
+    cz = R[b, 2, 0] * l0 + R[b, 2, 1] * l1 + R[b, 2, 2] * l2
+    Iw00 = Iw01 = Iw02 = Iw11 = Iw12 = Iw22 = 0.0
+    for i in range(3):
+        for j in range(3):
+            ib = Ib[b, i, j]
+            if ib == 0.0:
+                continue
+            t0 = R[b, 0, i] * ib
+            t1 = R[b, 1, i] * ib
+            t2 = R[b, 2, i] * ib
+            Iw00 += t0 * R[b, 0, j]
+            Iw01 += t0 * R[b, 1, j]
+            Iw02 += t0 * R[b, 2, j]
+            Iw11 += t1 * R[b, 1, j]
+            Iw12 += t1 * R[b, 2, j]
+            Iw22 += t2 * R[b, 2, j]
+    return cx, cy, cz, Iw00, Iw01, Iw02, Iw11, Iw12, Iw22
+
+
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+def com_motion(W, b, cx, cy, cz):
+    """w x c and the centre-of-mass acceleration at q'' = 0, a + alpha x c + w x (w x c),
+    of element b with centre-of-mass offset c (in {0})."""
+    w0, w1, w2 = W.w[b, 0], W.w[b, 1], W.w[b, 2]
+    al0, al1, al2 = W.al[b, 0], W.al[b, 1], W.al[b, 2]
+    ux = w1 * cz - w2 * cy
+    uy = w2 * cx - w0 * cz
+    uz = w0 * cy - w1 * cx
+    acx = W.acc[b, 0] + al1 * cz - al2 * cy + w1 * uz - w2 * uy
+    acy = W.acc[b, 1] + al2 * cx - al0 * cz + w2 * ux - w0 * uz
+    acz = W.acc[b, 2] + al0 * cy - al1 * cx + w0 * uy - w1 * ux
+    return ux, uy, uz, acx, acy, acz
+
+
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def assemble_inertia(K, W, g, ns):
-    """Mass matrix A and the inertial + gravity part of F (eqs. 9 and 11), structure rows."""
+    """Mass matrix A and the inertial + gravity part of F (eqs. 9 and 11), structure rows.
+
+    Composite-rigid-body form: every structure coordinate c is a rotation of
+    the subtree below its joint about a world axis u through the joint point
+    p, i.e. the spatial motion s_c = (u, p x u) about a reference point.  With
+    each subtree's mass m, first moment h and rotational inertia J about that
+    point (summed from the leaves up),
+        A[i, j] = s_j . (Ic s_i)   for j moving the body of i (eq. 9),
+        F[c]   = s_c . (subtree wrench of m (g - a_c), -(I alpha + w x I w)),
+    which equals the element sums of the module docstring at O(n x depth)
+    cost instead of O(sum of chain lengths squared).
+    """
     A = W.A
     F = W.F
+    cm = W.comp  # (nb, 10): m, h (3), J (00, 01, 02, 11, 12, 22)
+    wr = W.wrench  # (nb, 6): moment about the reference point, force
+    Sc = W.motion  # (ns, 6): u, p x u
     for i in range(ns):
-        F[i] = 0.0
         for j in range(ns):
             A[i, j] = 0.0
+    fr = W.frames
+    # reference point: the base origin keeps the lever arms short (round-off)
+    ox, oy, oz = fr[0, 0, 0], fr[0, 0, 1], fr[0, 0, 2]
     nb = K.body_parent.shape[0]
     for b in range(nb):
-        n = K.body_nchain[b]
-        if n == 0:
-            continue
-        R = W.R
+        if K.body_nchain[b] == 0:
+            continue  # moved by no structure coordinate (nor are its ancestors): no part in A or F
         m = W.mass[b]
-        l0, l1, l2 = W.com[b, 0], W.com[b, 1], W.com[b, 2]
-        cx = R[b, 0, 0] * l0 + R[b, 0, 1] * l1 + R[b, 0, 2] * l2
-        cy = R[b, 1, 0] * l0 + R[b, 1, 1] * l1 + R[b, 1, 2] * l2
-        cz = R[b, 2, 0] * l0 + R[b, 2, 1] * l1 + R[b, 2, 2] * l2
-        # world inertia Iw = R I R^T
-        Ib = W.inertia
-        Iw00 = Iw01 = Iw02 = Iw11 = Iw12 = Iw22 = 0.0
-        for i in range(3):
-            for j in range(3):
-                ib = Ib[b, i, j]
-                if ib == 0.0:
-                    continue
-                t0 = R[b, 0, i] * ib
-                t1 = R[b, 1, i] * ib
-                t2 = R[b, 2, i] * ib
-                Iw00 += t0 * R[b, 0, j]
-                Iw01 += t0 * R[b, 1, j]
-                Iw02 += t0 * R[b, 2, j]
-                Iw11 += t1 * R[b, 1, j]
-                Iw12 += t1 * R[b, 2, j]
-                Iw22 += t2 * R[b, 2, j]
+        cx, cy, cz, Iw00, Iw01, Iw02, Iw11, Iw12, Iw22 = body_mass_geometry(W, b)
         w0, w1, w2 = W.w[b, 0], W.w[b, 1], W.w[b, 2]
         al0, al1, al2 = W.al[b, 0], W.al[b, 1], W.al[b, 2]
-        a0, a1, a2 = W.acc[b, 0], W.acc[b, 1], W.acc[b, 2]
-        # centre-of-mass acceleration at q'' = 0: a + alpha x c + w x (w x c)
-        ux = w1 * cz - w2 * cy
-        uy = w2 * cx - w0 * cz
-        uz = w0 * cy - w1 * cx
-        acx = a0 + al1 * cz - al2 * cy + w1 * uz - w2 * uy
-        acy = a1 + al2 * cx - al0 * cz + w2 * ux - w0 * uz
-        acz = a2 + al0 * cy - al1 * cx + w0 * uy - w1 * ux
+        _, _, _, acx, acy, acz = com_motion(W, b, cx, cy, cz)
         # linear force: m (g - a_c); moment: -(I alpha + w x I w)
         fx = -m * acx
         fy = -m * acy
@@ -337,37 +377,75 @@ def assemble_inertia(K, W, g, ns):
         tx = -(Iw00 * al0 + Iw01 * al1 + Iw02 * al2 + w1 * Iwz - w2 * Iwy)
         ty = -(Iw01 * al0 + Iw11 * al1 + Iw12 * al2 + w2 * Iwx - w0 * Iwz)
         tz = -(Iw02 * al0 + Iw12 * al1 + Iw22 * al2 + w0 * Iwy - w1 * Iwx)
-        for k in range(n):
-            c = K.body_chain[b, k]
-            jx, jy, jz = W.Jw[b, 0, c], W.Jw[b, 1, c], W.Jw[b, 2, c]
-            W.tJw[0, k] = jx
-            W.tJw[1, k] = jy
-            W.tJw[2, k] = jz
-            ox = W.Jo[b, 0, c] + jy * cz - jz * cy
-            oy = W.Jo[b, 1, c] + jz * cx - jx * cz
-            oz = W.Jo[b, 2, c] + jx * cy - jy * cx
-            W.tJc[0, k] = ox
-            W.tJc[1, k] = oy
-            W.tJc[2, k] = oz
-            W.tIJ[0, k] = Iw00 * jx + Iw01 * jy + Iw02 * jz
-            W.tIJ[1, k] = Iw01 * jx + Iw11 * jy + Iw12 * jz
-            W.tIJ[2, k] = Iw02 * jx + Iw12 * jy + Iw22 * jz
-            F[c] += ox * fx + oy * fy + oz * fz + jx * tx + jy * ty + jz * tz
-        for k in range(n):
-            ck = K.body_chain[b, k]
-            c0, c1, c2 = W.tJc[0, k], W.tJc[1, k], W.tJc[2, k]
-            w0, w1, w2 = W.tJw[0, k], W.tJw[1, k], W.tJw[2, k]
-            for j in range(k, n):
+        # centre of mass relative to the reference point
+        px = W.pos[b, 0] + cx - ox
+        py = W.pos[b, 1] + cy - oy
+        pz = W.pos[b, 2] + cz - oz
+        wr[b, 0] = tx + py * fz - pz * fy
+        wr[b, 1] = ty + pz * fx - px * fz
+        wr[b, 2] = tz + px * fy - py * fx
+        wr[b, 3] = fx
+        wr[b, 4] = fy
+        wr[b, 5] = fz
+        cm[b, 0] = m
+        cm[b, 1] = m * px
+        cm[b, 2] = m * py
+        cm[b, 3] = m * pz
+        cm[b, 4] = Iw00 + m * (py * py + pz * pz)
+        cm[b, 5] = Iw01 - m * px * py
+        cm[b, 6] = Iw02 - m * px * pz
+        cm[b, 7] = Iw11 + m * (px * px + pz * pz)
+        cm[b, 8] = Iw12 - m * py * pz
+        cm[b, 9] = Iw22 + m * (px * px + py * py)
+    for b in range(nb - 1, -1, -1):  # subtree sums, leaves first (bodies are in topological order)
+        p = K.body_parent[b]
+        if p >= 0 and K.body_nchain[p] > 0:
+            for i in range(10):
+                cm[p, i] += cm[b, i]
+            for i in range(6):
+                wr[p, i] += wr[b, i]
+    # motion of each structure coordinate; its subtree's generalized force
+    for b in range(nb):
+        qx = W.pos[b, 0] - ox
+        qy = W.pos[b, 1] - oy
+        qz = W.pos[b, 2] - oz
+        for k in range(K.body_nrot[b]):
+            c = K.body_coord[b, k]
+            if c >= ns:
+                continue
+            ux, uy, uz = W.Jw[b, 0, c], W.Jw[b, 1, c], W.Jw[b, 2, c]
+            vx = qy * uz - qz * uy
+            vy = qz * ux - qx * uz
+            vz = qx * uy - qy * ux
+            Sc[c, 0], Sc[c, 1], Sc[c, 2] = ux, uy, uz
+            Sc[c, 3], Sc[c, 4], Sc[c, 5] = vx, vy, vz
+            F[c] = ux * wr[b, 0] + uy * wr[b, 1] + uz * wr[b, 2] + vx * wr[b, 3] + vy * wr[b, 4] + vz * wr[b, 5]
+    for b in range(nb):
+        m = cm[b, 0]
+        hx, hy, hz = cm[b, 1], cm[b, 2], cm[b, 3]
+        J00, J01, J02, J11, J12, J22 = cm[b, 4], cm[b, 5], cm[b, 6], cm[b, 7], cm[b, 8], cm[b, 9]
+        for k in range(K.body_nrot[b]):
+            ci = K.body_coord[b, k]
+            if ci >= ns:
+                continue
+            wx, wy, wz = Sc[ci, 0], Sc[ci, 1], Sc[ci, 2]
+            vx, vy, vz = Sc[ci, 3], Sc[ci, 4], Sc[ci, 5]
+            # Ic s_i = (J w + h x v, m v + w x h)
+            nx = J00 * wx + J01 * wy + J02 * wz + hy * vz - hz * vy
+            ny = J01 * wx + J11 * wy + J12 * wz + hz * vx - hx * vz
+            nz = J02 * wx + J12 * wy + J22 * wz + hx * vy - hy * vx
+            gx = m * vx + wy * hz - wz * hy
+            gy = m * vy + wz * hx - wx * hz
+            gz = m * vz + wx * hy - wy * hx
+            for j in range(K.body_nchain[b]):
                 cj = K.body_chain[b, j]
-                A[ck, cj] += m * (c0 * W.tJc[0, j] + c1 * W.tJc[1, j] + c2 * W.tJc[2, j]) + (
-                    w0 * W.tIJ[0, j] + w1 * W.tIJ[1, j] + w2 * W.tIJ[2, j]
-                )
-    for i in range(ns):
-        for j in range(i + 1, ns):
-            A[j, i] = A[i, j]
+                a = (Sc[cj, 0] * nx + Sc[cj, 1] * ny + Sc[cj, 2] * nz
+                     + Sc[cj, 3] * gx + Sc[cj, 4] * gy + Sc[cj, 5] * gz)
+                A[ci, cj] = a
+                A[cj, ci] = a
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def attachment_points(K, W, ns):
     """Position, velocity and Jacobian of the rope attachment points."""
     for k in range(M.N_POINTS):
@@ -392,7 +470,7 @@ def attachment_points(K, W, ns):
             W.pt_J[k, 2, c] = W.Jo[b, 2, c] + jx * ry - jy * rx
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def _segment(W, a, b):
     """Unit vector, length and length rate of the segment from point a to point b."""
     dx = W.pt_pos[b, 0] - W.pt_pos[a, 0]
@@ -408,7 +486,7 @@ def _segment(W, a, b):
     return ux, uy, uz, length, rate
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def _add_segment_row(W, a, b, ux, uy, uz, factor, ns):
     for c in range(ns):
         W.row[c] += factor * (
@@ -418,7 +496,7 @@ def _add_segment_row(W, a, b, ux, uy, uz, factor, ns):
         )
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def rope_and_contact_forces(K, W, run, y, nq, drv, ns):
     """Hoist and luffing ropes (eqs. 25-27), the load's weight and deck contact,
     and the hoist drum torque, added to F."""
@@ -517,7 +595,7 @@ def rope_and_contact_forces(K, W, run, y, nq, drv, ns):
 P_G = M.P_GRAVITY
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def cholesky_solve(A, L, b, n):
     """Solve A x = b in place (b becomes x) for the symmetric positive-definite A."""
     for j in range(n):
@@ -546,7 +624,7 @@ def cholesky_solve(A, L, b, n):
     return True
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def mass_and_rhs(K, W, run, t, y, drv):
     """Evaluate A (W.A, structure block) and F (W.F, all coordinates) of eq. (32)."""
     ns = K.sde_stiffness.shape[0]
@@ -564,7 +642,7 @@ def mass_and_rhs(K, W, run, t, y, drv):
         rope_and_contact_forces(K, W, run, y, nq, drv, ns)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def evaluate(K, W, run, t, y, drv, ydot):
     """State derivative ``ydot = [q', q'']``; False if the mass matrix is not positive definite."""
     ns = K.sde_stiffness.shape[0]
@@ -594,7 +672,7 @@ def evaluate(K, W, run, t, y, drv, ydot):
     return ok
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def update_equivalent_pedestal(K, W, y):
     """Section 4: set l(1,0) and the sde stiffness from the current pedestal-top
     bending angle through Table 1 (held over the coming step)."""

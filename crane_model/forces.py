@@ -10,7 +10,7 @@ import math
 from numba import njit
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def rope_tension(elongation, elongation_rate, stiffness, damping):
     """Unilateral rope (eqs. 25-26): c D + b D' while stretched, never pushing, 0 when slack."""
     if elongation <= 0.0:
@@ -19,13 +19,13 @@ def rope_tension(elongation, elongation_rate, stiffness, damping):
     return s if s > 0.0 else 0.0
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def hoist_rope_stiffness(ef, unstretched_length):
     """Eq. (27): c = E_6 F_6 / (L_6,0 - alpha r_6), with the paid-out length as argument."""
     return ef / unstretched_length
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def contact_force(penetration, penetration_rate, stiffness, damping):
     """Unilateral deck contact: k p + c p' while touching, never pulling."""
     if penetration <= 0.0:
@@ -34,7 +34,7 @@ def contact_force(penetration, penetration_rate, stiffness, damping):
     return f if f > 0.0 else 0.0
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def motor_torque(drum_speed, zero_torque_speed, slope, lower, upper):
     """Hoist motor characteristic (Fig. 5, reference-crane.md): a falling line
     M = slope (w_0 - w), zero at the no-load speed w_0, clipped to [lower, upper]."""
@@ -46,6 +46,6 @@ def motor_torque(drum_speed, zero_torque_speed, slope, lower, upper):
     return m
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def norm3(x, y, z):
     return math.sqrt(x * x + y * y + z * z)

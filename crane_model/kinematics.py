@@ -23,7 +23,7 @@ DOF_INDEX = {"x": 0, "y": 1, "z": 2, "roll": 3, "pitch": 4, "yaw": 5}
 BASE_IN_SIZE = 19
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def axis_rotation(x, y, z, angle, out):
     """Rodrigues' formula: rotation by ``angle`` about the unit axis (x, y, z) (3x3 into out)."""
     c = math.cos(angle)
@@ -40,7 +40,7 @@ def axis_rotation(x, y, z, angle, out):
     out[2, 2] = c + k * z * z
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def harmonic_motion(harmonics, t, eta):
     """Sum of harmonics ``amplitude sin(omega t + phase)`` per degree of freedom.
 
@@ -63,7 +63,7 @@ def harmonic_motion(harmonics, t, eta):
         eta[2, d] -= a * w * w * s
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def input_motion(base_in, t, eta):
     """Base motion given from outside, held over a communication step.
 
@@ -80,7 +80,7 @@ def input_motion(base_in, t, eta):
         eta[2, i] = a
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def euler_frame(eta, ox, oy, oz, R, f, k):
     """Pose, angular velocity/acceleration and origin velocity/acceleration of a
     frame moved by 6-DOF motion ``eta`` (rows: values, rates, accelerations of

@@ -37,8 +37,8 @@ def _follow_motion(model, W, run, t, y, hanging):
             return W.pt_vel[POINT_HEAD].copy()
         # the deck point under the load
         p, v, w = W.frames[1, 0], W.frames[1, 1], W.frames[1, 2]
-        r = y[model.i_load : model.i_load + 3] - p
-        return v + np.cross(w, r)
+        rx, ry, rz = y[model.i_load : model.i_load + 3] - p
+        return v + np.array([w[1] * rz - w[2] * ry, w[2] * rx - w[0] * rz, w[0] * ry - w[1] * rx])  # v + w x r
 
     dt = 1e-4
     v0 = velocity(t)

@@ -37,6 +37,8 @@ from .dynamics import (
     N_DRV,
     S_HOIST_L0,
     S_LOAD_MASS,
+    body_mass_geometry,
+    com_motion,
     evaluate,
     update_equivalent_pedestal,
 )
@@ -77,7 +79,7 @@ O_HEAD_X, O_TILT, O_FORCE_X = OUT["boom_head_x"], OUT["pedestal_top_tilt"], OUT[
 O_TORQUE_X, O_ENERGY = OUT["base_torque_x"], OUT["energy_total"]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def _limited(speed, demand, speed_limit, acc_limit, h):
     """Acceleration that moves ``speed`` toward the clipped ``demand`` within one step."""
     d = min(max(demand, -speed_limit), speed_limit)
@@ -85,7 +87,7 @@ def _limited(speed, demand, speed_limit, acc_limit, h):
     return min(max(a, -acc_limit), acc_limit)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def drive_step(K, y, cmds, cfg, h, drv):
     """Drive values held over the coming step (eq. 31 and the hoist drive of section 2.3).
 
@@ -130,7 +132,7 @@ def drive_step(K, y, cmds, cfg, h, drv):
     return False
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def state_status(K, y, cfg):
     ns = K.sde_stiffness.shape[0]
     nq = ns + 6
@@ -147,22 +149,27 @@ def state_status(K, y, cfg):
     return OK
 
 
-@njit(cache=True, error_model="numpy")
-def rk4_step(K, W, run, t, y, h, drv, k1, k2, k3, k4, tmp, out):
-    """Classical RK4 (the paper's integrator) with the drive values held."""
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+def rk4_step(K, W, run, t, y, h, drv, stage, tmp, out):
+    """Classical RK4 with the drive values held; ``out`` = y(t + h).
+
+    The four stages run in a loop so that the (inlined) evaluation of the
+    equations of motion appears once in the compiled step.
+    """
     n = y.shape[0]
-    ok = evaluate(K, W, run, t, y, drv, k1)
+    ok = True
     for i in range(n):
-        tmp[i] = y[i] + 0.5 * h * k1[i]
-    ok &= evaluate(K, W, run, t + 0.5 * h, tmp, drv, k2)
-    for i in range(n):
-        tmp[i] = y[i] + 0.5 * h * k2[i]
-    ok &= evaluate(K, W, run, t + 0.5 * h, tmp, drv, k3)
-    for i in range(n):
-        tmp[i] = y[i] + h * k3[i]
-    ok &= evaluate(K, W, run, t + h, tmp, drv, k4)
-    for i in range(n):
-        out[i] = y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        out[i] = y[i]
+        tmp[i] = y[i]
+    for s in range(4):
+        c = 0.0 if s == 0 else (0.5 if s < 3 else 1.0)
+        if s > 0:
+            for i in range(n):
+                tmp[i] = y[i] + c * h * stage[i]
+        ok &= evaluate(K, W, run, t + c * h, tmp, drv, stage)
+        wgt = h / 6.0 if (s == 0 or s == 3) else h / 3.0
+        for i in range(n):
+            out[i] += wgt * stage[i]
     return ok
 
 
@@ -175,21 +182,29 @@ def run_steps(K, W, run, t0, y, h, n_steps, cmds, cfg, rec_every, rec, rec_start
     ``y`` always holds the last good state.
     """
     n = y.shape[0]
+    scratch = np.empty((3, n))
+    return _run_steps(K, W, run, t0, y, h, n_steps, cmds, cfg, rec_every, rec, rec_start, scratch,
+                      np.zeros(N_DRV), np.zeros(N_DRV))
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _run_steps(K, W, run, t0, y, h, n_steps, cmds, cfg, rec_every, rec, rec_start, scratch, drv, drv_out):
+    # Compiled without numba's reference counting (_nrt=False): every array
+    # here is owned by the caller and outlives the call, and the counting of
+    # the named-tuple fields cost more than the arithmetic.  Nothing in here
+    # may allocate.
+    n = y.shape[0]
     nq = n // 2
     ns = nq - 6
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
-    tmp = np.empty(n)
-    ynew = np.empty(n)
-    drv = np.zeros(N_DRV)
+    stage = scratch[0]
+    tmp = scratch[1]
+    ynew = scratch[2]
     rows = 0
     for step in range(n_steps):
         t = t0 + step * h
         update_equivalent_pedestal(K, W, y)
         stopping = drive_step(K, y, cmds, cfg, h, drv)
-        ok = rk4_step(K, W, run, t, y, h, drv, k1, k2, k3, k4, tmp, ynew)
+        ok = rk4_step(K, W, run, t, y, h, drv, stage, tmp, ynew)
         if stopping:
             ynew[nq + ns + 3] = 0.0  # the brake holds the drum from here on
         status = state_status(K, ynew, cfg)
@@ -200,7 +215,7 @@ def run_steps(K, W, run, t0, y, h, n_steps, cmds, cfg, rec_every, rec, rec_start
         for i in range(n):
             y[i] = ynew[i]
         if rec_every > 0 and (step + 1) % rec_every == 0:
-            outputs(K, W, run, t0 + (step + 1) * h, y, cmds, cfg, h, rec[rec_start + rows, 1:])
+            outputs_into(K, W, run, t0 + (step + 1) * h, y, cmds, cfg, h, stage, drv_out, rec[rec_start + rows, 1:])
             rec[rec_start + rows, 0] = t0 + (step + 1) * h
             rows += 1
     return OK, n_steps, rows
@@ -209,11 +224,14 @@ def run_steps(K, W, run, t0, y, h, n_steps, cmds, cfg, rec_every, rec, rec_start
 @njit(cache=True, error_model="numpy")
 def outputs(K, W, run, t, y, cmds, cfg, h, out):
     """All outputs of the signal table at (t, y), in OUTPUT_NAMES order."""
+    outputs_into(K, W, run, t, y, cmds, cfg, h, np.empty(y.shape[0]), np.zeros(N_DRV), out)
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def outputs_into(K, W, run, t, y, cmds, cfg, h, ydot, drv, out):
+    """:func:`outputs` with the caller's scratch ``ydot`` (2 nq) and ``drv`` (N_DRV)."""
     ns = K.sde_stiffness.shape[0]
     nq = ns + 6
-    n = y.shape[0]
-    ydot = np.empty(n)
-    drv = np.zeros(N_DRV)
     update_equivalent_pedestal(K, W, y)
     drive_step(K, y, cmds, cfg, h, drv)
     evaluate(K, W, run, t, y, drv, ydot)
@@ -242,82 +260,78 @@ def outputs(K, W, run, t, y, cmds, cfg, h, out):
         out[O_HEAD_X + k] = W.pt_pos[M.POINT_HEAD, k]
     # tilt of the pedestal's upper plane relative to the base
     top = int(par[M.P_TOP_BODY])
-    RA = W.frame_R[0]
-    Rt = W.R[top]
-    zx = RA[0, 0] * Rt[0, 2] + RA[1, 0] * Rt[1, 2] + RA[2, 0] * Rt[2, 2]
-    zy = RA[0, 1] * Rt[0, 2] + RA[1, 1] * Rt[1, 2] + RA[2, 1] * Rt[2, 2]
-    zz = RA[0, 2] * Rt[0, 2] + RA[1, 2] * Rt[1, 2] + RA[2, 2] * Rt[2, 2]
+    FR = W.frame_R
+    R = W.R
+    zx = FR[0, 0, 0] * R[top, 0, 2] + FR[0, 1, 0] * R[top, 1, 2] + FR[0, 2, 0] * R[top, 2, 2]
+    zy = FR[0, 0, 1] * R[top, 0, 2] + FR[0, 1, 1] * R[top, 1, 2] + FR[0, 2, 1] * R[top, 2, 2]
+    zz = FR[0, 0, 2] * R[top, 0, 2] + FR[0, 1, 2] * R[top, 1, 2] + FR[0, 2, 2] * R[top, 2, 2]
     out[O_TILT] = math.atan2(math.sqrt(zx * zx + zy * zy), zz)
 
     # wrench on the base about the pedestal foot and the total energy
-    foot = W.frames[0, 0]
+    f = W.frames
+    foot_x, foot_y, foot_z = f[0, 0, 0], f[0, 0, 1], f[0, 0, 2]
     fx = fy = fz = 0.0
     mx = my = mz = 0.0
     kinetic = 0.0
     potential = 0.0
     for b in range(K.body_parent.shape[0]):
-        R = W.R[b]
-        lc = W.com[b]
         m = W.mass[b]
-        cx = R[0, 0] * lc[0] + R[0, 1] * lc[1] + R[0, 2] * lc[2]
-        cy = R[1, 0] * lc[0] + R[1, 1] * lc[1] + R[1, 2] * lc[2]
-        cz = R[2, 0] * lc[0] + R[2, 1] * lc[1] + R[2, 2] * lc[2]
-        w = W.w[b].copy()
-        al = W.al[b].copy()
-        a = W.acc[b]
-        ux = w[1] * cz - w[2] * cy
-        uy = w[2] * cx - w[0] * cz
-        uz = w[0] * cy - w[1] * cx
+        cx, cy, cz, Iw00, Iw01, Iw02, Iw11, Iw12, Iw22 = body_mass_geometry(W, b)
+        w0, w1, w2 = W.w[b, 0], W.w[b, 1], W.w[b, 2]
+        al0, al1, al2 = W.al[b, 0], W.al[b, 1], W.al[b, 2]
+        ux, uy, uz, acx, acy, acz = com_motion(W, b, cx, cy, cz)
         vx = W.v[b, 0] + ux
         vy = W.v[b, 1] + uy
         vz = W.v[b, 2] + uz
-        ac = np.empty(3)
-        ac[0] = a[0] + al[1] * cz - al[2] * cy + w[1] * uz - w[2] * uy
-        ac[1] = a[1] + al[2] * cx - al[0] * cz + w[2] * ux - w[0] * uz
-        ac[2] = a[2] + al[0] * cy - al[1] * cx + w[0] * uy - w[1] * ux
-        for k in range(K.body_nchain[b]):
+        for k in range(K.body_nchain[b]):  # add the q'' part of the accelerations
             c = K.body_chain[b, k]
             jx, jy, jz = W.Jw[b, 0, c], W.Jw[b, 1, c], W.Jw[b, 2, c]
-            al[0] += jx * qdd[c]
-            al[1] += jy * qdd[c]
-            al[2] += jz * qdd[c]
-            ac[0] += (W.Jo[b, 0, c] + jy * cz - jz * cy) * qdd[c]
-            ac[1] += (W.Jo[b, 1, c] + jz * cx - jx * cz) * qdd[c]
-            ac[2] += (W.Jo[b, 2, c] + jx * cy - jy * cx) * qdd[c]
-        Iw = R @ W.inertia[b] @ R.T
-        Iwv = Iw @ w
-        kinetic += 0.5 * m * (vx * vx + vy * vy + vz * vz) + 0.5 * (w[0] * Iwv[0] + w[1] * Iwv[1] + w[2] * Iwv[2])
+            qc = qdd[c]
+            al0 += jx * qc
+            al1 += jy * qc
+            al2 += jz * qc
+            acx += (W.Jo[b, 0, c] + jy * cz - jz * cy) * qc
+            acy += (W.Jo[b, 1, c] + jz * cx - jx * cz) * qc
+            acz += (W.Jo[b, 2, c] + jx * cy - jy * cx) * qc
+        Iwx = Iw00 * w0 + Iw01 * w1 + Iw02 * w2
+        Iwy = Iw01 * w0 + Iw11 * w1 + Iw12 * w2
+        Iwz = Iw02 * w0 + Iw12 * w1 + Iw22 * w2
+        kinetic += 0.5 * m * (vx * vx + vy * vy + vz * vz) + 0.5 * (w0 * Iwx + w1 * Iwy + w2 * Iwz)
         px = W.pos[b, 0] + cx
         py = W.pos[b, 1] + cy
         pz = W.pos[b, 2] + cz
         potential += m * g * pz  # eq. (10)
         # force on the base from this element: m (g - a_c); moment adds -(I alpha + w x I w)
-        ex, ey, ez = -m * ac[0], -m * ac[1], m * (-g - ac[2])
+        ex, ey, ez = -m * acx, -m * acy, m * (-g - acz)
         fx += ex
         fy += ey
         fz += ez
-        rx, ry, rz = px - foot[0], py - foot[1], pz - foot[2]
-        h_dot = Iw @ al + np.cross(w, Iwv)
-        mx += ry * ez - rz * ey - h_dot[0]
-        my += rz * ex - rx * ez - h_dot[1]
-        mz += rx * ey - ry * ex - h_dot[2]
+        rx, ry, rz = px - foot_x, py - foot_y, pz - foot_z
+        hx = Iw00 * al0 + Iw01 * al1 + Iw02 * al2 + w1 * Iwz - w2 * Iwy
+        hy = Iw01 * al0 + Iw11 * al1 + Iw12 * al2 + w2 * Iwx - w0 * Iwz
+        hz = Iw02 * al0 + Iw12 * al1 + Iw22 * al2 + w0 * Iwy - w1 * Iwx
+        mx += ry * ez - rz * ey - hx
+        my += rz * ex - rx * ez - hy
+        mz += rx * ey - ry * ex - hz
     for c in range(ns):
         potential += 0.5 * W.stiffness[c] * y[c] * y[c]  # eq. (13)
     if has_crane:
         # the hoist rope pulls the boom head toward the hook with the hook force
-        head = W.pt_pos[M.POINT_HEAD]
+        P = W.pt_pos
         ex = hook_force * W.scal[C_FALL_UX]
         ey = hook_force * W.scal[C_FALL_UY]
         ez = hook_force * W.scal[C_FALL_UZ]
-        rx, ry, rz = head[0] - foot[0], head[1] - foot[1], head[2] - foot[2]
+        rx = P[M.POINT_HEAD, 0] - foot_x
+        ry = P[M.POINT_HEAD, 1] - foot_y
+        rz = P[M.POINT_HEAD, 2] - foot_z
         fx += ex
         fy += ey
         fz += ez
         mx += ry * ez - rz * ey
         my += rz * ex - rx * ez
         mz += rx * ey - ry * ex
-        vL = y[nq + ns : nq + ns + 3]
-        kinetic += 0.5 * mL * (vL[0] * vL[0] + vL[1] * vL[1] + vL[2] * vL[2])  # eq. (29)
+        v0, v1, v2 = y[nq + ns], y[nq + ns + 1], y[nq + ns + 2]
+        kinetic += 0.5 * mL * (v0 * v0 + v1 * v1 + v2 * v2)  # eq. (29)
         potential += mL * g * y[ns + 2]  # eq. (30)
         e6 = W.scal[C_HOIST_ELONGATION]
         if e6 > 0.0:
