@@ -29,7 +29,7 @@ from .spec import load_spec
 
 PROG = "crane-sim"
 EXIT_ERROR = 2
-NOT_YET = ("paper", "build-fmu", "node", "replay")
+NOT_YET = ("paper", "node", "replay")
 
 
 # --------------------------------------------------------------------------- helpers
@@ -229,6 +229,31 @@ def cmd_bench(args: argparse.Namespace) -> int:
     print(f"scenario {B.SCENARIO}, {args.t_end:g} s simulated; median of {args.repeat} timed run(s) after one "
           f"warm-up; a run is one whole run_scenario call (statics, stability check, RK4, outputs every 0.01 s)")
     print(B.format_table(rows), end="")
+    if args.no_fmu:
+        return 0
+    # the FMU benchmark lives with the FMI adapter; the core only dispatches to it
+    import importlib
+
+    try:
+        fmu_bench = importlib.import_module("fmu.bench")
+        row = fmu_bench.run_fmu_bench(args.t_end, args.repeat,
+                                      log=lambda msg: print(f"{PROG}: bench: {msg}", file=sys.stderr))
+    except (ImportError, OSError) as err:
+        return _error(f"bench: FMU: {err}")
+    print(fmu_bench.format_row(row), end="")
+    return 0
+
+
+def cmd_build_fmu(args: argparse.Namespace) -> int:
+    # the FMI adapter lives outside the core; the CLI only dispatches to it
+    import importlib
+
+    try:
+        build = importlib.import_module("fmu.build")
+        path = build.build_fmu(args.out)
+    except (ImportError, OSError, ValueError) as err:
+        return _error(f"build-fmu: {err}")
+    print(f"wrote {path}")
     return 0
 
 
@@ -274,11 +299,18 @@ def build_parser() -> argparse.ArgumentParser:
                        help="simulated duration per run in s (default: %(default)s)")
     bench.add_argument("--cases", default=",".join(B.DEFAULT_CASES), metavar="LIST",
                        help="comma-separated discretizations (default: %(default)s)")
+    bench.add_argument("--no-fmu", action="store_true",
+                       help="skip the FMU benchmark (FMPy co-simulation against the core)")
     bench.set_defaults(func=cmd_bench)
+
+    fmu = sub.add_parser("build-fmu", help="write OffshoreCrane.fmu (FMI 2.0 co-simulation)",
+                         description="Write OffshoreCrane.fmu (FMI 2.0 co-simulation, pythonfmu) with the core "
+                                     "bundled inside; resources/requirements.txt lists what the host's Python needs.")
+    fmu.add_argument("--out", default=".", metavar="DIR", help="output directory (default: %(default)s)")
+    fmu.set_defaults(func=cmd_build_fmu)
 
     helps = {
         "paper": "reproduce the paper's section 3 and 4 cases (not available yet)",
-        "build-fmu": "write OffshoreCrane.fmu, FMI 2.0 co-simulation (not available yet)",
         "node": "start the ROS 2 node (not available yet)",
         "replay": "replay an MCAP log (not available yet)",
     }

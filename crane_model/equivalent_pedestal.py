@@ -56,7 +56,7 @@ from typing import Any
 
 import numpy as np
 
-from crane_model.errors import InputError, problem
+from .errors import InputError, problem
 
 __all__ = [
     "PAPER_TABLE1",

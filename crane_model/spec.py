@@ -642,7 +642,7 @@ CROSS_CHECKS: tuple[Callable[[dict[str, dict[str, Any]], list[str]], None], ...]
 
 @lru_cache(maxsize=1)
 def _default_data() -> dict[str, Any]:
-    resource = files("crane_model") / "data" / "reference_crane.toml"
+    resource = files(__package__) / "data" / "reference_crane.toml"
     return tomllib.loads(resource.read_text(encoding="utf-8"))
 
 

@@ -1,0 +1,261 @@
+"""The FMU in real FMI hosts (FMPy, libcosim) against the core it wraps."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+import zipfile
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.validation import validate_fmu
+from fmu_driver import as_array
+
+import crane_model as cm
+from crane_model.signals import INPUTS, OUTPUT_NAMES, PARAMETERS
+
+HANGING = {"load_start": "hanging", "base_motion": "none"}
+
+
+def test_model_description_is_valid_and_complete(fmu_path):
+    assert validate_fmu(str(fmu_path)) == []
+    from fmpy import read_model_description
+
+    md = read_model_description(str(fmu_path))
+    assert md.modelName == "OffshoreCrane" and md.coSimulation.canGetAndSetFMUstate
+    by_name = {v.name: v for v in md.modelVariables}
+    assert [v.name for v in md.modelVariables if v.causality == "output"] == list(OUTPUT_NAMES)
+    assert {v.name for v in md.modelVariables if v.causality == "input"} == {s.name for s in INPUTS}
+    assert {v.name for v in md.modelVariables if v.causality == "parameter"} == {s.name for s in PARAMETERS}
+    assert by_name["hoist_speed_cmd"].unit == "m/s" and float(by_name["hoist_speed_cmd"].max) == 5.0
+    assert by_name["load_mass"].unit == "kg" and float(by_name["load_mass"].start) == 10000.0
+    assert by_name["discretization"].start == "K1W1J1"
+    assert {u.name for u in md.unitDefinitions} >= {"m", "m/s", "N", "N.m", "rad", "kg", "J"}
+    assert len(md.initialUnknowns) == len(OUTPUT_NAMES)
+
+
+def test_bundled_core_has_a_build_unique_name(fmu_path):
+    names = zipfile.ZipFile(fmu_path).namelist()
+    package = zipfile.ZipFile(fmu_path).read("resources/crane_core_package.txt").decode().strip()
+    assert package.startswith("crane_core_") and len(package) == len("crane_core_") + 12
+    assert f"resources/{package}/crane_model/dynamics.py" in names
+    assert f"resources/{package}/crane_model/data/reference_crane.toml" in names
+    assert not any(n.startswith("resources/crane_model/") for n in names)
+    module = zipfile.ZipFile(fmu_path).read("resources/slavemodule.txt").decode().strip()
+    assert module == "offshore_crane_" + package.removeprefix("crane_core_")
+
+
+def test_hanging_load_at_rest_keeps_dynamic_coefficient_one(fmu_path):
+    res = simulate_fmu(str(fmu_path), stop_time=5.0, step_size=0.01, output_interval=0.01,
+                       start_values=HANGING, output=["dynamic_coefficient"])
+    assert len(res) == 501
+    assert np.abs(res["dynamic_coefficient"] - 1.0).max() < 1e-4
+
+
+def test_input_table_hoists_the_load_two_metres(fmu_path):
+    # hoist up at 0.5 m/s for 4 s; the kinematic drive's acceleration ramps at the start and the
+    # stop are mirror images, so the hook ends 2 m higher once the rope's oscillation has settled
+    table = np.array([(0.0, 0.5), (4.0, 0.5), (4.0, 0.0), (8.0, 0.0)],
+                     dtype=[("time", np.float64), ("hoist_speed_cmd", np.float64)])
+    res = simulate_fmu(str(fmu_path), stop_time=8.0, step_size=0.01, output_interval=0.01,
+                       start_values={**HANGING, "hoist_drive": "kinematic"}, input=table, output=["load_z"])
+    z = res["load_z"]
+    rise = z[res["time"] >= 7.0].mean() - z[0]
+    assert rise == pytest.approx(2.0, rel=0.02)
+
+
+def _core_run(start, schedule, h, n):
+    model = cm.compile_model(cm.load_spec(), start.get("discretization", "K1W1J1"))
+    params = {k: v for k, v in start.items() if k != "discretization"}
+    sim = cm.Simulator(model, **params)
+    rows = []
+    for k in range(n):  # to t + h, as an FMI master steps (not to (k + 1) h)
+        rows.append(sim.advance(sim.t + h, **schedule(k * h)))
+    return rows
+
+
+def _fmu_run(d, schedule, h, n):
+    d.initialize()
+    rows = []
+    for k in range(n):
+        d.set(**schedule(k * h))
+        d.step(h)
+        rows.append(d.read())
+    return rows
+
+
+def _lift(t):
+    return {"hoist_speed_cmd": 0.7 if t >= 0.2 else 0.0, "slew_speed_cmd": 0.02}
+
+
+def test_fmu_outputs_equal_the_core_simulator(driver):
+    start = {"discretization": "K1W1J1", "hoist_drive": "torque", "base_motion": "paper_eq33", "rope_slack": 0.05}
+    core = _core_run(start, _lift, 0.01, 360)  # lift-off at about 3.25 s
+    fmu = _fmu_run(driver(**start), _lift, 0.01, 360)
+    names = [n for n in OUTPUT_NAMES if n != "load_on_deck"]
+    a, b = as_array(core, names), as_array(fmu, names)
+    scale = np.maximum(np.abs(a).max(axis=0), 1.0)
+    assert np.abs(a - b).max(axis=0).max() <= 1e-12 * scale.max()
+    assert np.all(np.abs(a - b) <= 1e-12 * scale)
+    assert [r["load_on_deck"] for r in core] == [r["load_on_deck"] for r in fmu]
+    assert not fmu[-1]["load_on_deck"] and fmu[0]["load_on_deck"]  # the lift-off happened in the window
+
+
+def test_state_round_trip_is_bit_identical(driver):
+    d = driver(**{**HANGING, "base_motion": "paper_eq38"})
+    d.initialize()
+    for _ in range(20):
+        d.set(hoist_speed_cmd=0.3)
+        d.step(0.01)
+    state = d.fmu.getFMUstate()
+    t_saved = d.t
+    first = []
+    for _ in range(30):
+        d.step(0.01)
+        first.append(d.read())
+    d.fmu.setFMUstate(state)
+    d.t = t_saved
+    again = []
+    for _ in range(30):
+        d.step(0.01)
+        again.append(d.read())
+    d.fmu.freeFMUstate(state)
+    assert first == again  # exact equality, every output of every step
+
+
+def test_reset_returns_to_the_freshly_initialized_state(driver):
+    start = {**HANGING, "base_motion": "paper_eq38", "discretization": "K0W1J1"}
+    d = driver(**start)
+    fresh = _fmu_run(d, _lift, 0.01, 40)
+    d.fmu.reset()
+    d.t = 0.0
+    assert _fmu_run(d, _lift, 0.01, 40) == fresh
+
+
+@pytest.mark.parametrize("name, value, expected", [
+    ("discretization", "K1X1J1", "discretization"),
+    ("load_mass", -5.0, "load_mass"),
+    ("spec_file", "/nonexistent/crane.toml", "crane.toml"),
+])
+def test_bad_parameter_fails_initialization_with_a_message(driver, name, value, expected):
+    d = driver(**{name: value})
+    with pytest.raises(FMICallException) as info:
+        d.initialize()
+    assert info.value.status >= 3  # fmi2Error or fmi2Fatal, never a crash
+    assert any(expected in message for _, message in d.messages), d.messages
+    good = driver("after", **HANGING)  # the process survives and a new instance works
+    good.initialize()
+    good.step(0.01)
+    assert good.read()["dynamic_coefficient"] == pytest.approx(1.0, abs=1e-4)
+
+
+@pytest.mark.parametrize("value", [float("nan"), 99.0])
+def test_bad_input_discards_the_step_and_keeps_the_state(driver, value):
+    d = driver(**HANGING)
+    d.initialize()
+    d.step(0.01)
+    before = d.read()
+    d.set(hoist_speed_cmd=value)
+    with pytest.raises(FMICallException) as info:
+        d.step(0.01)
+    assert info.value.status == 2  # fmi2Discard
+    assert any("hoist_speed_cmd" in m for _, m in d.messages)
+    assert d.read() == before
+    d.set(hoist_speed_cmd=0.0)
+    d.step(0.01)  # the instance goes on from the untouched state
+    assert d.read()["load_z"] == pytest.approx(before["load_z"], abs=1e-6)
+
+
+def test_instances_side_by_side_are_independent(driver):
+    start_a = {**HANGING, "base_motion": "paper_eq38", "discretization": "K0W0J0"}
+    start_b = {**HANGING, "base_motion": "paper_eq38", "discretization": "K2W2J2"}
+    a, b = driver("a", **start_a), driver("b", **start_b)
+    a.initialize()
+    b.initialize()
+    rows_a, rows_b = [], []
+    for k in range(50):  # interleaved stepping
+        for d, rows in ((a, rows_a), (b, rows_b)):
+            d.set(**_lift(k * 0.01))
+            d.step(0.01)
+            rows.append(d.read())
+    assert rows_a == _core_run(start_a, _lift, 0.01, 50)
+    assert rows_b == _core_run(start_b, _lift, 0.01, 50)
+
+
+COSIM_SCRIPT = r"""
+import sys
+from libcosimpy.CosimEnums import CosimExecutionState
+from libcosimpy.CosimExecution import CosimExecution
+from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+from libcosimpy.CosimObserver import CosimObserver
+from libcosimpy.CosimSlave import CosimLocalSlave
+
+log_output_level(CosimLogLevel.ERROR)
+fmu = sys.argv[1]
+ex = CosimExecution.from_step_size(step_size=10_000_000)  # 10 ms
+observer = CosimObserver.create_last_value()
+ex.add_observer(observer)
+slaves = {}
+for name, disc in (("rigid", "K0W0J0"), ("flexible", "K2W2J2")):
+    i = ex.add_local_slave(CosimLocalSlave(fmu_path=fmu, instance_name=name))
+    refs = {v.name.decode(): v.reference for v in ex.slave_variables(i)}
+    ex.string_initial_value(i, refs["discretization"], disc)
+    ex.string_initial_value(i, refs["load_start"], "hanging")
+    ex.string_initial_value(i, refs["base_motion"], "paper_eq38")
+    slaves[name] = (i, refs)
+assert ex.simulate_until(target_time=10_000_000_000)
+status = ex.status()
+assert status.current_time == 10_000_000_000, status
+for name, (i, refs) in slaves.items():
+    z, eta = observer.last_real_values(i, [refs["load_z"], refs["dynamic_coefficient"]])
+    print(name, z, eta)
+"""
+
+
+def test_libcosim_runs_two_instances_for_ten_seconds(fmu_path, tmp_path):
+    script = tmp_path / "cosim.py"
+    script.write_text(COSIM_SCRIPT)
+    run = subprocess.run([sys.executable, str(script), str(fmu_path)], capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr[-3000:]
+    values = {line.split()[0]: [float(x) for x in line.split()[1:]] for line in run.stdout.splitlines()}
+    assert set(values) == {"rigid", "flexible"}
+    for name, start in (("rigid", "K0W0J0"), ("flexible", "K2W2J2")):
+        core = _core_run({**HANGING, "base_motion": "paper_eq38", "discretization": start},
+                         lambda t: {}, 0.01, 1000)[-1]
+        assert values[name] == pytest.approx([core["load_z"], core["dynamic_coefficient"]], rel=1e-9)
+
+
+def test_requirements_install_and_import_in_a_clean_venv(fmu_path, tmp_path):
+    reqs = zipfile.ZipFile(fmu_path).read("resources/requirements.txt").decode().split()
+    names = [re.split(r"[<>=!~]", r, maxsplit=1)[0] for r in reqs]
+    assert set(names) == {"numpy", "scipy", "numba"}
+    assert all(">=" in r and "<" in r for r in reqs)  # every one with version bounds
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=300)
+    py = venv / "bin" / "python"
+    (tmp_path / "requirements.txt").write_text("\n".join(reqs) + "\n")
+    subprocess.run([str(py), "-m", "pip", "install", "--quiet", "-r", str(tmp_path / "requirements.txt")],
+                   check=True, timeout=900, capture_output=True)
+    check = subprocess.run([str(py), "-c", f"import {', '.join(names)}"], capture_output=True, text=True, timeout=300)
+    assert check.returncode == 0, check.stderr
+
+
+def test_build_fmu_command_writes_the_fmu(tmp_path, capsys):
+    from crane_model.cli import main
+
+    assert main(["build-fmu", "--out", str(tmp_path / "out")]) == 0
+    path = tmp_path / "out" / "OffshoreCrane.fmu"
+    assert f"wrote {path}" in capsys.readouterr().out
+    assert validate_fmu(str(path)) == []
+
+
+def test_readme_fmu_table_is_generated_from_the_signal_table():
+    from pathlib import Path
+
+    from fmu.build import variable_table_markdown
+
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    assert variable_table_markdown() in readme
