@@ -249,8 +249,13 @@ class Simulator:
         n = max(1, math.ceil(span / self.internal_step * (1 - 1e-12)))
         return n, span / n
 
-    def advance(self, t_end: float, **inputs: float) -> dict[str, float]:
-        """Advance to ``t_end`` with the given inputs held (others keep their values)."""
+    def advance(self, t_end: float, *, rollback: bool = False, **inputs: float) -> dict[str, float]:
+        """Advance to ``t_end`` with the given inputs held (others keep their values).
+
+        On a :class:`StepError` the state is the last good one, or with
+        ``rollback=True`` the one this call started from (an FMI master's
+        discarded step).
+        """
         if not (isinstance(t_end, (int, float)) and math.isfinite(t_end)) or t_end < self._t:
             raise InputError(
                 f"`t_end`: not after the current time, got {t_end!r}; expected a finite time >= {self._t!r}"
@@ -258,7 +263,13 @@ class Simulator:
         self.set_inputs(**inputs)
         if t_end > self._t:
             n, h = self._steps(t_end)
-            self._integrate(n, h, 0, np.zeros((1, 1 + S.N_OUT)))
+            t0, y0 = self._t, self._y  # _integrate replaces self._y, never writes into it
+            try:
+                self._integrate(n, h, 0, np.zeros((1, 1 + S.N_OUT)))
+            except StepError:
+                if rollback:
+                    self._t, self._y = t0, y0
+                raise
         return self.outputs()
 
     def _integrate(self, n: int, h: float, rec_every: int, rec: np.ndarray, rec_start: int = 0) -> int:

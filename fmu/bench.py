@@ -6,6 +6,12 @@ step.  Per communication step the FMPy master sets the hoist command, calls
 ``fmi2DoStep`` and reads every output; the core side calls
 ``Simulator.advance`` with the same command, which also returns every output.
 A timed run includes instantiation and initialization (Newton statics).
+
+The FMPy side runs in a process of its own, as a co-simulation host does: a
+process that also runs ``crane_model`` directly holds two copies of the
+kernels, and numba's dispatcher keys its fast path on the argument layout,
+which the copies share, so the copy loaded second dispatches about 1 ms slower
+per call.
 """
 
 from __future__ import annotations
@@ -60,35 +66,68 @@ def fmu_run(fmu: Path, unzipped: str, t_end: float, case: str = CASE) -> float:
         else:
             slave.setReal([vr[name]], [float(value)])
     slave.exitInitializationMode()
+    # a master that steps often builds its value-reference and value buffers once
+    from fmpy.fmi2 import fmi2Boolean, fmi2Real, fmi2ValueReference
+
+    hoist_vr = (fmi2ValueReference * 1)(vr["hoist_speed_cmd"])
+    hoist_value = (fmi2Real * 1)(0.7)
+    real_vr = (fmi2ValueReference * len(real_out))(*real_out)
+    real_values = (fmi2Real * len(real_out))()
+    bool_vr = (fmi2ValueReference * len(bool_out))(*bool_out)
+    bool_values = (fmi2Boolean * len(bool_out))()
+    c = slave.component
+    # FMPy's bound FMI functions, called directly; the master checks every status itself
+    set_real, do_step, get_real, get_boolean = (slave._functions[name] for name in (
+        "fmi2SetReal", "fmi2DoStep", "fmi2GetReal", "fmi2GetBoolean"))
+    n_real, n_bool = len(real_out), len(bool_out)
     t = 0.0
-    hoist = [vr["hoist_speed_cmd"]]
     for _ in range(round(t_end / COMM_STEP)):
-        slave.setReal(hoist, [0.7])
-        slave.doStep(currentCommunicationPoint=t, communicationStepSize=COMM_STEP)
+        status = set_real(c, hoist_vr, 1, hoist_value)
+        status |= do_step(c, t, COMM_STEP, 1)
         t += COMM_STEP
-        slave.getReal(real_out)
-        slave.getBoolean(bool_out)
+        status |= get_real(c, real_vr, n_real, real_values)
+        status |= get_boolean(c, bool_vr, n_bool, bool_values)
+        if status != 0:
+            raise OSError(f"an FMI call failed at t = {t:.2f} s (status bits {status})")
     wall = time.perf_counter() - start
     slave.terminate()
     slave.freeInstance()
     return wall
 
 
+FMU_SCRIPT = """
+import sys, json
+from fmu.bench import fmu_run
+fmu, unzipped, t_end, repeat = sys.argv[1], sys.argv[2], float(sys.argv[3]), int(sys.argv[4])
+fmu_run(fmu, unzipped, 1.0)  # warm-up: numba compiles the bundled kernels once per process
+print(json.dumps([fmu_run(fmu, unzipped, t_end) for _ in range(repeat)]))
+"""
+
+
 def run_fmu_bench(t_end: float = 40.0, repeat: int = 5, log=None) -> dict[str, Any]:
     """Median wall times of both sides and the speed ratio (core wall / FMU wall)."""
+    import json
+    import subprocess
+    import sys
+
     from fmpy import extract
 
     with tempfile.TemporaryDirectory(prefix="crane_fmu_bench_") as tmp:
         fmu = build_fmu(tmp)
         unzipped = extract(str(fmu), unzipdir=str(Path(tmp) / "unzipped"))
-        fmu_run(fmu, unzipped, 1.0)  # warm-up: numba compilation or its cache
-        core_run(1.0)
-        core_walls, fmu_walls = [], []
-        for i in range(repeat):
-            core_walls.append(core_run(t_end))
-            fmu_walls.append(fmu_run(fmu, unzipped, t_end))
-            if log is not None:
-                log(f"FMU {CASE}: run {i + 1}/{repeat}: core {core_walls[-1]:.3f} s, FMU {fmu_walls[-1]:.3f} s")
+        if log is not None:
+            log(f"FMU {CASE}: FMPy host process (compiles the FMU's kernels first, about 45 s)")
+        run = subprocess.run([sys.executable, "-c", FMU_SCRIPT, str(fmu), unzipped, str(t_end), str(repeat)],
+                             capture_output=True, text=True, check=False)
+        if run.returncode != 0:
+            raise OSError(f"the FMPy host process failed: {run.stderr.strip()[-2000:]}")
+        fmu_walls = json.loads(run.stdout.strip().splitlines()[-1])
+    core_run(1.0)  # warm-up
+    core_walls = []
+    for i in range(repeat):
+        core_walls.append(core_run(t_end))
+        if log is not None:
+            log(f"FMU {CASE}: run {i + 1}/{repeat}: core {core_walls[-1]:.3f} s, FMU {fmu_walls[i]:.3f} s")
     core, fmu_wall = statistics.median(core_walls), statistics.median(fmu_walls)
     ratio = core / fmu_wall
     return {"case": CASE, "t_end": t_end, "core_wall": core, "fmu_wall": fmu_wall, "ratio": ratio,

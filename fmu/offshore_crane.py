@@ -114,6 +114,8 @@ class OffshoreCrane(Fmi2Slave):
         self.outputs: dict[str, Any] = {s.name: s.default for s in signals.OUTPUTS}
         self._changed: set[str] = set()  # inputs set since the last step (validated there)
         self._signal_of: dict[str, Any] = {}
+        self._real_ref: dict[int, tuple[dict[str, Any], str]] = {}  # value reference -> (store, name)
+        self._output_values: list[float] | None = None
         for sig in signals.PARAMETERS:
             self._register(sig, Fmi2Causality.parameter, Fmi2Variability.fixed, self.params)
         for sig in signals.INPUTS:
@@ -121,6 +123,8 @@ class OffshoreCrane(Fmi2Slave):
         for sig in signals.OUTPUTS:
             variability = Fmi2Variability.discrete if sig.kind == "bool" else Fmi2Variability.continuous
             self._register(sig, Fmi2Causality.output, variability, self.outputs)
+        self._output_names = [s.name for s in signals.OUTPUTS if s.kind == "real"]
+        self._output_vrs = [vr for vr, (store, _) in self._real_ref.items() if store is self.outputs]
 
     def _register(self, sig, causality, variability, store: dict[str, Any]) -> None:
         name = sig.name
@@ -128,14 +132,17 @@ class OffshoreCrane(Fmi2Slave):
         setter = None
         if causality == Fmi2Causality.input:
             def setter(value, n=name):
-                store[n] = value
-                self._changed.add(n)
+                if value != store[n] or value != value:  # unchanged values need no new validation (NaN != NaN)
+                    store[n] = value
+                    self._changed.add(n)
         elif causality == Fmi2Causality.parameter:
             setter = lambda value, n=name: store.__setitem__(n, value)  # noqa: E731
         var = kind(name, causality=causality, variability=variability, description=sig.description,
                    getter=lambda n=name: store[n], setter=setter)
         self._signal_of[name] = sig
         self.register_variable(var)
+        if sig.kind == "real":
+            self._real_ref[var.value_reference] = (store, name)
 
     # --- model description: what pythonfmu leaves out
     def to_xml(self, model_options: dict[str, str] | None = None) -> Element:
@@ -173,6 +180,17 @@ class OffshoreCrane(Fmi2Slave):
             SubElement(initial, "Unknown", index=str(index))
         return root
 
+    def get_real(self, vrs: list[int]) -> list[float]:
+        # the host reads every output each step: answer that from one list made per step
+        if vrs == self._output_vrs:
+            if self._output_values is None:
+                self._output_values = [float(self.outputs[name]) for name in self._output_names]
+            return self._output_values
+        try:
+            return [float(store[name]) for store, name in map(self._real_ref.__getitem__, vrs)]
+        except KeyError:
+            return super().get_real(vrs)  # not a Real: pythonfmu's own error
+
     # --- FMI life cycle
     def exit_initialization_mode(self) -> None:
         p = self.params
@@ -184,6 +202,7 @@ class OffshoreCrane(Fmi2Slave):
             self._fail(f"{MODEL_NAME} initialization failed: {exc}")
         self._changed.clear()
         self.outputs.update(self.sim.outputs())
+        self._output_values = None
 
     def _fail(self, message: str):
         """Log ``message`` as an error and raise: the host gets a failing status (pythonfmu
@@ -208,7 +227,6 @@ class OffshoreCrane(Fmi2Slave):
         if abs(current_time - sim.t) > 1e-9 * max(1.0, abs(sim.t)):
             self.log(f"step from t = {current_time!r} discarded: the crane is at t = {sim.t!r}", Fmi2Status.error)
             return False
-        before = sim.get_state()
         if self._changed:
             try:  # validated first: on error nothing changes
                 sim.set_inputs(**{name: self.inputs[name] for name in self._changed})
@@ -217,12 +235,12 @@ class OffshoreCrane(Fmi2Slave):
                 return False
             self._changed.clear()
         try:
-            values = sim.advance(sim.t + step_size)
+            values = sim.advance(sim.t + step_size, rollback=True)
         except cm.CraneError as exc:
-            sim.set_state(before)
             self.log(f"step at t = {current_time!r} discarded, state unchanged: {exc}", Fmi2Status.error)
             return False
         self.outputs.update(values)
+        self._output_values = None
         return True
 
     # --- FMU state: the simulator's state plus every variable, restored exactly
@@ -244,3 +262,4 @@ class OffshoreCrane(Fmi2Slave):
         self.inputs.update(state["inputs"])
         self.outputs.update(state["outputs"])
         self._changed.clear()  # the simulator's inputs came back with its state
+        self._output_values = None

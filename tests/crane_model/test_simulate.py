@@ -87,6 +87,26 @@ def test_diverging_run_stops_with_step_error_and_keeps_history(model):
     assert error.history["time"][0] == pytest.approx(0.2) and np.all(np.isfinite(error.history["time"]))
 
 
+@pytest.mark.parametrize("rollback", [False, True])
+def test_failed_advance_keeps_last_good_or_rolls_back(model, rollback):
+    """A blow-up a few RK4 steps into an advance: the last good state is kept, or with
+    rollback=True the state the call started from (an FMI master's discarded step)."""
+    sim = cm.Simulator(model, load_start="hanging", base_motion="none", hoist_drive="kinematic")
+    sim.advance(0.1)
+    state = sim.get_state()
+    y = state.y.copy()
+    y[model.nq] = 40.0  # rad/s on the first pedestal sde: past 0.5 rad after about 12 ms
+    sim.set_state(cm.SimState(state.t, y, state.inputs, state.base_in))
+    with pytest.raises(cm.StepError):
+        sim.advance(0.2, rollback=rollback)
+    if rollback:
+        assert sim.t == state.t
+        np.testing.assert_array_equal(sim.y, y)
+    else:
+        assert state.t + 0.005 < sim.t < state.t + 0.05  # stopped a few steps in, at the last good state
+        assert abs(sim.y[0]) <= 0.5
+
+
 def test_kinematic_hoist_follows_the_rate_limited_demand(model):
     spec = model.spec
     sim = cm.Simulator(model, load_start="hanging", base_motion="none", hoist_drive="kinematic")
