@@ -16,7 +16,7 @@ demo: $(STAMP)
 	$(BIN)/crane-sim run --scenario paper_section3 --discretization K3W3J3 --out demo
 
 test: $(STAMP)
-	$(BIN)/python -m ruff check crane_model fmu tests examples
+	$(BIN)/python -m ruff check crane_model fmu ros2_node tests examples
 	$(BIN)/python -m pytest -q tests
 
 bench: $(STAMP)

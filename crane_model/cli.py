@@ -24,12 +24,13 @@ from .compile import compile_model
 from .errors import CraneError, StepError
 from .report import plot_history, write_csv
 from .scenarios import SCENARIOS, run_scenario
+from .signals import INPUT_NAMES
 from .simulate import MODEL_PARAMETERS
 from .spec import load_spec
 
 PROG = "crane-sim"
 EXIT_ERROR = 2
-NOT_YET = ("paper", "node", "replay")
+NOT_YET = ("paper", "node")
 
 
 # --------------------------------------------------------------------------- helpers
@@ -136,9 +137,6 @@ def _lift_off_time(history: dict[str, np.ndarray]) -> float | None:
 def _write_results(history: dict[str, np.ndarray], out_dir: Path, label: str) -> list[Path]:
     """Write everything ``run`` produces for one history; returns the paths."""
     paths = [write_csv(history, out_dir / "results.csv")]
-    # results.mcap goes here once the MCAP writer exists (interfaces.md, "MCAP logs"):
-    # it takes its topics from the signal table and is written without rclpy.
-    # Until then no .mcap file is written at all.
     paths += plot_history({label: history}, out_dir)
     return paths
 
@@ -198,6 +196,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         if err.history is not None and len(err.history["time"]) > 0:
             try:
                 paths = _write_results(err.history, out_dir, model.name)
+                paths.append(_write_mcap(err.history, out_dir, spec, model, args, overrides))
             except OSError as io_err:
                 print(f"{PROG}: could not write the partial results: {io_err}", file=sys.stderr)
             else:
@@ -209,12 +208,36 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     try:
         paths = _write_results(history, out_dir, model.name)
+        paths.append(_write_mcap(history, out_dir, spec, model, args, overrides))
     except OSError as err:
         return _error(f"cannot write the results to {str(out_dir)!r}: {err}")
     print(_summary(history, model.name, args.scenario, wall))
     print("  wrote: " + ", ".join(str(p) for p in paths))
-    print("  results.mcap: not written (the MCAP writer is not implemented yet)")
     return 0
+
+
+def _write_mcap(history, out_dir: Path, spec, model, args: argparse.Namespace, overrides: dict) -> Path:
+    """``results.mcap`` with the ROS node's topics (the writer lives with the ROS adapter but
+    imports no rclpy)."""
+    import importlib
+
+    from .spec import spec_to_dict
+
+    mcap_log = importlib.import_module("ros2_node.mcap_log")
+    scenario = SCENARIOS[args.scenario]
+    schedule = [(0.0, {name: 0.0 for name in INPUT_NAMES})] + [(t, dict(v)) for t, v in scenario.schedule]
+    metadata = {
+        "source": "crane-sim run",
+        "scenario": args.scenario,
+        "discretization": model.discretization.name,
+        "pedestal_model": model.pedestal_model,
+        "parameters": {**scenario.params, **overrides},
+        "schedule": schedule,
+        "t_end": float(history["time"][-1]),
+        "output_step": args.output_step,
+        "spec": spec_to_dict(spec),
+    }
+    return mcap_log.write_history(out_dir / "results.mcap", history, metadata, schedule)
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
@@ -254,6 +277,32 @@ def cmd_build_fmu(args: argparse.Namespace) -> int:
     except (ImportError, OSError, ValueError) as err:
         return _error(f"build-fmu: {err}")
     print(f"wrote {path}")
+    return 0
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    # replaying lives with the ROS adapter; --resimulate and --plot need no ROS
+    import importlib
+
+    if args.republish:
+        return _error("`replay --republish` is not available yet: it comes with the ROS 2 node")
+    try:
+        replay = importlib.import_module("ros2_node.replay")
+        if args.plot:
+            paths = replay.plot(args.file, args.out)
+            print("wrote: " + ", ".join(str(p) for p in paths))
+            return 0
+        deviations, ok = replay.resimulate(args.file, args.tolerance)
+    except (OSError, ValueError, KeyError, CraneError) as err:
+        return _error(f"replay: {err}")
+    width = max(len(name) for name in deviations)
+    print(f"largest deviation per output, re-simulated from {args.file} (tolerance {args.tolerance:g} relative):")
+    for name, value in deviations.items():
+        print(f"  {name:<{width}}  {value:.3g}")
+    if not ok:
+        print(f"{PROG}: replay: the re-simulation departs from the log beyond the tolerance", file=sys.stderr)
+        return 1
+    print("within tolerance")
     return 0
 
 
@@ -309,10 +358,24 @@ def build_parser() -> argparse.ArgumentParser:
     fmu.add_argument("--out", default=".", metavar="DIR", help="output directory (default: %(default)s)")
     fmu.set_defaults(func=cmd_build_fmu)
 
+    replay = sub.add_parser("replay", help="replay an MCAP log: re-simulate it or plot it",
+                            description="Replay a log of crane-sim run or of the node: --resimulate re-runs the "
+                                        "core from its commands and parameters and prints the largest deviation "
+                                        "per output (exit 1 beyond the tolerance); --plot draws its outputs.")
+    replay.add_argument("file", metavar="FILE.mcap")
+    mode = replay.add_mutually_exclusive_group(required=True)
+    mode.add_argument("--republish", action="store_true", help="publish the recorded topics (with the ROS node)")
+    mode.add_argument("--resimulate", action="store_true", help="re-run the core and compare")
+    mode.add_argument("--plot", action="store_true", help="PNG plots of the recorded outputs")
+    replay.add_argument("--rate", type=_positive_float, default=1.0, help="republish rate (default: %(default)s)")
+    replay.add_argument("--tolerance", type=_positive_float, default=1e-6,
+                        help="relative tolerance of --resimulate (default: %(default)s)")
+    replay.add_argument("--out", default="replay", metavar="DIR", help="plot directory (default: %(default)s)")
+    replay.set_defaults(func=cmd_replay)
+
     helps = {
         "paper": "reproduce the paper's section 3 and 4 cases (not available yet)",
         "node": "start the ROS 2 node (not available yet)",
-        "replay": "replay an MCAP log (not available yet)",
     }
     for name in NOT_YET:
         stub = sub.add_parser(name, help=helps[name], description=helps[name])

@@ -53,7 +53,7 @@ def test_run_writes_csv_and_plots(tmp_path, capsys):
     assert np.all(np.isfinite(data))
     for name in PLOT_FILES:
         assert_png(tmp_path / name)
-    assert not (tmp_path / "results.mcap").exists()  # no MCAP writer yet, and no fake file
+    assert (tmp_path / "results.mcap").stat().st_size > 1000  # its content: tests/ros2_node/test_mcap_log.py
     out = capsys.readouterr().out
     assert "peak dynamic coefficient" in out and "real-time factor" in out
 
@@ -117,7 +117,7 @@ def test_lift_off_time():
     assert cli._lift_off_time(hist) is None
 
 
-@pytest.mark.parametrize("command", ["paper", "node", "replay"])
+@pytest.mark.parametrize("command", ["paper", "node"])
 def test_planned_commands_are_not_faked(command, capsys):
     assert cli.main([command]) == 2
     assert f"crane-sim: error: `{command}` is not available yet (see the issue tracker)" in capsys.readouterr().err

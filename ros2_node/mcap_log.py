@@ -1,0 +1,207 @@
+"""MCAP logs in rosbag2's layout, written without rclpy (``crane-sim run`` and the node share it).
+
+Layout (shared/interfaces.md): profile ``ros2``, message encoding ``cdr``,
+schema encoding ``ros2msg``, schema name ``pkg/msg/Type``, schema text with
+every dependency in rosbag2's form (a line of 80 ``=``, then ``MSG:
+pkg/Type``), ``log_time`` = ``publish_time`` = simulation time in ns,
+channel metadata ``offered_qos_profiles``, chunk and message indexes and
+statistics, zstd chunks.  The message definitions are read from the
+installed ROS 2 message packages (``share/<pkg>/msg/<Type>.msg``).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import sys
+from collections.abc import Iterable
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+from mcap.well_known import MessageEncoding, SchemaEncoding
+from mcap.writer import CompressionType, IndexType
+from mcap.writer import Writer as McapWriter
+from mcap_ros2._dynamic import serialize_dynamic
+
+NODE = "crane_sim"
+PRIMITIVES = {
+    "bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16", "int32", "uint32",
+    "int64", "uint64", "string", "wstring",
+}
+SEPARATOR = "=" * 80
+METADATA_NAME = "crane_sim"
+# rosbag2's offered_qos_profiles for a reliable, volatile keep-last(10) publisher (and /clock's best effort)
+QOS_RELIABLE = (
+    "- history: 1\n  depth: 10\n  reliability: 1\n  durability: 2\n  deadline:\n    sec: 9223372036\n"
+    "    nsec: 854775807\n  lifespan:\n    sec: 9223372036\n    nsec: 854775807\n  liveliness: 1\n"
+    "  liveliness_lease_duration:\n    sec: 9223372036\n    nsec: 854775807\n"
+    "  avoid_ros_namespace_conventions: false\n"
+)
+QOS_BEST_EFFORT = QOS_RELIABLE.replace("reliability: 1", "reliability: 2")
+
+
+def _share_dirs() -> list[Path]:
+    dirs = [Path(p) / "share" for p in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if p]
+    return [*dirs, Path(sys.prefix) / "share"]
+
+
+@cache
+def _msg_text(type_name: str) -> str:
+    """The .msg text of ``pkg/Type`` (or ``pkg/msg/Type``) from the installed packages."""
+    pkg, _, name = type_name.replace("/msg/", "/").partition("/")
+    for share in _share_dirs():
+        path = share / pkg / "msg" / f"{name}.msg"
+        if path.is_file():
+            return path.read_text(encoding="utf-8")
+    raise FileNotFoundError(
+        f"message definition {pkg}/msg/{name}.msg not found under {', '.join(str(d) for d in _share_dirs())}; "
+        f"install ros-jazzy-{pkg.replace('_', '-')}"
+    )
+
+
+def _field_types(pkg: str, text: str) -> list[str]:
+    """The complex (non-primitive) field types of a .msg text, as ``pkg/Type``."""
+    found = []
+    for raw in text.splitlines():
+        line = raw.split("#", 1)[0].strip()
+        match = re.match(r"(\S+)\s+(.*)$", line)
+        if not match:
+            continue
+        field_type, rest = match.groups()
+        if re.match(r"[A-Z][A-Z0-9_]*\s*=", rest):
+            continue  # a constant
+        base = re.sub(r"<=\d+$", "", re.sub(r"\[[^\]]*\]$", "", field_type))
+        if base in PRIMITIVES:
+            continue
+        if "/" not in base:
+            base = "std_msgs/Header" if base == "Header" else f"{pkg}/{base}"
+        found.append(base.replace("/msg/", "/"))
+    return found
+
+
+@cache
+def message_definition(type_name: str) -> str:
+    """rosbag2's full definition of ``pkg/msg/Type``: its text, then every dependency once."""
+    root = type_name.replace("/msg/", "/")
+    parts = [_msg_text(root).rstrip("\n")]
+    seen = {root}
+    queue = _field_types(root.split("/")[0], _msg_text(root))
+    while queue:
+        dep = queue.pop(0)
+        if dep in seen:
+            continue
+        seen.add(dep)
+        text = _msg_text(dep)
+        parts.append(f"{SEPARATOR}\nMSG: {dep}\n{text.rstrip(chr(10))}")
+        queue.extend(_field_types(dep.split("/")[0], text))
+    return "\n".join(parts) + "\n"
+
+
+def stamp(t: float) -> dict[str, int]:
+    """builtin_interfaces/Time of a simulation time in s."""
+    ns = int(round(t * 1e9))
+    return {"sec": ns // 1_000_000_000, "nanosec": ns % 1_000_000_000}
+
+
+def topic(name: str) -> str:
+    """The node's private topic ``~/<name>`` for the default node name and namespace."""
+    return f"/{NODE}/{name}"
+
+
+class McapLog:
+    """One MCAP file: register schemas and channels on first use, write messages as dicts."""
+
+    def __init__(self, path: str | os.PathLike, metadata: dict[str, Any] | None = None):
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._file = open(self.path, "wb")  # noqa: SIM115 - closed in close()
+        self._writer = McapWriter(self._file, compression=CompressionType.ZSTD, use_chunking=True,
+                                  use_statistics=True, use_summary_offsets=True, index_types=IndexType.ALL)
+        self._writer.start(profile="ros2", library="offshore-crane-sim")
+        self._schemas: dict[str, int] = {}
+        self._encoders: dict[str, Any] = {}
+        self._channels: dict[str, int] = {}
+        self._closed = False
+        self.count = 0
+        if metadata:
+            self._writer.add_metadata(METADATA_NAME, {k: json.dumps(v) for k, v in metadata.items()})
+
+    def _channel(self, name: str, type_name: str, qos: str) -> int:
+        channel = self._channels.get(name)
+        if channel is not None:
+            return channel
+        if type_name not in self._schemas:
+            text = message_definition(type_name)
+            self._schemas[type_name] = self._writer.register_schema(type_name, SchemaEncoding.ROS2, text.encode())
+            self._encoders[type_name] = serialize_dynamic(type_name, text)[type_name]
+        channel = self._writer.register_channel(name, MessageEncoding.CDR, self._schemas[type_name],
+                                                metadata={"offered_qos_profiles": qos})
+        self._channels[name] = channel
+        return channel
+
+    def write(self, name: str, type_name: str, message: dict[str, Any], t: float, *, best_effort: bool = False):
+        """Write ``message`` (a dict of the message's fields) on topic ``name`` at simulation time t."""
+        channel = self._channel(name, type_name, QOS_BEST_EFFORT if best_effort else QOS_RELIABLE)
+        ns = int(round(t * 1e9))
+        self._writer.add_message(channel, log_time=ns, publish_time=ns,
+                                 data=self._encoders[type_name](message), sequence=self.count)
+        self.count += 1
+
+    def write_float64(self, names: Iterable[tuple[str, float]], t: float) -> None:
+        for name, value in names:
+            self.write(topic(name), "std_msgs/msg/Float64", {"data": float(value)}, t)
+
+    def write_clock(self, t: float) -> None:
+        self.write("/clock", "rosgraph_msgs/msg/Clock", {"clock": stamp(t)}, t, best_effort=True)
+
+    def write_load_position(self, t: float, x: float, y: float, z: float) -> None:
+        self.write(topic("load_position"), "geometry_msgs/msg/PointStamped",
+                   {"header": {"stamp": stamp(t), "frame_id": "world"}, "point": {"x": x, "y": y, "z": z}}, t)
+
+    def close(self) -> None:
+        if not self._closed:
+            self._closed = True
+            self._writer.finish()
+            self._file.close()
+
+    def __enter__(self) -> McapLog:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def read_metadata(path: str | os.PathLike) -> dict[str, Any]:
+    """The run's parameters and commands stored in the log's metadata."""
+    from mcap.reader import make_reader
+
+    with open(path, "rb") as f:
+        for record in make_reader(f).iter_metadata():
+            if record.name == METADATA_NAME:
+                return {k: json.loads(v) for k, v in record.metadata.items()}
+    return {}
+
+
+def write_history(path: str | os.PathLike, history: dict[str, Any], metadata: dict[str, Any],
+                  commands: Iterable[tuple[float, dict[str, float]]]) -> Path:
+    """Log a finished run (``crane-sim run``) with the node's topics: ``/clock``, every output
+    on ``~/<output>``, ``~/load_position`` at every recorded row, and every command on
+    ``~/<input>`` at the time it applied.  ``metadata`` (parameters, spec, schedule) is stored
+    for ``crane-sim replay --resimulate``."""
+    from crane_model.signals import OUTPUT_NAMES
+
+    times = history["time"]
+    with McapLog(path, metadata) as log:
+        pending = sorted(commands, key=lambda c: c[0])
+        for row, t in enumerate(times):
+            t = float(t)
+            while pending and pending[0][0] <= t + 1e-12:
+                when, values = pending.pop(0)
+                log.write_float64(values.items(), max(when, float(times[0])))
+            log.write_clock(t)
+            log.write_float64(((name, history[name][row]) for name in OUTPUT_NAMES), t)
+            log.write_load_position(t, float(history["load_x"][row]), float(history["load_y"][row]),
+                                    float(history["load_z"][row]))
+    return Path(path)

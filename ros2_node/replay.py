@@ -1,0 +1,88 @@
+"""Replaying an MCAP log without ROS: re-simulate it from its commands, or plot it.
+
+``resimulate`` reads the run's parameters and spec from the log's metadata
+and its commands from the command topics, runs the core again and compares
+every recorded output with the recomputed one.  ``plot`` draws the recorded
+outputs over time.  (Republishing to ROS comes with the node.)
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections import defaultdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from crane_model import compile_model
+from crane_model.signals import INPUT_NAMES, OUTPUT_NAMES
+from crane_model.simulate import Simulator
+from crane_model.spec import spec_from_dict
+
+from .mcap_log import NODE, read_metadata
+
+PREFIX = f"/{NODE}/"
+
+
+def read_topics(path: str | os.PathLike) -> dict[str, list[tuple[float, Any]]]:
+    """Every message of the log by topic: ``[(simulation time in s, decoded message), ...]``."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    topics: dict[str, list[tuple[float, Any]]] = defaultdict(list)
+    with open(path, "rb") as f:
+        for _, channel, message, decoded in make_reader(f, decoder_factories=[DecoderFactory()]) \
+                .iter_decoded_messages(log_time_order=True):
+            topics[channel.topic].append((message.log_time * 1e-9, decoded))
+    return dict(topics)
+
+
+def recorded_outputs(topics: dict[str, list[tuple[float, Any]]]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    times = np.array([t for t, _ in topics[PREFIX + OUTPUT_NAMES[0]]])
+    values = {name: np.array([m.data for _, m in topics.get(PREFIX + name, [])]) for name in OUTPUT_NAMES}
+    return times, values
+
+
+def recorded_commands(topics: dict[str, list[tuple[float, Any]]]) -> list[tuple[float, dict[str, float]]]:
+    """The commands as a schedule: at each time, the inputs that were received then."""
+    changes: dict[float, dict[str, float]] = defaultdict(dict)
+    for name in INPUT_NAMES:
+        for t, message in topics.get(PREFIX + name, []):
+            changes[round(t, 9)][name] = float(message.data)
+    return sorted(changes.items())
+
+
+def resimulate(path: str | os.PathLike, tolerance: float = 1e-6) -> tuple[dict[str, float], bool]:
+    """Re-run the logged run; the largest deviation of each output (absolute, in its unit) and
+    whether all stay within ``tolerance`` x max(1, the output's largest magnitude)."""
+    meta = read_metadata(path)
+    missing = [k for k in ("spec", "discretization", "pedestal_model", "parameters", "output_step") if k not in meta]
+    if missing:
+        raise ValueError(f"{path}: the log's metadata lacks {', '.join(missing)}; it cannot be re-simulated")
+    topics = read_topics(path)
+    times, recorded = recorded_outputs(topics)
+    model = compile_model(spec_from_dict(meta["spec"]), meta["discretization"], pedestal_model=meta["pedestal_model"])
+    sim = Simulator(model, **meta["parameters"])
+    history = sim.run(float(times[-1]), output_step=float(meta["output_step"]), schedule=recorded_commands(topics))
+    deviations, ok = {}, True
+    n = min(len(times), len(history["time"]))
+    for name in OUTPUT_NAMES:
+        again = np.asarray(history[name][:n], dtype=float)
+        logged = recorded[name][:n]
+        deviation = float(np.max(np.abs(again - logged))) if n else math.inf
+        deviations[name] = deviation
+        scale = max(1.0, float(np.max(np.abs(logged)))) if n else 1.0
+        ok &= deviation <= tolerance * scale
+    ok &= n == len(times)
+    return deviations, ok
+
+
+def plot(path: str | os.PathLike, out_dir: str | os.PathLike) -> list[Path]:
+    """PNG plots of the logged outputs (the plots of ``crane-sim run``)."""
+    from crane_model.report import plot_history
+
+    times, recorded = recorded_outputs(read_topics(path))
+    history = {"time": times, **recorded}
+    return plot_history({Path(path).stem: history}, Path(out_dir))
