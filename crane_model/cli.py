@@ -30,7 +30,7 @@ from .spec import load_spec
 
 PROG = "crane-sim"
 EXIT_ERROR = 2
-NOT_YET = ("paper", "node")
+NOT_YET = ("paper",)
 
 
 # --------------------------------------------------------------------------- helpers
@@ -306,6 +306,17 @@ def cmd_replay(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_node(args: argparse.Namespace, ros_args: list[str]) -> int:
+    # the ROS adapter; every --ros-args argument passes through to rclpy
+    import importlib
+
+    try:
+        node = importlib.import_module("ros2_node.node")
+    except ImportError as err:
+        return _error(f"node: {err}")
+    return node.main(["crane-sim", *ros_args])
+
+
 def cmd_not_yet(args: argparse.Namespace) -> int:
     return _error(f"`{args.command}` is not available yet (see the issue tracker)")
 
@@ -373,9 +384,13 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("--out", default="replay", metavar="DIR", help="plot directory (default: %(default)s)")
     replay.set_defaults(func=cmd_replay)
 
+    node = sub.add_parser("node", help="start the ROS 2 node crane_sim (arguments after --ros-args go to ROS)",
+                          description="Start the ROS 2 node crane_sim; everything from --ros-args on passes to "
+                                      "rclpy (remapping, namespace, -p parameters, --params-file).")
+    node.set_defaults(func=cmd_node)
+
     helps = {
         "paper": "reproduce the paper's section 3 and 4 cases (not available yet)",
-        "node": "start the ROS 2 node (not available yet)",
     }
     for name in NOT_YET:
         stub = sub.add_parser(name, help=helps[name], description=helps[name])
@@ -387,6 +402,9 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of ``crane-sim``; returns the exit status (0 ok, 2 error)."""
     parser = build_parser()
     try:
+        argv = sys.argv[1:] if argv is None else list(argv)
+        if argv and argv[0] == "node":  # rclpy parses the rest
+            return cmd_node(argparse.Namespace(command="node"), argv[1:])
         args, extra = parser.parse_known_args(argv)
         if extra and args.command not in NOT_YET:
             parser.error(f"unrecognized arguments: {' '.join(extra)}")

@@ -22,7 +22,7 @@ from . import stepping as S
 from .errors import InputError, StepError
 from .integrators import rk4_stability_limit
 from .kinematics import BASE_IN_SIZE, PAPER_EQ33, PAPER_EQ38, harmonics_array
-from .model import POINT_HEAD, CraneModel
+from .model import POINT_APEX, POINT_DRUM, POINT_HEAD, CraneModel
 from .signals import BY_NAME, INPUT_NAMES, INPUTS, OUTPUT_NAMES, PARAMETERS
 from .statics import static_state
 
@@ -243,6 +243,21 @@ class Simulator:
         values = dict(zip(OUTPUT_NAMES, out.tolist(), strict=True))
         values["load_on_deck"] = bool(values["load_on_deck"])
         return values
+
+    def geometry(self) -> dict[str, np.ndarray]:
+        """Where things are now, in {0}: ``elements`` (nb x 3) the origin of every rigid element
+        (joint points, in chain order), ``element_parent`` (nb,), and the rope points ``drum``,
+        ``apex``, ``head`` and ``hook`` (3 each).  For views such as the ROS node's markers."""
+        self.outputs()  # evaluates the kinematics at the current state
+        W = self.workspace
+        return {
+            "elements": W.pos.copy(),
+            "element_parent": self.model.kernel.body_parent.copy(),
+            "drum": W.pt_pos[POINT_DRUM].copy(),
+            "apex": W.pt_pos[POINT_APEX].copy(),
+            "head": W.pt_pos[POINT_HEAD].copy(),
+            "hook": self._y[self.model.i_load : self.model.i_load + 3].copy(),
+        }
 
     def _steps(self, t_end: float) -> tuple[int, float]:
         span = t_end - self._t

@@ -117,7 +117,7 @@ def test_lift_off_time():
     assert cli._lift_off_time(hist) is None
 
 
-@pytest.mark.parametrize("command", ["paper", "node"])
+@pytest.mark.parametrize("command", ["paper"])
 def test_planned_commands_are_not_faked(command, capsys):
     assert cli.main([command]) == 2
     assert f"crane-sim: error: `{command}` is not available yet (see the issue tracker)" in capsys.readouterr().err

@@ -1,0 +1,120 @@
+"""The node ``crane_sim`` in one process, a test client in another, over loopback only.
+
+Every process runs with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and a fixed
+ROS_DOMAIN_ID, inside a private network namespace with only loopback up
+(``unshare -n``) where this machine allows it; both are bounded in time and
+killed at the end.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+
+HERE = Path(__file__).resolve().parent
+DOMAIN_ID = "57"
+
+
+def _namespace_prefix() -> list[str]:
+    if shutil.which("unshare") and shutil.which("ip"):
+        probe = subprocess.run(["unshare", "-n", "true"], capture_output=True, timeout=10)
+        if probe.returncode == 0:
+            return ["unshare", "-n"]
+    return []
+
+
+def run_node_with_client(tmp_path: Path, *node_args: str, timeout: float = 240.0) -> tuple[dict, str]:
+    """Start the node and the client in one private network namespace; the client's JSON and the node's log."""
+    crane_sim = str(Path(sys.executable).with_name("crane-sim"))
+    mcap = tmp_path / "node.mcap"
+    node = " ".join([crane_sim, "node", "--ros-args", *node_args, "-p", f"mcap_path:={mcap}"])
+    script = (
+        "ip link set lo up 2>/dev/null; "
+        f"{node} > {tmp_path / 'node.log'} 2>&1 & NODE=$!; "
+        f"timeout {int(timeout) - 20} {sys.executable} {HERE / 'node_client.py'}; STATUS=$?; "
+        "kill -TERM $NODE; wait $NODE; echo node_exit=$?; exit $STATUS"
+    )
+    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": DOMAIN_ID}
+    proc = subprocess.Popen([*_namespace_prefix(), "sh", "-c", script], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, env=env, start_new_session=True)
+    try:
+        out, _ = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, 9)
+        out, _ = proc.communicate()
+        pytest.fail(f"the node test did not finish in {timeout} s: {out[-2000:]}")
+    log = (tmp_path / "node.log").read_text() if (tmp_path / "node.log").exists() else ""
+    lines = [line for line in out.splitlines() if line.startswith("{")]
+    assert lines, f"no result from the client:\n{out[-3000:]}\nnode log:\n{log[-3000:]}"
+    assert "node_exit=0" in out, f"the node did not exit cleanly on SIGTERM:\n{log[-3000:]}"
+    return json.loads(lines[-1]), log
+
+
+@pytest.fixture(scope="module")
+def session(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("node")
+    result, log = run_node_with_client(tmp, "-p", "load_start:=hanging", "-p", "base_motion:=none",
+                                       "-p", "hoist_drive:=kinematic", "-p", "command_timeout:=0.5")
+    assert "error" not in result, result
+    return result, log, tmp / "node.mcap"
+
+
+def test_hoisting_for_three_seconds_raises_the_load_one_and_a_half_metres(session):
+    result, _, _ = session
+    assert result["rise"] == pytest.approx(1.5, rel=0.03)
+    assert result["clock_advanced"] >= 4.0
+    assert result["stamp_lag"] <= 0.011  # header stamps are simulation time (within one update)
+
+
+def test_command_watchdog_stops_the_hoist(session):
+    result, _, _ = session
+    assert result["speed_before"] > 1.0  # the drum was turning (0.5 m/s x reeving / radius)
+    # the demand drops to 0 within command_timeout (0.5 s) + one update period (0.01 s); then the
+    # drive decelerates from 0.5 m/s at the spec's 1.4 m/s^2; the client sees the node's outputs
+    # through DDS and its own 20 ms spins, hence 0.05 s of observation slack
+    ramp = 0.5 / 1.4
+    assert 0.5 <= result["moving_until"] <= 0.5 + 0.01 + ramp + 0.05
+
+
+def test_bad_commands_are_dropped_counted_and_survived(session):
+    result, log, _ = session
+    assert result["dropped"] == 6 and result["alive_after_bad"]
+    assert "dropped a command" in log
+
+
+def test_pause_and_reset_services(session):
+    result, _, _ = session
+    assert result["pause_ok"] and result["paused_advance"] == 0.0
+    assert result["reset_ok"]
+    assert result["z_after_reset"] == pytest.approx(result["z0"], abs=1e-9)
+    assert abs(result["z_before_reset"] - result["z0"]) > 1.0
+
+
+def test_node_log_decodes_completely_with_both_readers(session):
+    from rosbags.highlevel import AnyReader
+
+    _, _, path = session
+    with open(path, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        topics = {}
+        for _, channel, _, _ in reader.iter_decoded_messages():
+            topics[channel.topic] = topics.get(channel.topic, 0) + 1
+        count = reader.get_summary().statistics.message_count
+    assert sum(topics.values()) == count
+    for name in ("/clock", "/crane_sim/load_z", "/crane_sim/joint_states", "/crane_sim/load_position",
+                 "/crane_sim/hoist_speed_cmd"):
+        assert topics.get(name, 0) > 10, name
+    n = 0
+    with AnyReader([path]) as bag:
+        for connection, _, raw in bag.messages():
+            bag.deserialize(raw, connection.msgtype)
+            n += 1
+    assert n == count
