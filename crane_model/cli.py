@@ -284,10 +284,12 @@ def cmd_replay(args: argparse.Namespace) -> int:
     # replaying lives with the ROS adapter; --resimulate and --plot need no ROS
     import importlib
 
-    if args.republish:
-        return _error("`replay --republish` is not available yet: it comes with the ROS 2 node")
     try:
         replay = importlib.import_module("ros2_node.replay")
+        if args.republish:
+            counts = replay.republish(args.file, args.rate)
+            print(f"republished {sum(counts.values())} messages on {len(counts)} topics")
+            return 0
         if args.plot:
             paths = replay.plot(args.file, args.out)
             print("wrote: " + ", ".join(str(p) for p in paths))

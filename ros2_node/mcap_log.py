@@ -32,6 +32,7 @@ PRIMITIVES = {
 }
 SEPARATOR = "=" * 80
 METADATA_NAME = "crane_sim"
+APPLIED_NAME = "crane_sim_applied"  # the node: the commands it applied, when, and its resets
 # rosbag2's offered_qos_profiles for a reliable, volatile keep-last(10) publisher (and /clock's best effort)
 QOS_RELIABLE = (
     "- history: 1\n  depth: 10\n  reliability: 1\n  durability: 2\n  deadline:\n    sec: 9223372036\n"
@@ -160,6 +161,10 @@ class McapLog:
         self.write(topic("load_position"), "geometry_msgs/msg/PointStamped",
                    {"header": {"stamp": stamp(t), "frame_id": "world"}, "point": {"x": x, "y": y, "z": z}}, t)
 
+    def add_metadata(self, name: str, data: dict[str, Any]) -> None:
+        """A metadata record (values stored as JSON), e.g. what a run applied, written at its end."""
+        self._writer.add_metadata(name, {k: json.dumps(v) for k, v in data.items()})
+
     def close(self) -> None:
         if not self._closed:
             self._closed = True
@@ -177,11 +182,12 @@ def read_metadata(path: str | os.PathLike) -> dict[str, Any]:
     """The run's parameters and commands stored in the log's metadata."""
     from mcap.reader import make_reader
 
+    found: dict[str, Any] = {}
     with open(path, "rb") as f:
         for record in make_reader(f).iter_metadata():
-            if record.name == METADATA_NAME:
-                return {k: json.loads(v) for k, v in record.metadata.items()}
-    return {}
+            if record.name in (METADATA_NAME, APPLIED_NAME):
+                found.update({k: json.loads(v) for k, v in record.metadata.items()})
+    return found
 
 
 def write_history(path: str | os.PathLike, history: dict[str, Any], metadata: dict[str, Any],

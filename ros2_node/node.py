@@ -38,7 +38,7 @@ from crane_model.signals import INPUTS, OUTPUT_NAMES, PARAMETERS
 from crane_model.simulate import MODEL_PARAMETERS, SIM_PARAMETERS, check_value
 from crane_model.spec import spec_to_dict
 
-from .mcap_log import McapLog, stamp
+from .mcap_log import APPLIED_NAME, McapLog, stamp
 
 NODE_NAME = "crane_sim"
 # node parameters beyond the signal table's: (default, minimum, maximum); None = not a number
@@ -104,6 +104,9 @@ class CraneSimNode(Node):
         self.failure: str | None = None
         self.behind = 0
         self.updates = 0
+        self.applied: dict[str, float] = {}
+        self.schedule: list[tuple[float, dict[str, float]]] = []
+        self.resets = 0
         self.log: McapLog | None = None
         if self.values["mcap_path"]:
             self.log = McapLog(self.values["mcap_path"], self._metadata())
@@ -204,6 +207,10 @@ class CraneSimNode(Node):
         period = self.values["update_period"]
         rtf = self.values["real_time_factor"]
         commands = self._commands(start)
+        changed = {k: v for k, v in commands.items() if self.applied.get(k) != v}
+        if changed:  # what the core is given, when: replay --resimulate runs it again from this
+            self.schedule.append((self.sim.t, changed))
+            self.applied.update(changed)
         try:
             if rtf > 0.0:
                 out = self.sim.advance(self.sim.t + rtf * period, **commands)
@@ -327,6 +334,7 @@ class CraneSimNode(Node):
             return response
         self.failure = None
         self.last_command.clear()
+        self.resets += 1
         self._publish(self.sim.outputs())
         response.success, response.message = True, "back to the initial static state"
         return response
@@ -338,6 +346,8 @@ class CraneSimNode(Node):
 
     def close_log(self) -> None:
         if self.log is not None:
+            self.log.add_metadata(APPLIED_NAME, {"applied_schedule": self.schedule, "resets": self.resets,
+                                                 "t_end": self.sim.t})
             self.log.close()
             self.log = None
 

@@ -58,14 +58,21 @@ def resimulate(path: str | os.PathLike, tolerance: float = 1e-6) -> tuple[dict[s
     """Re-run the logged run; the largest deviation of each output (absolute, in its unit) and
     whether all stay within ``tolerance`` x max(1, the output's largest magnitude)."""
     meta = read_metadata(path)
-    missing = [k for k in ("spec", "discretization", "pedestal_model", "parameters", "output_step") if k not in meta]
+    missing = [k for k in ("spec", "discretization", "pedestal_model", "parameters") if k not in meta]
     if missing:
         raise ValueError(f"{path}: the log's metadata lacks {', '.join(missing)}; it cannot be re-simulated")
+    if meta.get("resets"):
+        raise ValueError(f"{path}: the node was reset {meta['resets']} time(s) during this log; "
+                         f"only a log without resets can be re-simulated")
+    if not meta.get("output_step"):
+        raise ValueError(f"{path}: no fixed output step (a node run at real_time_factor 0); it cannot be re-simulated")
     topics = read_topics(path)
     times, recorded = recorded_outputs(topics)
+    schedule = [(t, v) for t, v in meta["applied_schedule"]] if "applied_schedule" in meta \
+        else recorded_commands(topics)
     model = compile_model(spec_from_dict(meta["spec"]), meta["discretization"], pedestal_model=meta["pedestal_model"])
     sim = Simulator(model, **meta["parameters"])
-    history = sim.run(float(times[-1]), output_step=float(meta["output_step"]), schedule=recorded_commands(topics))
+    history = sim.run(float(times[-1]), output_step=float(meta["output_step"]), schedule=schedule)
     deviations, ok = {}, True
     n = min(len(times), len(history["time"]))
     for name in OUTPUT_NAMES:
@@ -86,3 +93,58 @@ def plot(path: str | os.PathLike, out_dir: str | os.PathLike) -> list[Path]:
     times, recorded = recorded_outputs(read_topics(path))
     history = {"time": times, **recorded}
     return plot_history({Path(path).stem: history}, Path(out_dir))
+
+
+def republish(path: str | os.PathLike, rate: float = 1.0, wait_for_subscribers: float = 10.0) -> dict[str, int]:
+    """Publish every recorded message on its topic at the recorded (simulation) timing scaled by
+    ``1 / rate``, ``/clock`` included; returns the count per topic.  Needs rclpy.
+
+    Before the first message it waits up to ``wait_for_subscribers`` s of wall time for every
+    topic to have a subscriber, so that a listener started first receives everything.
+    """
+    import importlib
+    import time
+
+    import rclpy
+    from mcap.reader import make_reader
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+    if not (rate > 0 and math.isfinite(rate)):
+        raise ValueError(f"`rate`: not positive, got {rate!r}; expected a number > 0")
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        records = [(channel.topic, message.log_time, message.data)
+                   for _, channel, message in reader.iter_messages(log_time_order=True)]
+    types = {}
+    for channel in summary.channels.values():
+        pkg, _, name = summary.schemas[channel.schema_id].name.partition("/msg/")
+        types[channel.topic] = getattr(importlib.import_module(f"{pkg}.msg"), name)
+    rclpy.init()
+    node = rclpy.create_node("crane_sim_replay")
+    counts = {topic: 0 for topic in types}
+    try:
+        publishers = {}
+        for topic, msg_type in types.items():
+            reliability = ReliabilityPolicy.BEST_EFFORT if topic == "/clock" else ReliabilityPolicy.RELIABLE
+            publishers[topic] = node.create_publisher(msg_type, topic, QoSProfile(depth=1000,
+                                                                                  reliability=reliability))
+        deadline = time.monotonic() + wait_for_subscribers
+        while time.monotonic() < deadline and any(p.get_subscription_count() == 0 for p in publishers.values()):
+            rclpy.spin_once(node, timeout_sec=0.05)
+        from rclpy.serialization import deserialize_message
+
+        start_wall = time.monotonic()
+        start_log = records[0][1] if records else 0
+        for topic, log_time, data in records:
+            due = start_wall + (log_time - start_log) * 1e-9 / rate
+            delay = due - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+            publishers[topic].publish(deserialize_message(data, types[topic]))
+            counts[topic] += 1
+        time.sleep(0.5)  # let the last messages leave
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return counts

@@ -31,7 +31,7 @@ def _namespace_prefix() -> list[str]:
     return []
 
 
-def run_node_with_client(tmp_path: Path, *node_args: str, timeout: float = 240.0) -> tuple[dict, str]:
+def run_node_with_client(tmp_path: Path, *node_args: str, timeout: float = 240.0, client: str = "") -> tuple[dict, str]:
     """Start the node and the client in one private network namespace; the client's JSON and the node's log."""
     crane_sim = str(Path(sys.executable).with_name("crane-sim"))
     mcap = tmp_path / "node.mcap"
@@ -39,7 +39,7 @@ def run_node_with_client(tmp_path: Path, *node_args: str, timeout: float = 240.0
     script = (
         "ip link set lo up 2>/dev/null; "
         f"{node} > {tmp_path / 'node.log'} 2>&1 & NODE=$!; "
-        f"timeout {int(timeout) - 20} {sys.executable} {HERE / 'node_client.py'}; STATUS=$?; "
+        f"timeout {int(timeout) - 20} {sys.executable} {HERE / 'node_client.py'} {client}; STATUS=$?; "
         "kill -TERM $NODE; wait $NODE; echo node_exit=$?; exit $STATUS"
     )
     env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": DOMAIN_ID}
@@ -118,3 +118,50 @@ def test_node_log_decodes_completely_with_both_readers(session):
             bag.deserialize(raw, connection.msgtype)
             n += 1
     assert n == count
+
+
+def test_republish_delivers_every_recorded_message(tmp_path):
+    from crane_model.cli import main as crane_sim
+
+    assert crane_sim(["run", "--discretization", "K0W0J0", "--t-end", "1", "--out", str(tmp_path),
+                      "--no-progress"]) == 0
+    log = tmp_path / "results.mcap"
+    with open(log, "rb") as f:
+        recorded = {}
+        for _, channel, _ in make_reader(f).iter_messages():
+            recorded[channel.topic] = recorded.get(channel.topic, 0) + 1
+    crane = str(Path(sys.executable).with_name("crane-sim"))
+    script = (
+        "ip link set lo up 2>/dev/null; "
+        f"{sys.executable} {HERE / 'replay_listener.py'} {log} > {tmp_path / 'counts.txt'} & L=$!; "
+        f"timeout 120 {crane} replay {log} --republish --rate 1; STATUS=$?; wait $L; exit $STATUS"
+    )
+    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": DOMAIN_ID}
+    proc = subprocess.run([*_namespace_prefix(), "sh", "-c", script], capture_output=True, text=True, env=env,
+                          timeout=200, start_new_session=True)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    lines = [line for line in (tmp_path / "counts.txt").read_text().splitlines() if line.startswith("{")]
+    assert lines, (tmp_path / "counts.txt").read_text()
+    assert json.loads(lines[-1]) == recorded
+
+
+def test_resimulate_reproduces_a_node_log(tmp_path):
+    from crane_model.cli import main as crane_sim
+    from ros2_node.replay import resimulate
+
+    result, _ = run_node_with_client(tmp_path, "-p", "load_start:=hanging", "-p", "base_motion:=paper_eq38",
+                                     "-p", "hoist_drive:=kinematic", client="short")
+    assert "error" not in result, result
+    deviations, ok = resimulate(tmp_path / "node.mcap")
+    assert ok, deviations
+    # the node's time is a running sum of update steps, the re-run's a grid: round-off apart only
+    assert deviations["load_z"] < 1e-6 and deviations["hoist_drum_angle"] < 1e-6
+    assert crane_sim(["replay", str(tmp_path / "node.mcap"), "--resimulate"]) == 0
+
+
+def test_resimulate_refuses_a_log_with_resets(session):
+    from ros2_node.replay import resimulate
+
+    _, _, path = session
+    with pytest.raises(ValueError, match="reset 1 time"):
+        resimulate(path)

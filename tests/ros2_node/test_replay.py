@@ -75,7 +75,8 @@ def test_replay_plot_draws_the_log(log, tmp_path):
 def test_replay_errors_are_clear(log, tmp_path, capsys):
     assert main(["replay", str(tmp_path / "missing.mcap"), "--resimulate"]) == 2
     assert "replay:" in capsys.readouterr().err
+    assert main(["replay", str(tmp_path / "missing.mcap"), "--republish"]) == 2
+    assert "missing.mcap" in capsys.readouterr().err
     bare = tmp_path / "bare.mcap"
     shutil.copy(log, bare)
-    assert main(["replay", str(bare), "--republish"]) == 2
-    assert "comes with the ROS 2 node" in capsys.readouterr().err
+    assert main(["replay", str(bare), "--plot", "--out", str(tmp_path / "p")]) == 0
