@@ -150,6 +150,13 @@ class McapLog:
                                  data=self._encoders[type_name](message), sequence=self.count)
         self.count += 1
 
+    def write_serialized(self, name: str, type_name: str, data: bytes, t: float) -> None:
+        """Write a message already serialized to CDR (e.g. by rclpy) on topic ``name`` at time t."""
+        channel = self._channel(name, type_name, QOS_RELIABLE)
+        ns = int(round(t * 1e9))
+        self._writer.add_message(channel, log_time=ns, publish_time=ns, data=data, sequence=self.count)
+        self.count += 1
+
     def write_float64(self, names: Iterable[tuple[str, float]], t: float) -> None:
         for name, value in names:
             self.write(topic(name), "std_msgs/msg/Float64", {"data": float(value)}, t)

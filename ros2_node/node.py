@@ -27,6 +27,7 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
@@ -300,7 +301,11 @@ class CraneSimNode(Node):
         load.pose.orientation.w = 1.0
         load.scale.x = load.scale.y = load.scale.z = 2.0
         load.color.r, load.color.a = 0.8, 1.0
-        self.marker_pub.publish(MarkerArray(markers=[structure, ropes, load]))
+        markers = MarkerArray(markers=[structure, ropes, load])
+        self.marker_pub.publish(markers)
+        if self.log is not None:
+            self.log.write_serialized(f"/{NODE_NAME}/markers", "visualization_msgs/msg/MarkerArray",
+                                      serialize_message(markers), self.sim.t)
 
     def _diagnostics(self) -> None:
         status = DiagnosticStatus(name=f"{NODE_NAME}: simulation", hardware_id=self.sim.model.name)
@@ -319,6 +324,9 @@ class CraneSimNode(Node):
         array = DiagnosticArray(status=[status])
         array.header.stamp = _time_msg(self.sim.t)
         self.diag_pub.publish(array)
+        if self.log is not None:
+            self.log.write_serialized("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", serialize_message(array),
+                                      self.sim.t)
 
     # --- services
     def _on_reset(self, _request, response):

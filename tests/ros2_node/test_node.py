@@ -110,8 +110,9 @@ def test_node_log_decodes_completely_with_both_readers(session):
         count = reader.get_summary().statistics.message_count
     assert sum(topics.values()) == count
     for name in ("/clock", "/crane_sim/load_z", "/crane_sim/joint_states", "/crane_sim/load_position",
-                 "/crane_sim/hoist_speed_cmd"):
+                 "/crane_sim/hoist_speed_cmd", "/crane_sim/markers"):
         assert topics.get(name, 0) > 10, name
+    assert topics.get("/diagnostics", 0) >= 3
     n = 0
     with AnyReader([path]) as bag:
         for connection, _, raw in bag.messages():
