@@ -187,7 +187,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         start = time.perf_counter()
         try:
             history = run_scenario(model, args.scenario, t_end=args.t_end, output_step=args.output_step,
-                                   progress=progress, **overrides)
+                                   progress=progress, record_state=True, **overrides)
         finally:
             if progress is not None:
                 progress.finish()
@@ -237,7 +237,7 @@ def _write_mcap(history, out_dir: Path, spec, model, args: argparse.Namespace, o
         "output_step": args.output_step,
         "spec": spec_to_dict(spec),
     }
-    return mcap_log.write_history(out_dir / "results.mcap", history, metadata, schedule)
+    return mcap_log.write_history(out_dir / "results.mcap", history, metadata, schedule, model=model)
 
 
 def cmd_bench(args: argparse.Namespace) -> int:

@@ -53,11 +53,13 @@ SCENARIOS: dict[str, Scenario] = {
 
 
 def run_scenario(model: CraneModel, name: str, t_end: float | None = None, *, output_step: float = 0.01,
-                 progress: Callable[[float], None] | None = None, **params: Any) -> dict[str, np.ndarray]:
-    """Run a named scenario; ``params`` override the scenario's parameters."""
+                 progress: Callable[[float], None] | None = None, record_state: bool = False,
+                 **params: Any) -> dict[str, np.ndarray]:
+    """Run a named scenario; ``params`` override the scenario's parameters (``record_state``:
+    see :meth:`Simulator.run`)."""
     if name not in SCENARIOS:
         raise InputError(f"`scenario`: unknown scenario, got {name!r}; expected one of: {', '.join(SCENARIOS)}")
     scenario = SCENARIOS[name]
     sim = Simulator(model, **{**scenario.params, **params})
     return sim.run(scenario.t_end if t_end is None else t_end, output_step=output_step,
-                   schedule=list(scenario.schedule), progress=progress)
+                   schedule=list(scenario.schedule), progress=progress, record_state=record_state)

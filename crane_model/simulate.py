@@ -300,8 +300,10 @@ class Simulator:
 
     def run(self, t_end: float, *, output_step: float = 0.01,
             schedule: list[tuple[float, dict[str, float]]] | None = None,
-            progress: Callable[[float], None] | None = None) -> dict[str, np.ndarray]:
-        """Run to ``t_end`` recording every ``output_step``; returns ``{"time": ..., output: ...}``.
+            progress: Callable[[float], None] | None = None,
+            record_state: bool = False) -> dict[str, np.ndarray]:
+        """Run to ``t_end`` recording every ``output_step``; returns ``{"time": ..., output: ...}``
+        (and ``"state"``, rows of y = [q, q'], with ``record_state``).
 
         ``schedule`` lists ``(time, inputs)`` changes; each applies from its time on
         (times are rounded to the output grid).  On a :class:`StepError` the
@@ -312,9 +314,12 @@ class Simulator:
         per_row = max(1, math.ceil(output_step / self.internal_step * (1 - 1e-12)))
         h = output_step / per_row
         total_rows = max(0, round((t_end - self._t) / output_step))
-        rec = np.full((total_rows + 1, 1 + S.N_OUT), np.nan)
+        width = 1 + S.N_OUT + (len(self._y) if record_state else 0)
+        rec = np.full((total_rows + 1, width), np.nan)
         rec[0, 0] = self._t
-        rec[0, 1:] = list(self.outputs().values())
+        rec[0, 1 : 1 + S.N_OUT] = list(self.outputs().values())
+        if record_state:
+            rec[0, 1 + S.N_OUT :] = self._y
         changes = sorted(schedule or [], key=lambda c: c[0])
         t_start = self._t
         row = 0
@@ -345,6 +350,8 @@ def _history(rec: np.ndarray) -> dict[str, np.ndarray]:
     hist = {"time": rec[:, 0].copy()}
     for i, name in enumerate(OUTPUT_NAMES):
         hist[name] = rec[:, 1 + i].copy()
+    if rec.shape[1] > 1 + S.N_OUT:
+        hist["state"] = rec[:, 1 + S.N_OUT :].copy()
     return hist
 
 

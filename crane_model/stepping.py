@@ -217,6 +217,9 @@ def _run_steps(K, W, run, t0, y, h, n_steps, cmds, cfg, rec_every, rec, rec_star
         if rec_every > 0 and (step + 1) % rec_every == 0:
             outputs_into(K, W, run, t0 + (step + 1) * h, y, cmds, cfg, h, stage, drv_out, rec[rec_start + rows, 1:])
             rec[rec_start + rows, 0] = t0 + (step + 1) * h
+            if rec.shape[1] > 1 + N_OUT:  # the state too (Simulator.run(record_state=True))
+                for i in range(n):
+                    rec[rec_start + rows, 1 + N_OUT + i] = y[i]
             rows += 1
     return OK, n_steps, rows
 

@@ -197,15 +197,69 @@ def read_metadata(path: str | os.PathLike) -> dict[str, Any]:
     return found
 
 
+def _point(p) -> dict[str, float]:
+    return {"x": float(p[0]), "y": float(p[1]), "z": float(p[2])}
+
+
+def marker_array(geo: dict[str, Any], t: float) -> dict[str, Any]:
+    """``visualization_msgs/MarkerArray`` (as a dict) of the crane's geometry (``Simulator.geometry``)."""
+    header = {"stamp": stamp(t), "frame_id": "world"}
+    elements, parents = geo["elements"], geo["element_parent"]
+    lines = []
+    for b, p in enumerate(parents):
+        if p >= 0:
+            lines += [_point(elements[p]), _point(elements[b])]
+    lines += [_point(elements[-1]), _point(geo["head"])]
+    structure = {"header": header, "ns": "structure", "id": 0, "type": 5, "action": 0, "points": lines,
+                 "pose": {"orientation": {"w": 1.0}}, "scale": {"x": 0.4},
+                 "color": {"r": 0.9, "g": 0.6, "b": 0.1, "a": 1.0}}
+    ropes = {"header": header, "ns": "ropes", "id": 1, "type": 4, "action": 0,
+             "points": [_point(geo[k]) for k in ("drum", "apex", "head", "hook")],
+             "pose": {"orientation": {"w": 1.0}}, "scale": {"x": 0.08},
+             "color": {"r": 0.2, "g": 0.2, "b": 0.2, "a": 1.0}}
+    load = {"header": header, "ns": "load", "id": 2, "type": 1, "action": 0,
+            "pose": {"position": _point(geo["hook"]), "orientation": {"w": 1.0}},
+            "scale": {"x": 2.0, "y": 2.0, "z": 2.0}, "color": {"r": 0.8, "a": 1.0}}
+    return {"markers": [structure, ropes, load]}
+
+
+def joint_state(names: list[str], y, n_struct: int, stiffness, t: float) -> dict[str, Any]:
+    """``sensor_msgs/JointState`` (as a dict): every coordinate's position, velocity and effort
+    (the sde moment for a flexible coordinate, 0 for the others)."""
+    nq = len(names)
+    return {"header": {"stamp": stamp(t), "frame_id": ""}, "name": list(names),
+            "position": [float(v) for v in y[:nq]], "velocity": [float(v) for v in y[nq:]],
+            "effort": [float(-stiffness[i] * y[i]) if i < n_struct else 0.0 for i in range(nq)]}
+
+
+def diagnostics(t: float, model_name: str, level: int, message: str, values: dict[str, str]) -> dict[str, Any]:
+    """``diagnostic_msgs/DiagnosticArray`` (as a dict) with one status of the simulation."""
+    return {"header": {"stamp": stamp(t), "frame_id": ""},
+            "status": [{"level": level, "name": f"{NODE}: simulation", "message": message, "hardware_id": model_name,
+                        "values": [{"key": k, "value": v} for k, v in values.items()]}]}
+
+
 def write_history(path: str | os.PathLike, history: dict[str, Any], metadata: dict[str, Any],
-                  commands: Iterable[tuple[float, dict[str, float]]]) -> Path:
+                  commands: Iterable[tuple[float, dict[str, float]]], model=None,
+                  marker_every: int = 10) -> Path:
     """Log a finished run (``crane-sim run``) with the node's topics: ``/clock``, every output
-    on ``~/<output>``, ``~/load_position`` at every recorded row, and every command on
-    ``~/<input>`` at the time it applied.  ``metadata`` (parameters, spec, schedule) is stored
-    for ``crane-sim replay --resimulate``."""
+    on ``~/<output>``, ``~/load_position`` at every recorded row, every command on
+    ``~/<input>`` at the time it applied, and, given the ``model`` and a history with
+    ``"state"``, ``~/joint_states`` at every row, ``~/markers`` every ``marker_every`` rows
+    and ``/diagnostics`` at the start and the end.  ``metadata`` (parameters, spec, schedule)
+    is stored for ``crane-sim replay --resimulate``."""
     from crane_model.signals import OUTPUT_NAMES
 
     times = history["time"]
+    states = history.get("state") if model is not None else None
+    sim = None
+    if states is not None:
+        from crane_model.simulate import SimState, Simulator
+
+        sim = Simulator(model, **metadata.get("parameters", {}))
+        blank = sim.get_state()
+        names = list(model.coordinate_names)
+        stiffness = model.kernel.sde_stiffness
     with McapLog(path, metadata) as log:
         pending = sorted(commands, key=lambda c: c[0])
         for row, t in enumerate(times):
@@ -217,4 +271,16 @@ def write_history(path: str | os.PathLike, history: dict[str, Any], metadata: di
             log.write_float64(((name, history[name][row]) for name in OUTPUT_NAMES), t)
             log.write_load_position(t, float(history["load_x"][row]), float(history["load_y"][row]),
                                     float(history["load_z"][row]))
+            if sim is not None:
+                y = states[row]
+                log.write(topic("joint_states"), "sensor_msgs/msg/JointState",
+                          joint_state(names, y, model.n_struct, stiffness, t), t)
+                if row % marker_every == 0:
+                    sim.set_state(SimState(t, y, blank.inputs, blank.base_in))
+                    log.write(topic("markers"), "visualization_msgs/msg/MarkerArray",
+                              marker_array(sim.geometry(), t), t)
+                if row in (0, len(times) - 1):
+                    log.write("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray",
+                              diagnostics(t, model.name, 0, "running" if row == 0 else "finished", {
+                                  "sim_time": f"{t:.6f}", "late_updates": "0", "dropped_commands": "0"}), t)
     return Path(path)

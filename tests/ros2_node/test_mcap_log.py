@@ -15,6 +15,8 @@ from crane_model.signals import INPUT_NAMES, OUTPUT_NAMES
 from ros2_node.mcap_log import SEPARATOR, message_definition, read_metadata
 
 T_END, STEP = 2.0, 0.01
+TYPES = {"std_msgs/msg/Float64", "rosgraph_msgs/msg/Clock", "geometry_msgs/msg/PointStamped",
+         "sensor_msgs/msg/JointState", "visualization_msgs/msg/MarkerArray", "diagnostic_msgs/msg/DiagnosticArray"}
 
 
 @pytest.fixture(scope="module")
@@ -40,8 +42,7 @@ def test_run_log_has_the_rosbag2_layout(run_dir):
     assert header.profile == "ros2"
     assert {s.encoding for s in summary.schemas.values()} == {"ros2msg"}
     assert {c.message_encoding for c in summary.channels.values()} == {"cdr"}
-    assert {s.name for s in summary.schemas.values()} == {
-        "std_msgs/msg/Float64", "rosgraph_msgs/msg/Clock", "geometry_msgs/msg/PointStamped"}
+    assert {s.name for s in summary.schemas.values()} == TYPES
     assert all("offered_qos_profiles" in c.metadata for c in summary.channels.values())
     assert summary.statistics.message_count == len(messages)
     assert summary.chunk_indexes and {c.compression for c in summary.chunk_indexes} == {"zstd"}
@@ -49,6 +50,8 @@ def test_run_log_has_the_rosbag2_layout(run_dir):
     rows = round(T_END / STEP) + 1
     per_topic = Counter(topic for topic, *_ in messages)
     assert per_topic["/clock"] == rows and per_topic["/crane_sim/load_position"] == rows
+    assert per_topic["/crane_sim/joint_states"] == rows and per_topic["/crane_sim/markers"] == (rows + 9) // 10
+    assert per_topic["/diagnostics"] == 2
     for name in OUTPUT_NAMES:
         assert per_topic[f"/crane_sim/{name}"] == rows
     for name in INPUT_NAMES:
@@ -81,8 +84,7 @@ def test_run_log_decodes_with_rosbags(run_dir):
         for connection, _timestamp, raw in reader.messages():
             reader.deserialize(raw, connection.msgtype)
             count += 1
-        assert {c.msgtype for c in reader.connections} == {
-            "std_msgs/msg/Float64", "rosgraph_msgs/msg/Clock", "geometry_msgs/msg/PointStamped"}
+        assert {c.msgtype for c in reader.connections} == TYPES
     assert count == len(messages)
 
 

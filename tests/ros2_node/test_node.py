@@ -19,6 +19,8 @@ import pytest
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
+from crane_model.signals import INPUT_NAMES
+
 HERE = Path(__file__).resolve().parent
 DOMAIN_ID = "57"
 
@@ -166,3 +168,23 @@ def test_resimulate_refuses_a_log_with_resets(session):
     _, _, path = session
     with pytest.raises(ValueError, match="reset 1 time"):
         resimulate(path)
+
+
+def test_a_run_log_has_the_node_logs_topics_and_schemas(session, tmp_path):
+    from crane_model.cli import main as crane_sim
+
+    _, _, node_log = session
+    assert crane_sim(["run", "--discretization", "K1W1J1", "--t-end", "0.5", "--out", str(tmp_path),
+                      "--no-progress"]) == 0
+
+    def schemas(path):
+        with open(path, "rb") as f:
+            summary = make_reader(f).get_summary()
+        return {c.topic: (summary.schemas[c.schema_id].name, summary.schemas[c.schema_id].data)
+                for c in summary.channels.values()}
+
+    node, run = schemas(node_log), schemas(tmp_path / "results.mcap")
+    commands = {f"/crane_sim/{name}" for name in INPUT_NAMES}
+    assert set(node) - commands == set(run) - commands  # the same published topics
+    for name, schema in node.items():
+        assert run[name] == schema, name  # the same schema name and text
