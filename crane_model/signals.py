@@ -87,6 +87,8 @@ OUTPUTS: tuple[Signal, ...] = (
     Signal("base_torque_y", "N.m", "moment the crane exerts on its base about the pedestal foot, y"),
     Signal("base_torque_z", "N.m", "moment the crane exerts on its base about the pedestal foot, z"),
     Signal("energy_total", "J", "kinetic + potential (gravity, sdes, ropes, deck) energy of the crane and load"),
+    Signal("base_heave", "m", "vertical position of the crane base (the pedestal foot), as a motion reference unit measures it"),
+    Signal("base_heave_rate", "m/s", "vertical velocity of the crane base (the pedestal foot)"),
 )
 
 PARAMETERS: tuple[Signal, ...] = (

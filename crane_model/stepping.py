@@ -77,6 +77,7 @@ O_LUFF_FORCE, O_SLEW, O_BOOM = OUT["luff_rope_force"], OUT["slew_angle"], OUT["b
 O_DRUM, O_DRUM_SPEED, O_ROPE_LEN = OUT["hoist_drum_angle"], OUT["hoist_drum_speed"], OUT["hoist_rope_length"]
 O_HEAD_X, O_TILT, O_FORCE_X = OUT["boom_head_x"], OUT["pedestal_top_tilt"], OUT["base_force_x"]
 O_TORQUE_X, O_ENERGY = OUT["base_torque_x"], OUT["energy_total"]
+O_HEAVE, O_HEAVE_RATE = OUT["base_heave"], OUT["base_heave_rate"]
 
 
 @njit(cache=True, error_model="numpy", _nrt=False, inline="always")
@@ -353,3 +354,5 @@ def outputs_into(K, W, run, t, y, cmds, cfg, h, ydot, drv, out):
     out[O_TORQUE_X + 1] = my
     out[O_TORQUE_X + 2] = mz
     out[O_ENERGY] = kinetic + potential
+    out[O_HEAVE] = f[0, 0, 2]  # the base frame's origin (the pedestal foot) and its velocity
+    out[O_HEAVE_RATE] = f[0, 1, 2]

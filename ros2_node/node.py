@@ -28,6 +28,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
+from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
@@ -362,12 +363,17 @@ class CraneSimNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """``crane-sim node [--ros-args ...]``: run the node until Ctrl-C or SIGTERM."""
-    rclpy.init(args=args)
-    signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
+    # Ctrl-C and SIGTERM only raise a flag: the callback running then finishes (a message being
+    # logged is never cut in half), the loop ends, and the log is closed in order
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = []
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.append(True))
     node = None
     try:
         node = CraneSimNode()
-        rclpy.spin(node)
+        while not stop and rclpy.ok():
+            rclpy.spin_once(node, timeout_sec=0.05)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except cm.CraneError as err:

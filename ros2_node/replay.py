@@ -74,7 +74,8 @@ def resimulate(path: str | os.PathLike, tolerance: float = 1e-6) -> tuple[dict[s
     sim = Simulator(model, **meta["parameters"])
     history = sim.run(float(times[-1]), output_step=float(meta["output_step"]), schedule=schedule)
     deviations, ok = {}, True
-    n = min(len(times), len(history["time"]))
+    complete = min(len(v) for v in recorded.values())  # a log stopped mid-row keeps only whole rows
+    n = min(complete, len(history["time"]))
     for name in OUTPUT_NAMES:
         again = np.asarray(history[name][:n], dtype=float)
         logged = recorded[name][:n]
@@ -82,7 +83,7 @@ def resimulate(path: str | os.PathLike, tolerance: float = 1e-6) -> tuple[dict[s
         deviations[name] = deviation
         scale = max(1.0, float(np.max(np.abs(logged)))) if n else 1.0
         ok &= deviation <= tolerance * scale
-    ok &= n == len(times)
+    ok &= n >= len(times) - 1
     return deviations, ok
 
 

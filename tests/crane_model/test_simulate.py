@@ -143,3 +143,15 @@ def test_equivalent_pedestal_follows_table_1(model):
     moment_rfem = rfem.outputs()["pedestal_top_tilt"] * rfem.workspace.stiffness[0]
     assert moment_eq == pytest.approx(moment_rfem, rel=5e-3)
     assert moment_eq == pytest.approx(law.moment(phi), rel=1e-3)
+
+
+def test_base_heave_outputs_follow_eq38(model):
+    """The motion-reference outputs equal the prescribed heave of eq. (38), 1.5 sin(2 pi t / 8)."""
+    import math
+
+    sim = cm.Simulator(model, load_start="hanging", base_motion="paper_eq38", hoist_drive="kinematic")
+    w = 2 * math.pi / 8
+    for t in (0.5, 1.7, 3.3):
+        out = sim.advance(t)
+        assert out["base_heave"] == pytest.approx(1.5 * math.sin(w * t), abs=1e-12)
+        assert out["base_heave_rate"] == pytest.approx(1.5 * w * math.cos(w * t), abs=1e-12)

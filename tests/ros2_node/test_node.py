@@ -188,3 +188,25 @@ def test_a_run_log_has_the_node_logs_topics_and_schemas(session, tmp_path):
     assert set(node) - commands == set(run) - commands  # the same published topics
     for name, schema in node.items():
         assert run[name] == schema, name  # the same schema name and text
+
+
+def test_example_heave_compensation_holds_the_load(tmp_path):
+    """examples/ros2/heave_compensation.py against the heave of eq. (38): after the lift, the
+    load stays within 0.3 m of its target (the uncompensated load heaves by 1.5 m)."""
+    crane = str(Path(sys.executable).with_name("crane-sim"))
+    example = HERE.parents[1] / "examples" / "ros2" / "heave_compensation.py"
+    script = (
+        "ip link set lo up 2>/dev/null; "
+        f"{crane} node --ros-args -p load_start:=hanging -p hoist_drive:=kinematic -p base_motion:=paper_eq38 "
+        f"> {tmp_path / 'node.log'} 2>&1 & NODE=$!; "
+        f"timeout -s INT 28 {sys.executable} {example} --lift 2; "
+        "kill -TERM $NODE; wait $NODE; exit 0"
+    )
+    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": DOMAIN_ID}
+    proc = subprocess.run([*_namespace_prefix(), "sh", "-c", script], capture_output=True, text=True, env=env,
+                          timeout=120, start_new_session=True)
+    errors = [float(line.rsplit("error ", 1)[1].split()[0]) for line in (proc.stdout + proc.stderr).splitlines()
+              if "[heave_compensation]" in line and "error " in line]
+    assert len(errors) >= 20, proc.stdout[-2000:] + proc.stderr[-2000:]
+    settled = errors[10:]  # after the 2 m lift
+    assert max(abs(e) for e in settled) < 0.3
