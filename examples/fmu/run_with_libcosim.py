@@ -3,10 +3,11 @@
     crane-sim build-fmu --out examples/fmu
     python examples/fmu/run_with_libcosim.py
 
-A proportional controller in this script, acting every communication step
-through libcosim's override manipulator, hoists each load to 2 m above its
-start and holds it there against the base heave of eq. (38) (a simple heave
-compensation: the hook speed demand cancels the measured load velocity).
+A controller in this script, acting every communication step through
+libcosim's override manipulator, hoists each load to 2 m above its start and
+holds it there against the base heave of eq. (38): the base's vertical
+velocity (output ``base_heave_rate``, what a motion reference unit measures)
+fed forward, plus a gentle proportional height loop.
 """
 
 from __future__ import annotations
@@ -21,8 +22,8 @@ from libcosimpy.CosimObserver import CosimObserver
 
 HERE = Path(__file__).resolve().parent
 STEP = 0.01  # s, as BaseStepSize in the system structure
-GAIN = 0.8  # 1/s: hook speed demand per metre of height error
-LIMIT = 0.7  # m/s
+GAIN = 0.3  # 1/s: hook speed demand per metre of height error (above about 0.5 the load starts to swing)
+LIMIT = 2.0  # m/s, the reference crane's hoist
 
 
 def main(duration: float = 20.0) -> dict[str, float]:
@@ -43,8 +44,8 @@ def main(duration: float = 20.0) -> dict[str, float]:
     targets = {name: observer.last_real_values(i, [r["load_z"]])[0] + 2.0 for name, (i, r) in cranes.items()}
     for _ in range(round(duration / STEP) - 1):
         for name, (index, refs) in cranes.items():
-            z, vz = observer.last_real_values(index, [refs["load_z"], refs["load_vz"]])
-            demand = max(-LIMIT, min(LIMIT, GAIN * (targets[name] - z) - vz))
+            z, heave_rate = observer.last_real_values(index, [refs["load_z"], refs["base_heave_rate"]])
+            demand = max(-LIMIT, min(LIMIT, GAIN * (targets[name] - z) - heave_rate))
             manipulator.slave_real_values(index, [refs["hoist_speed_cmd"]], [demand])
         execution.step()
     errors = {}
