@@ -111,6 +111,16 @@ def topic(name: str) -> str:
     return f"/{NODE}/{name}"
 
 
+@cache
+def _encoder(type_name: str):
+    return serialize_dynamic(type_name, message_definition(type_name))[type_name]
+
+
+def encode(type_name: str, message: dict[str, Any]) -> bytes:
+    """CDR bytes of ``message`` (a dict of the fields of ``pkg/msg/Type``; missing fields default)."""
+    return _encoder(type_name)(message)
+
+
 class McapLog:
     """One MCAP file: register schemas and channels on first use, write messages as dicts."""
 
@@ -122,7 +132,6 @@ class McapLog:
                                   use_statistics=True, use_summary_offsets=True, index_types=IndexType.ALL)
         self._writer.start(profile="ros2", library="offshore-crane-sim")
         self._schemas: dict[str, int] = {}
-        self._encoders: dict[str, Any] = {}
         self._channels: dict[str, int] = {}
         self._closed = False
         self.count = 0
@@ -136,7 +145,6 @@ class McapLog:
         if type_name not in self._schemas:
             text = message_definition(type_name)
             self._schemas[type_name] = self._writer.register_schema(type_name, SchemaEncoding.ROS2, text.encode())
-            self._encoders[type_name] = serialize_dynamic(type_name, text)[type_name]
         channel = self._writer.register_channel(name, MessageEncoding.CDR, self._schemas[type_name],
                                                 metadata={"offered_qos_profiles": qos})
         self._channels[name] = channel
@@ -147,7 +155,7 @@ class McapLog:
         channel = self._channel(name, type_name, QOS_BEST_EFFORT if best_effort else QOS_RELIABLE)
         ns = int(round(t * 1e9))
         self._writer.add_message(channel, log_time=ns, publish_time=ns,
-                                 data=self._encoders[type_name](message), sequence=self.count)
+                                 data=encode(type_name, message), sequence=self.count)
         self.count += 1
 
     def write_serialized(self, name: str, type_name: str, data: bytes, t: float) -> None:

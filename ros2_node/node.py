@@ -21,26 +21,26 @@ from typing import Any
 
 import rclpy
 from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Point, PointStamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
-from visualization_msgs.msg import Marker, MarkerArray
+from visualization_msgs.msg import MarkerArray
 
 import crane_model as cm
 from crane_model.signals import INPUTS, OUTPUT_NAMES, PARAMETERS
 from crane_model.simulate import MODEL_PARAMETERS, SIM_PARAMETERS, check_value
 from crane_model.spec import spec_to_dict
 
-from .mcap_log import APPLIED_NAME, McapLog, stamp
+from .mcap_log import APPLIED_NAME, McapLog, diagnostics, encode, joint_state, marker_array, stamp
 
 NODE_NAME = "crane_sim"
 # node parameters beyond the signal table's: (default, minimum, maximum); None = not a number
@@ -53,6 +53,7 @@ NODE_PARAMETERS: dict[str, tuple[Any, float | None, float | None]] = {
     "mcap_path": ("", None, None),
 }
 RUNTIME_PARAMETERS = ("update_period", "real_time_factor", "publish_clock", "command_timeout")
+LEVEL_OK, LEVEL_WARN, LEVEL_ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
 WARN_EVERY = 2.0  # s of wall time between repeated warnings of one kind
 
 
@@ -253,81 +254,41 @@ class CraneSimNode(Node):
         self.load_pub.publish(point)
         if log is not None:
             log.write_load_position(t, point.point.x, point.point.y, point.point.z)
-        self._publish_joints(t, stamp_msg)
+        self._publish_joints(t)
         if self.updates % 10 == 0:
-            self._publish_markers(stamp_msg)
+            self._publish_markers()
 
-    def _publish_joints(self, t: float, stamp_msg: Time) -> None:
-        model, y = self.sim.model, self.sim.y
-        nq = model.nq
-        stiffness = self.sim.workspace.stiffness
-        names = list(model.coordinate_names)
-        joints = JointState()
-        joints.header.stamp = stamp_msg
-        joints.name = names
-        joints.position = [float(v) for v in y[:nq]]
-        joints.velocity = [float(v) for v in y[nq:]]
-        # effort: the sde moment for a flexible coordinate, 0 for the others
-        joints.effort = [float(-stiffness[i] * y[i]) if i < model.n_struct else 0.0 for i in range(nq)]
-        self.joint_pub.publish(joints)
+    def _publish_built(self, publisher, topic_name: str, type_name: str, message: dict[str, Any]) -> None:
+        """Publish and log a message built as a dict by ``mcap_log`` (one builder for the node and the run log)."""
+        data = encode(type_name, message)
+        publisher.publish(deserialize_message(data, publisher.msg_type))
         if self.log is not None:
-            self.log.write(f"/{NODE_NAME}/joint_states", "sensor_msgs/msg/JointState", {
-                "header": {"stamp": stamp(t), "frame_id": ""}, "name": names, "position": list(joints.position),
-                "velocity": list(joints.velocity), "effort": list(joints.effort)}, t)
+            self.log.write_serialized(topic_name, type_name, data, self.sim.t)
 
-    def _publish_markers(self, stamp_msg: Time) -> None:
-        geo = self.sim.geometry()
-        structure = Marker(type=Marker.LINE_LIST, action=Marker.ADD, ns="structure", id=0)
-        structure.header.stamp = stamp_msg
-        structure.header.frame_id = "world"
-        structure.scale.x = 0.4
-        structure.color.r, structure.color.g, structure.color.b, structure.color.a = 0.9, 0.6, 0.1, 1.0
-        elements, parents = geo["elements"], geo["element_parent"]
-        for b, p in enumerate(parents):
-            if p >= 0:
-                structure.points += [Point(x=float(elements[p][0]), y=float(elements[p][1]), z=float(elements[p][2])),
-                                     Point(x=float(elements[b][0]), y=float(elements[b][1]), z=float(elements[b][2]))]
-        structure.points += [Point(x=float(elements[-1][0]), y=float(elements[-1][1]), z=float(elements[-1][2])),
-                             Point(x=float(geo["head"][0]), y=float(geo["head"][1]), z=float(geo["head"][2]))]
-        ropes = Marker(type=Marker.LINE_STRIP, action=Marker.ADD, ns="ropes", id=1)
-        ropes.header = structure.header
-        ropes.scale.x = 0.08
-        ropes.color.r = ropes.color.g = ropes.color.b = 0.2
-        ropes.color.a = 1.0
-        ropes.points = [Point(x=float(q[0]), y=float(q[1]), z=float(q[2]))
-                        for q in (geo["drum"], geo["apex"], geo["head"], geo["hook"])]
-        load = Marker(type=Marker.CUBE, action=Marker.ADD, ns="load", id=2)
-        load.header = structure.header
-        load.pose.position = Point(x=float(geo["hook"][0]), y=float(geo["hook"][1]), z=float(geo["hook"][2]))
-        load.pose.orientation.w = 1.0
-        load.scale.x = load.scale.y = load.scale.z = 2.0
-        load.color.r, load.color.a = 0.8, 1.0
-        markers = MarkerArray(markers=[structure, ropes, load])
-        self.marker_pub.publish(markers)
-        if self.log is not None:
-            self.log.write_serialized(f"/{NODE_NAME}/markers", "visualization_msgs/msg/MarkerArray",
-                                      serialize_message(markers), self.sim.t)
+    def _publish_joints(self, t: float) -> None:
+        model = self.sim.model
+        self._publish_built(self.joint_pub, f"/{NODE_NAME}/joint_states", "sensor_msgs/msg/JointState",
+                            joint_state(list(model.coordinate_names), self.sim.y, model.n_struct,
+                                        self.sim.workspace.stiffness, t))
+
+    def _publish_markers(self) -> None:
+        self._publish_built(self.marker_pub, f"/{NODE_NAME}/markers", "visualization_msgs/msg/MarkerArray",
+                            marker_array(self.sim.geometry(), self.sim.t))
 
     def _diagnostics(self) -> None:
-        status = DiagnosticStatus(name=f"{NODE_NAME}: simulation", hardware_id=self.sim.model.name)
         if self.failure is not None:
-            status.level, status.message = DiagnosticStatus.ERROR, f"stepping stopped: {self.failure}"
+            level, message = LEVEL_ERROR, f"stepping stopped: {self.failure}"
         elif self.behind:
-            status.level = DiagnosticStatus.WARN
-            status.message = f"the core cannot keep up with the real-time factor ({self.behind} late updates)"
+            level = LEVEL_WARN
+            message = f"the core cannot keep up with the real-time factor ({self.behind} late updates)"
         else:
-            status.level, status.message = DiagnosticStatus.OK, "paused" if self.paused else "running"
-        status.values = [KeyValue(key="sim_time", value=f"{self.sim.t:.6f}"),
-                         KeyValue(key="late_updates", value=str(self.behind)),
-                         KeyValue(key="paused", value=str(self.paused).lower())]
-        status.values += [KeyValue(key=f"dropped_{name}", value=str(n)) for name, n in self.dropped.items() if n]
-        status.values.append(KeyValue(key="dropped_commands", value=str(sum(self.dropped.values()))))
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = _time_msg(self.sim.t)
-        self.diag_pub.publish(array)
-        if self.log is not None:
-            self.log.write_serialized("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", serialize_message(array),
-                                      self.sim.t)
+            level, message = LEVEL_OK, "paused" if self.paused else "running"
+        values = {"sim_time": f"{self.sim.t:.6f}", "late_updates": str(self.behind),
+                  "paused": str(self.paused).lower()}
+        values |= {f"dropped_{name}": str(n) for name, n in self.dropped.items() if n}
+        values["dropped_commands"] = str(sum(self.dropped.values()))
+        self._publish_built(self.diag_pub, "/diagnostics", "diagnostic_msgs/msg/DiagnosticArray",
+                            diagnostics(self.sim.t, self.sim.model.name, level, message, values))
 
     # --- services
     def _on_reset(self, _request, response):
