@@ -15,6 +15,7 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(BIN)/crane-sim run --scenario paper_section3 --discretization K3W3J3 --out demo
 	$(BIN)/crane-sim build-fmu --out demo
+	$(BIN)/crane-sim paper --part section3 --out demo/paper
 
 test: $(STAMP)
 	$(BIN)/python -m ruff check crane_model fmu ros2_node tests examples

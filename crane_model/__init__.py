@@ -13,7 +13,9 @@ from .compile import compile_model
 from .discretization import Discretization, parse_discretization
 from .equivalent_pedestal import PAPER_TABLE1, equivalent_law, equivalent_pedestal
 from .errors import CraneError, InputError, SpecError, StaticsError, StepError
+from .modal import Mode, natural_modes, structural_modes
 from .model import CraneModel
+from .paper import reproduce_paper
 from .scenarios import SCENARIOS, run_scenario
 from .signals import INPUTS, OUTPUTS, PARAMETERS
 from .simulate import SimState, Simulator
@@ -21,8 +23,9 @@ from .spec import CraneSpec, load_spec
 
 __all__ = [
     "PAPER_TABLE1", "SCENARIOS", "INPUTS", "OUTPUTS", "PARAMETERS",
-    "CraneError", "CraneModel", "CraneSpec", "Discretization", "InputError", "SimState", "Simulator",
+    "CraneError", "CraneModel", "CraneSpec", "Discretization", "InputError", "Mode", "SimState", "Simulator",
     "SpecError", "StaticsError", "StepError",
-    "compile_model", "equivalent_law", "equivalent_pedestal", "load_spec", "parse_discretization", "run_scenario",
+    "compile_model", "equivalent_law", "equivalent_pedestal", "load_spec", "natural_modes", "parse_discretization",
+    "reproduce_paper", "run_scenario", "structural_modes",
 ]
 __version__ = "0.1.0"

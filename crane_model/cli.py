@@ -22,6 +22,7 @@ from . import __version__
 from . import bench as B
 from .compile import compile_model
 from .errors import CraneError, StepError
+from .paper.metrics import lift_off_time
 from .report import plot_history, write_csv
 from .scenarios import SCENARIOS, run_scenario
 from .signals import INPUT_NAMES
@@ -30,7 +31,6 @@ from .spec import load_spec
 
 PROG = "crane-sim"
 EXIT_ERROR = 2
-NOT_YET = ("paper",)
 
 
 # --------------------------------------------------------------------------- helpers
@@ -74,49 +74,40 @@ def _assignment(text: str) -> tuple[str, Any]:
     return name, value
 
 
-class Progress:
-    """Text progress bar on a stream: simulated time / total, wall time, real-time factor.
+class _Bar:
+    """A text progress bar on a stream.
 
     On a terminal it redraws one line in place (``\\r``) about ten times a second;
-    otherwise (a log file, a pipe) it writes a new line at most once a second of
-    wall time, plus the final state.
+    otherwise (a log file, a pipe) it writes a new line at most every ``log_interval``
+    seconds of wall time, plus the final state.
     """
 
     WIDTH = 30
 
-    def __init__(self, total: float, stream: TextIO | None = None):
-        self.total = total
+    def __init__(self, stream: TextIO | None, log_interval: float):
         self.stream = sys.stderr if stream is None else stream
         isatty = getattr(self.stream, "isatty", None)
         self.tty = bool(isatty and isatty())
-        self.interval = 0.1 if self.tty else 1.0
+        self.interval = 0.1 if self.tty else log_interval
         self.start = time.perf_counter()
         self._last = -math.inf
         self._drawn = False
-        self._last_t = 0.0
 
     def elapsed(self) -> float:
         return time.perf_counter() - self.start
 
-    def __call__(self, t_sim: float) -> None:
-        self._last_t = t_sim
+    def _due(self, final: bool) -> float | None:
+        """The wall time since the start if a redraw is due now, else None."""
         now = time.perf_counter()
-        if now - self._last < self.interval and t_sim < self.total:
-            return
+        if now - self._last < self.interval and not final:
+            return None
         self._last = now
-        self._draw(t_sim, now - self.start)
+        return now - self.start
 
-    def _draw(self, t_sim: float, wall: float) -> None:
-        frac = min(1.0, max(0.0, t_sim / self.total)) if self.total > 0 else 1.0
-        filled = round(frac * self.WIDTH)
-        bar = "#" * filled + "." * (self.WIDTH - filled)
-        rtf = t_sim / wall if wall > 0 else math.inf
-        text = (f"[{bar}] {t_sim:7.2f} / {self.total:.2f} s simulated  {frac:4.0%}  "
-                f"wall {wall:6.1f} s  real-time factor {rtf:6.1f}")
-        if self.tty:
-            self.stream.write("\r" + text)
-        else:
-            self.stream.write(text + "\n")
+    def _write(self, fraction: float, text: str) -> None:
+        filled = round(min(1.0, max(0.0, fraction)) * self.WIDTH)
+        line = f"[{'#' * filled}{'.' * (self.WIDTH - filled)}] {text}"
+        self.stream.write(("\r" + line + "   ") if self.tty else line + "\n")
         self.stream.flush()
         self._drawn = True
 
@@ -127,11 +118,37 @@ class Progress:
             self.stream.flush()
 
 
-def _lift_off_time(history: dict[str, np.ndarray]) -> float | None:
-    """Time of the first row where ``load_on_deck`` goes from 1 to 0 (None if it never does)."""
-    on = np.asarray(history["load_on_deck"]) >= 0.5
-    leaves = np.nonzero(on[:-1] & ~on[1:])[0]
-    return float(history["time"][leaves[0] + 1]) if leaves.size else None
+class Progress(_Bar):
+    """Progress of one run: simulated time / total, wall time, real-time factor."""
+
+    def __init__(self, total: float, stream: TextIO | None = None):
+        super().__init__(stream, log_interval=1.0)
+        self.total = total
+
+    def __call__(self, t_sim: float) -> None:
+        wall = self._due(t_sim >= self.total)
+        if wall is None:
+            return
+        frac = min(1.0, max(0.0, t_sim / self.total)) if self.total > 0 else 1.0
+        rtf = t_sim / wall if wall > 0 else math.inf
+        self._write(frac, f"{t_sim:7.2f} / {self.total:.2f} s simulated  {frac:4.0%}  "
+                          f"wall {wall:6.1f} s  real-time factor {rtf:6.1f}")
+
+
+class WorkProgress(_Bar):
+    """Progress of a batch of runs: the estimated fraction of the work, runs finished, wall time
+    and the estimated time left."""
+
+    def __init__(self, stream: TextIO | None = None):
+        super().__init__(stream, log_interval=2.0)
+
+    def __call__(self, fraction: float, done: int, total: int) -> None:
+        wall = self._due(done >= total)
+        if wall is None:
+            return
+        left = wall * (1 - fraction) / fraction if fraction > 0.02 else math.nan
+        left_text = f"about {left:4.0f} s left" if math.isfinite(left) else "estimating"
+        self._write(fraction, f"{fraction:4.0%}  {done}/{total} runs  wall {wall:6.1f} s  {left_text}")
 
 
 def _write_results(history: dict[str, np.ndarray], out_dir: Path, label: str) -> list[Path]:
@@ -146,8 +163,8 @@ def _summary(history: dict[str, np.ndarray], label: str, scenario: str, wall: fl
     simulated = float(t[-1] - t[0])
     eta = np.asarray(history["dynamic_coefficient"])
     i_peak = int(np.nanargmax(eta))
-    lift = _lift_off_time(history)
-    if lift is not None:
+    lift = lift_off_time(history)
+    if math.isfinite(lift):
         lift_text = f"t = {lift:.3f} s"
     elif history["load_on_deck"][0] >= 0.5:
         lift_text = "not within the run (the load stays on the deck)"
@@ -319,8 +336,29 @@ def cmd_node(args: argparse.Namespace, ros_args: list[str]) -> int:
     return node.main(["crane-sim", *ros_args])
 
 
-def cmd_not_yet(args: argparse.Namespace) -> int:
-    return _error(f"`{args.command}` is not available yet (see the issue tracker)")
+def cmd_paper(args: argparse.Namespace) -> int:
+    from .paper import PARTS, reproduce_paper
+
+    parts = args.part or list(PARTS)
+    progress = None if args.no_progress else WorkProgress()
+    print(f"{PROG}: paper: {', '.join(parts)} into {args.out} (the first run on a machine also compiles "
+          f"the model code, ~45 s)", file=sys.stderr)
+    try:
+        result = reproduce_paper(args.out, parts=parts, max_sdes=args.max_sdes, workers=args.workers,
+                                 spec=load_spec(args.spec), progress=progress)
+    except CraneError as err:
+        return _error(str(err))
+    except OSError as err:
+        return _error(f"cannot write the report into {args.out!r}: {err}")
+    finally:
+        if progress is not None:
+            progress.finish()
+    failed = [r for r in result.results if r.error]
+    print(f"{len(result.results)} runs in {result.wall:.1f} s on {result.workers} process(es); "
+          f"report: {result.out_dir / 'report.md'}")
+    for r in failed:
+        print(f"{PROG}: paper: {r.job.discretization} ({r.job.scenario}) stopped: {r.error}", file=sys.stderr)
+    return EXIT_ERROR if failed else 0
 
 
 # --------------------------------------------------------------------------- parser
@@ -391,12 +429,21 @@ def build_parser() -> argparse.ArgumentParser:
                                       "rclpy (remapping, namespace, -p parameters, --params-file).")
     node.set_defaults(func=cmd_node)
 
-    helps = {
-        "paper": "reproduce the paper's section 3 and 4 cases (not available yet)",
-    }
-    for name in NOT_YET:
-        stub = sub.add_parser(name, help=helps[name], description=helps[name])
-        stub.set_defaults(func=cmd_not_yet)  # its arguments are accepted unread (see main)
+    paper = sub.add_parser("paper", help="reproduce the paper's section 3 and 4 cases, figures and tables",
+                           description="Redo the paper's numerical experiments: section 3 (Figs. 7-9), section 4 "
+                                       "(Table 1, Fig. 13, computation times) and a convergence study; writes PNG "
+                                       "figures, CSV tables, the histories (data/) and report.md into DIR.")
+    paper.add_argument("--out", default="paper", metavar="DIR", help="output directory (default: %(default)s)")
+    paper.add_argument("--part", action="append", choices=("section3", "section4", "convergence"),
+                       help="only this part (repeatable; default: all three)")
+    paper.add_argument("--max-sdes", type=_positive_int, default=10, metavar="N",
+                       help="largest number of sdes in the convergence study (default: %(default)s)")
+    paper.add_argument("--workers", type=_positive_int, default=None, metavar="N",
+                       help="processes to run the cases on (default: every available core)")
+    paper.add_argument("--spec", metavar="FILE", default=None,
+                       help="crane spec TOML merged over the built-in reference crane (default: the reference crane)")
+    paper.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    paper.set_defaults(func=cmd_paper)
     return parser
 
 
@@ -407,9 +454,7 @@ def main(argv: list[str] | None = None) -> int:
         argv = sys.argv[1:] if argv is None else list(argv)
         if argv and argv[0] == "node":  # rclpy parses the rest
             return cmd_node(argparse.Namespace(command="node"), argv[1:])
-        args, extra = parser.parse_known_args(argv)
-        if extra and args.command not in NOT_YET:
-            parser.error(f"unrecognized arguments: {' '.join(extra)}")
+        args = parser.parse_args(argv)
     except SystemExit as exc:  # --help, --version or a usage error: argparse has printed it
         if exc.code is None:
             return 0

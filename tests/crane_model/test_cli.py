@@ -110,19 +110,6 @@ def test_set_values_parse_as_float_else_string():
     assert cli._assignment("load_start=hanging") == ("load_start", "hanging")
 
 
-def test_lift_off_time():
-    hist = fake_history(11, 1.0)
-    assert cli._lift_off_time(hist) == pytest.approx(0.5)
-    hist["load_on_deck"] = np.zeros(11)
-    assert cli._lift_off_time(hist) is None
-
-
-@pytest.mark.parametrize("command", ["paper"])
-def test_planned_commands_are_not_faked(command, capsys):
-    assert cli.main([command]) == 2
-    assert f"crane-sim: error: `{command}` is not available yet (see the issue tracker)" in capsys.readouterr().err
-
-
 def test_help_lists_every_command(capsys):
     assert cli.main(["--help"]) == 0
     out = capsys.readouterr().out
