@@ -13,6 +13,7 @@ import argparse
 import math
 import sys
 import time
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -350,6 +351,8 @@ def cmd_paper(args: argparse.Namespace) -> int:
         return _error(str(err))
     except OSError as err:
         return _error(f"cannot write the report into {args.out!r}: {err}")
+    except BrokenProcessPool as err:  # a worker died (killed, out of memory): say so, no traceback
+        return _error(f"paper: a worker process stopped unexpectedly ({err}); try --workers 1")
     finally:
         if progress is not None:
             progress.finish()

@@ -126,8 +126,9 @@ def _header(result, parts, max_sdes, machine) -> list[str]:
         f"{result.workers} worker process(es) in {_f(result.wall, 1)} s of wall time; machine: "
         f"{machine['cores']} core(s), {machine['processor']}, Python {machine['python']}.",
         "",
-        "Every number below is computed from the runs; the histories behind the figures are in "
-        "`data/`, every table is also a CSV file next to this report.",
+        "Every number below is computed from the runs. Every table is also a CSV file next to this "
+        "report; the run writes the histories behind the figures into `data/` (one CSV per case, "
+        "about 20 MB).",
         "",
     ]
 
@@ -205,13 +206,17 @@ def _section3(result, tables, claims: list) -> list[str]:
     out += _flexibility_text(_flexibility_claim(hist, "K0W0J0", flexible), "K1W1J1, K3W3J3 and K5W5J5", claims,
                              "Figs. 7-8 (all components flexible)")
     by = {r["case"]: r for r in rows}
+    flex, rigid = by["K3W3J3"], by["K0W0J0"]
+    later = "later" if flex["lift_off_time"] > rigid["lift_off_time"] else "earlier"
+    less = "less" if flex["peak_eta"] < rigid["peak_eta"] else "more"
     out += [
         "",
-        f"The flexible cranes lift off later ({_f(by['K3W3J3']['lift_off_time'], 2)} s for K3W3J3 against "
-        f"{_f(by['K0W0J0']['lift_off_time'], 2)} s rigid: the structure deflects while the rope force builds up) "
-        f"and snatch less (peak eta {_f(by['K3W3J3']['peak_eta'], 3)} against {_f(by['K0W0J0']['peak_eta'], 3)}), "
-        "but their load oscillates at a lower frequency and for longer, which is where z'' differs most. "
-        f"K3W3J3 and K5W5J5 differ in peak eta by {_g(abs(by['K3W3J3']['peak_eta'] - by['K5W5J5']['peak_eta']), 2)}.",
+        f"K3W3J3 lifts off {later} than the rigid crane ({_f(flex['lift_off_time'], 2)} s against "
+        f"{_f(rigid['lift_off_time'], 2)} s: the structure deflects while the rope force builds up) and snatches "
+        f"{less} (peak eta {_f(flex['peak_eta'], 3)} against {_f(rigid['peak_eta'], 3)}). After the snatch the "
+        "loads oscillate at different frequencies (the convergence study's f1), so the z'' curves drift out "
+        "of phase, which is where they differ most. K3W3J3 and K5W5J5 differ in peak eta by "
+        f"{_g(abs(flex['peak_eta'] - by['K5W5J5']['peak_eta']), 2)}.",
         "",
     ]
     out += ["### Fig. 9 and its companions: one component flexible at a time", ""]
@@ -282,6 +287,8 @@ def _section4(result, tables, claims: list) -> list[str]:
     f_mean = float(np.mean(f_ref))
     f_amp = 0.5 * float(np.max(f_ref) - np.min(f_ref))
     offset = float(np.mean(np.asarray(hist["cyl_0"]["load_z"]) - np.asarray(hist[ref]["load_z"])))
+    late = np.asarray(hist[ref]["time"]) > 8.0  # eq. (38): one heave period
+    late_rigid_f = float(np.max(np.abs(np.asarray(hist["cyl_0"]["hoist_rope_force"])[late] - f_ref[late])))
     rigid_z = dev["cyl_0"]["load_z"] > 2 * max(dev["zast"]["load_z"], dev["cyl_1"]["load_z"])
     rigid_f = dev["cyl_0"]["hoist_rope_force"] > 2 * max(dev["zast"]["hoist_rope_force"],
                                                        dev["cyl_1"]["hoist_rope_force"])
@@ -305,10 +312,11 @@ def _section4(result, tables, claims: list) -> list[str]:
         f"- The paper: the differences are particularly marked in the rope force. Ours {_verdict(rigid_f)}: "
         f"the rigid pedestal's force departs by up to {_f(dev['cyl_0']['hoist_rope_force'] / 1e3, 2)} kN, "
         f"`zast` by {_f(dev['zast']['hoist_rope_force'] / 1e3, 2)} kN and `cyl_1` by "
-        f"{_f(dev['cyl_1']['hoist_rope_force'] / 1e3, 2)} kN (same rule). With the load on a 20 m rope and a "
-        "heave period of 8 s, far below the lowest natural frequency, the rope force follows the base "
-        "acceleration quasi-statically in every model; the pedestal's flexibility shows only in small "
-        "ripples, mostly in the first heave period.",
+        f"{_f(dev['cyl_1']['hoist_rope_force'] / 1e3, 2)} kN (same rule); after the first heave period "
+        f"(8 s) the rigid pedestal's force stays within {_f(late_rigid_f / 1e3, 2)} kN of `cyl_3`. "
+        + ("" if rigid_f else "The heave is slow next to the lowest natural frequency of the crane with the "
+           "load hanging, so in every model the rope force follows the base acceleration nearly statically; "
+           "the pedestal's flexibility shows in small ripples only."),
         f"- The paper: the method of modelling the flexibility and the number of elements make almost no "
         f"difference. Ours {_verdict(model_same)} (rule: `zast` and `cyl_1` stay within 10 % of the z amplitude "
         "of `cyl_3`).",

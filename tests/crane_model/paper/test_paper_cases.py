@@ -112,3 +112,23 @@ def test_table1_as_in_the_report():
     for r in rows[4:]:
         assert abs(r["l10_rel"]) < 4.1e-4  # rows 5-20 within 0.04 %
     assert rows[0]["l10_rel"] == pytest.approx(-0.0075, abs=5e-4)  # dU_z printed to two figures
+
+
+def test_a_run_that_stops_keeps_its_history(monkeypatch):
+    """A StepError in one case is reported with the rows computed so far, not raised."""
+    import crane_model.paper.cases as cases
+    from crane_model.errors import StepError
+
+    real_run = cases._run
+
+    def stopping(model, scenario, progress):
+        sim, hist = real_run(model, scenario, progress)
+        part = {k: v[:500] for k, v in hist.items()}
+        raise StepError(4.99, "test: stopped on purpose", history=part)
+
+    monkeypatch.setattr(cases, "_run", stopping)
+    result = run_job(Job(SECTION3, "K0W0J0"), cm.load_spec())
+    assert result.error == "integration stopped at t = 4.99 s: test: stopped on purpose"
+    assert len(result.history["time"]) == 500  # kept although the job did not ask for it
+    assert result.metrics["lift_off_time"] == pytest.approx(3.17, abs=0.05)
+    assert math.isnan(result.internal_step)
