@@ -36,7 +36,7 @@ from .cases import (
 )
 from .parallel import ProgressCallback, available_cores, run_jobs
 
-__all__ = ["PARTS", "PaperResult", "reproduce_paper"]
+__all__ = ["PARTS", "Job", "JobResult", "PaperResult", "reproduce_paper"]
 
 
 @dataclass
@@ -147,5 +147,3 @@ def _processor() -> str:
         pass
     return platform.processor() or "unknown"
 
-
-__all__ += ["Job", "JobResult"]
