@@ -20,8 +20,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field, replace
-from typing import Any
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -130,7 +129,6 @@ class JobResult:
     sway_frequency: float = math.nan  # Hz: the load's pendulum modes
     history: dict[str, np.ndarray] | None = None
     error: str | None = None
-    extra: dict[str, Any] = field(default_factory=dict)
 
 
 def plan(parts: Iterable[str] = PARTS, max_sdes: int = DEFAULT_MAX_SDES) -> list[Job]:
