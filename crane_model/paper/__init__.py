@@ -132,8 +132,7 @@ def reproduce_paper(out_dir: str | os.PathLike, *, parts: Iterable[str] = PARTS,
         paths.append(figures.convergence_figure(found["convergence"], out))
 
     result = PaperResult(out, paths, results, found, wall, workers)
-    machine = dict(processor=_processor(), cores=available_cores(), python=platform.python_version(),
-                   system=platform.system())
+    machine = dict(processor=_processor(), cores=available_cores(), python=platform.python_version())
     paths.append(markdown.write_report(result, spec, parts, max_sdes, machine, failures, out / "report.md"))
     return result
 

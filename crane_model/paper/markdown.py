@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from ..kinematics import PAPER_EQ33
 from ..scenarios import SCENARIOS
 from ..spec import CraneSpec
 from .cases import (
@@ -137,10 +138,12 @@ def _assumptions(spec: CraneSpec) -> list[str]:
     p, f, b, h, hr = spec.pedestal, spec.frame, spec.boom, spec.hoist, spec.hoist_rope
     s3 = SCENARIOS[SECTION3].params
     s4 = SCENARIOS[SECTION4].params
-    wn = hr.reeving * 0.7 / h.drum_radius
+    demand = dict(SCENARIOS[SECTION3].schedule)[0.0]["hoist_speed_cmd"]  # m/s at the hook
+    wn = hr.reeving * demand / h.drum_radius
+    heave0 = float(np.sum(PAPER_EQ33[:, 1] * np.sin(PAPER_EQ33[:, 3])))  # eq. (33) at t = 0
     # the motor speed at which its torque carries the load statically (M = m_L g r / n)
     load_share = s3["load_mass"] / (h.torque_margin * h.rated_load)
-    settled = 0.7 * (h.no_load_speed_ratio - (h.no_load_speed_ratio - 1.0) * load_share)
+    settled = demand * (h.no_load_speed_ratio - (h.no_load_speed_ratio - 1.0) * load_share)
     return [
         "## What we assumed where the paper is silent",
         "",
@@ -158,7 +161,7 @@ def _assumptions(spec: CraneSpec) -> list[str]:
         "eta (eq. 34) are the force on the hook, of all falls.",
         f"- **Motor characteristic (Fig. 5, not printed numerically).** The torque on the drum falls linearly "
         f"with drum speed, M(w) = M_n (w_0 - w)/(w_0 - w_n), clipped to 0..{_g(h.max_torque_ratio)} M_n, with "
-        f"w_n = {_f(wn, 3)} rad/s (0.7 m/s at the hook), w_0 = {_g(h.no_load_speed_ratio)} w_n and "
+        f"w_n = {_f(wn, 3)} rad/s ({_g(demand)} m/s at the hook), w_0 = {_g(h.no_load_speed_ratio)} w_n and "
         f"M_n = {_g(h.torque_margin)} x (m_L g / {hr.reeving}) r. A 10 t load therefore settles at "
         f"{_f(settled, 4)} m/s; a holding brake keeps the drum still until the start.",
         "- **Hoist rope stiffness** follows eq. (27) with the whole rope length from drum to hook, falls "
@@ -166,9 +169,9 @@ def _assumptions(spec: CraneSpec) -> list[str]:
         f"- **Section 3 start.** The load rests on a deck {_g(-spec.deck.height)} m below the crane base's rest "
         f"position, under the boom head, with {_g(s3['rope_slack'])} m of extra rope; boom at "
         f"{_g(math.degrees(s3['initial_boom_angle']))} deg. The deck is an elastic unilateral contact "
-        f"({_g(spec.deck.stiffness)} N/m, {_g(spec.deck.damping)} N s/m). Eq. (33) puts the base at +1.63 m "
-        "at t = 0; the crane starts in the static state on the moving base (quasi-static start). Hook demand "
-        "0.7 m/s from t = 0.",
+        f"({_g(spec.deck.stiffness)} N/m, {_g(spec.deck.damping)} N s/m). Eq. (33) puts the base at "
+        f"{heave0:+.2f} m at t = 0; the crane starts in the static state on the moving base (quasi-static "
+        f"start). Hook demand {_g(demand)} m/s from t = 0.",
         "- **Lift-off** is the first instant the deck contact force is zero; rope taut the first instant "
         "the hoist rope force is above zero. z'' is the load's vertical acceleration from the equations "
         "of motion (not a finite difference).",
