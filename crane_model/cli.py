@@ -26,7 +26,7 @@ from .errors import CraneError, StepError
 from .paper.metrics import lift_off_time
 from .report import plot_history, write_csv
 from .scenarios import SCENARIOS, run_scenario
-from .signals import INPUT_NAMES
+from .signals import DEFAULT_DISCRETIZATION, INPUT_NAMES
 from .simulate import MODEL_PARAMETERS
 from .spec import load_spec
 
@@ -378,7 +378,7 @@ def build_parser() -> argparse.ArgumentParser:
                          description="Run a scenario; write DIR/results.csv (time, then every output) and PNG plots.")
     run.add_argument("--spec", metavar="FILE", default=None,
                      help="crane spec TOML merged over the built-in reference crane (default: the reference crane)")
-    run.add_argument("--discretization", default="K3W3J3", metavar="KxWyJz",
+    run.add_argument("--discretization", default=DEFAULT_DISCRETIZATION, metavar="KxWyJz",
                      help="sdes in pedestal, frame, boom; 0 = rigid (default: %(default)s)")
     run.add_argument("--pedestal-model", default="rfem", metavar="{rfem,equivalent}",
                      help="classical RFEM pedestal or the section-4 equivalent one (default: %(default)s)")

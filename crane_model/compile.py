@@ -18,6 +18,7 @@ from .discretization import Discretization, divide_beam, parse_discretization, s
 from .equivalent_pedestal import equivalent_law, equivalent_pedestal
 from .errors import InputError
 from .model import CraneModel, KernelData, RigidBody
+from .signals import DEFAULT_DISCRETIZATION
 from .spec import CraneSpec
 
 EX, EY, EZ = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)
@@ -56,7 +57,7 @@ def _beam_element(mass_per_length: float, rg_t: float, rg_p: float, length: floa
 
 def compile_model(
     spec: CraneSpec,
-    discretization: str | Discretization = "K1W1J1",
+    discretization: str | Discretization = DEFAULT_DISCRETIZATION,
     pedestal_model: str = "rfem",
     *,
     structure: str = "crane",

@@ -11,6 +11,9 @@ from dataclasses import dataclass
 from typing import Any
 
 BASE_DOFS = ("x", "y", "z", "roll", "pitch", "yaw")
+# the one default model of the FMU, the node, `crane-sim run` and compile_model: one sde per component
+# resolves the load motion and eta (the paper's conclusion, docs/paper); finer cases resolve frequencies
+DEFAULT_DISCRETIZATION = "K1W1J1"
 
 
 @dataclass(frozen=True)
@@ -92,7 +95,7 @@ OUTPUTS: tuple[Signal, ...] = (
 )
 
 PARAMETERS: tuple[Signal, ...] = (
-    Signal("discretization", "", "the paper's KxWyJz: sdes in pedestal, frame, boom; 0 = rigid", kind="string", default="K1W1J1"),
+    Signal("discretization", "", "the paper's KxWyJz: sdes in pedestal, frame, boom; 0 = rigid", kind="string", default=DEFAULT_DISCRETIZATION),
     Signal("pedestal_model", "", "rfem, or equivalent (section 4, variable-length elements)", kind="string", default="rfem", choices=("rfem", "equivalent")),
     Signal("spec_file", "", "a crane spec TOML; empty = the built-in reference crane", kind="string", default=""),
     Signal("load_mass", "kg", "load and hook block", default=10000.0, minimum=1.0, maximum=1.0e6),

@@ -84,11 +84,16 @@ class Simulator:
 
     ``Simulator(model, load_mass=10000, load_start="deck", ...)`` takes any
     parameter of the signal table by name (``signals.PARAMETERS``), computes
-    the static initial state (Newton, section 2.4) and checks the RK4 step
-    against the stability limit of the linearised model there.
+    the static initial state (Newton, section 2.4) at ``start_time`` (s,
+    default 0: the base and deck motions are evaluated there) and checks the
+    RK4 step against the stability limit of the linearised model there.
     """
 
-    def __init__(self, model: CraneModel, *, inputs: dict[str, float] | None = None, **params: Any):
+    def __init__(self, model: CraneModel, *, inputs: dict[str, float] | None = None, start_time: float = 0.0,
+                 **params: Any):
+        if isinstance(start_time, bool) or not isinstance(start_time, (int, float, np.floating, np.integer)) \
+                or not math.isfinite(start_time):
+            raise InputError(f"`start_time`: not a finite time, got {start_time!r}; expected a finite number (s)")
         self.model = model
         self.params = check_parameters(params)
         p = self.params
@@ -132,7 +137,7 @@ class Simulator:
         self.cfg = cfg
         if inputs:
             self.set_inputs(**inputs)
-        self._t = 0.0
+        self._t = float(start_time)  # the static state is the one at the start time (base and deck phase)
         self._y = self._initial_state()
         self.stable_step = self._stability_limit()
         requested = p["internal_step"]
