@@ -4,7 +4,9 @@ The flexible coordinates, psi and the load are put in equilibrium for the
 given drive positions.  The luffing rope's unstretched length is chosen so
 that psi equals the requested boom angle; for a hanging load the hoist rope's
 length so that the hook hangs ``hanging_rope_length`` below the boom head; for
-a load on the deck the hoist rope is slack by ``rope_slack``.
+a load on the deck the hoist rope is slack by ``rope_slack`` and the load
+rests on the deck where the deck is at t0 (its prescribed heave, roll and
+pitch evaluated there), pressed into the contact spring by its weight.
 
 With a moving base the state is the quasi-static one at t0: the structure at
 rest relative to the base (q' = q'' = 0 for its coordinates), the load moving
@@ -16,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import dynamics as D
+from . import model as M
 from .errors import StaticsError
 from .model import POINT_HEAD, CraneModel
 from .stepping import N_DRV
@@ -27,6 +30,17 @@ def _derivative(model: CraneModel, W, run, t: float, y: np.ndarray) -> np.ndarra
     D.update_equivalent_pedestal(model.kernel, W, y)  # the Table 1 law is part of the balance
     D.evaluate(model.kernel, W, run, t, y, drv, ydot)
     return ydot
+
+
+def _on_deck_under(W, head: np.ndarray, compression: float) -> np.ndarray:
+    """The point of the deck plane as it is now (after an evaluation at t0) straight under the boom
+    head, pressed ``compression`` into it: the load's start guess.  Placed anywhere off the deck the
+    load would feel no contact, and the Jacobian of its vertical balance would be zero."""
+    origin = W.frames[1, 0]
+    normal = W.frame_R[1, :, 2]
+    x, y = head[0], head[1]
+    z = origin[2] - (normal[0] * (x - origin[0]) + normal[1] * (y - origin[1])) / normal[2]
+    return np.array([x, y, z]) - compression * normal
 
 
 def _follow_motion(model, W, run, t, y, hanging):
@@ -64,12 +78,12 @@ def static_state(model: CraneModel, W, run, t0: float, *, load_start: str, psi0:
     # initial guess: geometry of the rigid crane, rope stretch from the load
     _derivative(model, W, run, t0, y)
     head = W.pt_pos[POINT_HEAD].copy()
-    deck_z = run.sim[D.S_DECK_Z]
     g = k.par[0]
     mL = run.sim[D.S_LOAD_MASS]
     n = k.par[1]
     ef = k.par[4]
-    y[il : il + 3] = head - np.array([0.0, 0.0, hanging_length]) if hanging else (head[0], head[1], deck_z)
+    y[il : il + 3] = head - np.array([0.0, 0.0, hanging_length]) if hanging \
+        else _on_deck_under(W, head, mL * g / k.par[M.P_DECK_STIFFNESS])
     run.sim[D.S_HOIST_L0] = 1e9  # slack while the geometry is found
     run.sim[D.S_LUFF_L0] = 1e9
     _derivative(model, W, run, t0, y)

@@ -48,3 +48,62 @@ def test_moving_base_start_is_quasi_static():
     sim.advance(0.05)
     # relative flexible coordinates barely move in 50 ms (a jump start would move them ~1e-4)
     assert np.abs(sim.y[: model.n_struct] - y0[: model.n_struct]).max() < 2e-6
+
+
+DECK_AMPLITUDE, DECK_OMEGA = 1.0, 0.785  # m, rad/s: a supply vessel heaving +-1 m at an 8 s period
+
+
+def _heaving_deck_spec(tmp_path, phase: float, extra: str = ""):
+    path = tmp_path / f"deck_{phase:.6f}.toml"
+    heave = f'{{dof = "z", amplitude = {DECK_AMPLITUDE!r}, omega = {DECK_OMEGA!r}, phase = {phase!r}}}'
+    path.write_text(f"[deck_motion]\nharmonics = [{heave}{extra}]\n")
+    return cm.load_spec(path)
+
+
+# phases that put the deck below its nominal height at t = 0 failed with a singular Jacobian
+# (-pi/2, -0.1, 3.3), plus seeded random ones: with random wave phases half of all lifts start there
+DECK_PHASES = [-np.pi / 2, -0.1, 3.3, 0.0, np.pi / 2, *np.random.default_rng(7).uniform(-np.pi, np.pi, 3).tolist()]
+
+
+@pytest.mark.parametrize("name", ["K0W0J0", "K1W1J1"])
+@pytest.mark.parametrize("phase", DECK_PHASES)
+def test_load_starts_on_a_heaving_deck_at_any_phase(tmp_path, name, phase):
+    spec = _heaving_deck_spec(tmp_path, phase)
+    model = cm.compile_model(spec, name)
+    mass = 10000.0
+    sim = cm.Simulator(model, load_start="deck", rope_slack=0.75, base_motion="none", load_mass=mass)
+    out = sim.outputs()
+    deck_z = spec.deck.height + DECK_AMPLITUDE * np.sin(phase)
+    deck_vz = DECK_AMPLITUDE * DECK_OMEGA * np.cos(phase)
+    deck_az = -DECK_AMPLITUDE * DECK_OMEGA**2 * np.sin(phase)
+    # resting on the deck where it is at t = 0: the contact spring carries m (g + a_deck)
+    assert out["load_on_deck"] and out["hoist_rope_force"] == 0.0
+    assert out["load_z"] == pytest.approx(deck_z - mass * (9.81 + deck_az) / spec.deck.stiffness, abs=1e-9)
+    assert out["load_vz"] == pytest.approx(deck_vz, abs=1e-9)
+    assert out["load_az"] == pytest.approx(deck_az, abs=1e-6)
+    assert sim.workspace.scal[1] == pytest.approx(-0.75, abs=1e-9)  # hoist rope elongation: the slack asked for
+    # and it rides the deck from there: no start transient
+    hist = sim.run(0.5, output_step=0.01)
+    deck_later = spec.deck.height + DECK_AMPLITUDE * np.sin(DECK_OMEGA * hist["time"] + phase)
+    assert np.all(hist["load_on_deck"] == 1.0)
+    assert np.max(np.abs(hist["load_z"] - deck_later + mass * 9.81 / spec.deck.stiffness)) < 2e-3
+
+
+TILT = ', {dof = "roll", amplitude = 0.05, omega = 0.6, phase = -1.0}, {dof = "pitch", amplitude = 0.03, ' \
+       'omega = 0.9, phase = 2.0}'
+
+
+@pytest.mark.parametrize("tilt", ["", TILT], ids=["heave", "heave-roll-pitch"])
+@pytest.mark.parametrize("start_time", [0.0, 2.0, 5.0, 9.3])
+def test_deck_start_succeeds_at_any_phase_of_a_rolling_deck_and_heaving_base(tmp_path, start_time, tilt):
+    """Deck heave (and roll and pitch) and the base heave of eq. (33) at whatever phase the start time gives
+    (the deck is below its nominal height at 0 and 5 s)."""
+    spec = _heaving_deck_spec(tmp_path, -0.4, tilt)
+    model = cm.compile_model(spec, "K1W1J1")
+    sim = cm.Simulator(model, load_start="deck", base_motion="paper_eq33", start_time=start_time)
+    assert sim.t == start_time
+    out = sim.outputs()
+    assert out["load_on_deck"] and out["hoist_rope_force"] == 0.0
+    assert sim.workspace.scal[1] == pytest.approx(-0.75, abs=1e-9)
+    hist = sim.run(start_time + 0.3, output_step=0.01)
+    assert np.all(hist["load_on_deck"] == 1.0)
