@@ -25,9 +25,9 @@ from .compile import compile_model
 from .errors import CraneError, StepError
 from .paper.metrics import lift_off_time
 from .report import plot_history, write_csv
-from .scenarios import SCENARIOS, run_scenario
+from .scenarios import SCENARIOS, scenario_simulator
 from .signals import DEFAULT_DISCRETIZATION, INPUT_NAMES
-from .simulate import MODEL_PARAMETERS
+from .simulate import MODEL_PARAMETERS, warm_up
 from .spec import load_spec
 
 PROG = "crane-sim"
@@ -159,7 +159,10 @@ def _write_results(history: dict[str, np.ndarray], out_dir: Path, label: str) ->
     return paths
 
 
-def _summary(history: dict[str, np.ndarray], label: str, scenario: str, wall: float) -> str:
+def _summary(history: dict[str, np.ndarray], label: str, scenario: str, walls: dict[str, float]) -> str:
+    """The run's figures; ``walls``: wall times of the model ``code`` (compiling or loading the kernels),
+    the ``statics`` (static state and stability check) and the ``integration``, which alone sets the
+    real-time factor."""
     t = history["time"]
     simulated = float(t[-1] - t[0])
     eta = np.asarray(history["dynamic_coefficient"])
@@ -171,13 +174,16 @@ def _summary(history: dict[str, np.ndarray], label: str, scenario: str, wall: fl
         lift_text = "not within the run (the load stays on the deck)"
     else:
         lift_text = "n/a (the load does not start on the deck)"
+    wall = walls["integration"]
     rtf = simulated / wall if wall > 0 else math.inf
     return "\n".join([
         f"{label}, scenario {scenario}: {simulated:g} s simulated",
         f"  peak dynamic coefficient eta: {eta[i_peak]:.4f} at t = {t[i_peak]:.3f} s",
         f"  lift-off (load_on_deck goes to 0): {lift_text}",
         f"  final load z: {history['load_z'][-1]:.4f} m",
-        f"  wall time: {wall:.2f} s (static state, stability check and integration), real-time factor {rtf:.1f}",
+        f"  integration: {wall:.4g} s wall time, real-time factor {rtf:.1f}",
+        f"  before it: model code {walls['code']:.2f} s (compiled, or loaded from numba's cache), "
+        f"static state and stability check {walls['statics']:.3f} s",
     ])
 
 
@@ -196,20 +202,24 @@ def cmd_run(args: argparse.Namespace) -> int:
         spec = load_spec(args.spec)
         model = compile_model(spec, args.discretization, pedestal_model=args.pedestal_model)
         if args.scenario not in SCENARIOS:
-            run_scenario(model, args.scenario)  # raises the core's InputError naming the scenarios
-        total = SCENARIOS[args.scenario].t_end if args.t_end is None else args.t_end
-        print(f"{PROG}: {model.name} ({model.nq} coordinates), scenario {args.scenario}: static state and "
-              f"stability check (the first run on a machine also compiles the model code, ~30 s)",
-              file=sys.stderr)
+            scenario_simulator(model, args.scenario)  # raises the core's InputError naming the scenarios
+        scenario = SCENARIOS[args.scenario]
+        total = scenario.t_end if args.t_end is None else args.t_end
+        print(f"{PROG}: {model.name} ({model.nq} coordinates), scenario {args.scenario}: model code "
+              f"(compiled on a machine's first run, ~30 s, then loaded from numba's cache)", file=sys.stderr)
+        walls = {"code": warm_up(model)}
+        start = time.perf_counter()
+        sim = scenario_simulator(model, args.scenario, **overrides)
+        walls["statics"] = time.perf_counter() - start
         progress = None if args.no_progress else Progress(total)
         start = time.perf_counter()
         try:
-            history = run_scenario(model, args.scenario, t_end=args.t_end, output_step=args.output_step,
-                                   progress=progress, record_state=True, **overrides)
+            history = sim.run(total, output_step=args.output_step, schedule=list(scenario.schedule),
+                              progress=progress, record_state=True)
         finally:
             if progress is not None:
                 progress.finish()
-        wall = time.perf_counter() - start
+        walls["integration"] = time.perf_counter() - start
     except StepError as err:
         if err.history is not None and len(err.history["time"]) > 0:
             try:
@@ -229,7 +239,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         paths.append(_write_mcap(history, out_dir, spec, model, args, overrides))
     except OSError as err:
         return _error(f"cannot write the results to {str(out_dir)!r}: {err}")
-    print(_summary(history, model.name, args.scenario, wall))
+    print(_summary(history, model.name, args.scenario, walls))
     print("  wrote: " + ", ".join(str(p) for p in paths))
     return 0
 

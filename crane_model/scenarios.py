@@ -57,9 +57,15 @@ def run_scenario(model: CraneModel, name: str, t_end: float | None = None, *, ou
                  **params: Any) -> dict[str, np.ndarray]:
     """Run a named scenario; ``params`` override the scenario's parameters (``record_state``:
     see :meth:`Simulator.run`)."""
-    if name not in SCENARIOS:
-        raise InputError(f"`scenario`: unknown scenario, got {name!r}; expected one of: {', '.join(SCENARIOS)}")
+    sim = scenario_simulator(model, name, **params)
     scenario = SCENARIOS[name]
-    sim = Simulator(model, **{**scenario.params, **params})
     return sim.run(scenario.t_end if t_end is None else t_end, output_step=output_step,
                    schedule=list(scenario.schedule), progress=progress, record_state=record_state)
+
+
+def scenario_simulator(model: CraneModel, name: str, **params: Any) -> Simulator:
+    """A simulator at the static initial state of a named scenario (``params`` override the
+    scenario's); its schedule is ``SCENARIOS[name].schedule``."""
+    if name not in SCENARIOS:
+        raise InputError(f"`scenario`: unknown scenario, got {name!r}; expected one of: {', '.join(SCENARIOS)}")
+    return Simulator(model, **{**SCENARIOS[name].params, **params})

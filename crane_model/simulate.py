@@ -11,6 +11,7 @@ good state (and, for ``run``, the history so far).
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -351,6 +352,19 @@ class Simulator:
         return _history(rec)
 
 
+def warm_up(model: CraneModel) -> float:
+    """Compile the kernels in this process, or load them from numba's on-disk cache, by one small
+    run of ``model`` (statics, stability check, a step, outputs); returns the wall time it took.
+
+    numba compiles a kernel on its first call, so without this the first run of a process carries
+    the compilation (about 30 s from an empty cache) in its wall time.  The kernels' types do not
+    depend on the discretization: one warm-up serves every model of the process."""
+    start = time.perf_counter()
+    sim = Simulator(model, load_start="hanging", base_motion="none", hoist_drive="kinematic")
+    sim.advance(sim.t + sim.internal_step)  # the stepping kernel that run() uses too
+    return time.perf_counter() - start
+
+
 def _history(rec: np.ndarray) -> dict[str, np.ndarray]:
     hist = {"time": rec[:, 0].copy()}
     for i, name in enumerate(OUTPUT_NAMES):
@@ -360,4 +374,4 @@ def _history(rec: np.ndarray) -> dict[str, np.ndarray]:
     return hist
 
 
-__all__ = ["Simulator", "SimState", "check_inputs", "check_parameters", "INPUTS"]
+__all__ = ["Simulator", "SimState", "check_inputs", "check_parameters", "warm_up", "INPUTS"]

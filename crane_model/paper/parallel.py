@@ -17,7 +17,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 
 from ..compile import compile_model
 from ..scenarios import SCENARIOS
-from ..simulate import Simulator
+from ..simulate import warm_up as warm_kernels
 from ..spec import CraneSpec
 from .cases import Job, JobResult, run_job
 
@@ -39,9 +39,7 @@ def available_cores() -> int:
 
 def warm_up(spec: CraneSpec) -> None:
     """Compile the kernels in this process (or load them from numba's on-disk cache)."""
-    sim = Simulator(compile_model(spec, "K1W0J0"), load_start="hanging", base_motion="none")
-    sim.advance(0.01)
-    sim.linearize()
+    warm_kernels(compile_model(spec, "K1W0J0"))
 
 
 def _init_worker(reports: mp.Queue) -> None:

@@ -58,6 +58,29 @@ def test_run_writes_csv_and_plots(tmp_path, capsys):
     assert "peak dynamic coefficient" in out and "real-time factor" in out
 
 
+def test_run_summary_keeps_compilation_out_of_the_real_time_factor(tmp_path, capsys, monkeypatch):
+    """A first run compiles the kernels (~30 s): that time is reported apart, not in the real-time factor."""
+    import re
+    import time
+
+    from crane_model.simulate import warm_up
+
+    def slow_first_compilation(model):
+        time.sleep(2.0)  # what compiling from an empty numba cache adds, shortened
+        return 2.0 + warm_up(model)
+
+    monkeypatch.setattr(cli, "warm_up", slow_first_compilation)
+    assert cli.main(["run", "--discretization", "K0W0J0", "--t-end", "2", "--out", str(tmp_path),
+                     "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    integration = float(re.search(r"integration: ([0-9.]+) s wall time", out).group(1))
+    rtf = float(re.search(r"real-time factor ([0-9.]+)", out).group(1))
+    code = float(re.search(r"model code ([0-9.]+) s", out).group(1))
+    assert code >= 2.0
+    assert rtf == pytest.approx(2.0 / integration, rel=0.02)  # simulated / integration alone
+    assert rtf > 10  # K0W0J0 runs at about 200x; with the 2 s of compilation in it this read 1
+
+
 def test_run_unknown_discretization(tmp_path, capsys):
     assert cli.main(["run", "--discretization", "K1X", "--t-end", "1", "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err
@@ -93,7 +116,7 @@ def test_step_error_keeps_partial_results(tmp_path, capsys, monkeypatch):
     def diverge(*args, **kwargs):
         raise cm.StepError(0.05, "state not finite", None, history=partial)
 
-    monkeypatch.setattr(cli, "run_scenario", diverge)
+    monkeypatch.setattr(cm.Simulator, "run", diverge)
     assert cli.main(["run", "--discretization", "K0W0J0", "--t-end", "1", "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert "crane-sim: error: integration stopped" in err
