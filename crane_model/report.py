@@ -9,6 +9,7 @@ Every column name, unit and description comes from the signal table
 
 from __future__ import annotations
 
+import json
 import os
 from collections.abc import Iterable, Mapping
 from pathlib import Path
@@ -17,7 +18,8 @@ import numpy as np
 
 from .signals import BY_NAME, OUTPUT_NAMES, Signal
 
-__all__ = ["CSV_COLUMNS", "PLOTS", "plot_history", "signal_table_markdown", "write_csv"]
+__all__ = ["CSV_COLUMNS", "PLOTS", "csv_metadata_path", "plot_history", "signal_table_markdown", "write_csv",
+           "write_csv_metadata"]
 
 CSV_COLUMNS: tuple[str, ...] = ("time", *OUTPUT_NAMES)
 
@@ -43,12 +45,46 @@ def _columns(history: Mapping[str, np.ndarray], names: Iterable[str]) -> list[np
 
 
 def write_csv(history: Mapping[str, np.ndarray], path: str | os.PathLike) -> Path:
-    """Write ``history`` as CSV: header ``time`` then the outputs in signal-table order, values ``%.10g``."""
+    """Write ``history`` as CSV: header ``time`` then the outputs in signal-table order, values ``%.10g``;
+    the units and meanings go into the sidecar ``<file>-metadata.json`` (:func:`write_csv_metadata`)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     data = np.column_stack(_columns(history, CSV_COLUMNS))
     np.savetxt(path, data, fmt="%.10g", delimiter=",", header=",".join(CSV_COLUMNS), comments="")
+    columns = [("time", "s", "simulation time")]
+    columns += [(name, BY_NAME[name].unit, BY_NAME[name].description
+                 + (" (1 = true, 0 = false)" if BY_NAME[name].kind == "bool" else "")) for name in OUTPUT_NAMES]
+    write_csv_metadata(path, columns, "time history of the outputs, one row per output step")
     return path
+
+
+def csv_metadata_path(path: str | os.PathLike) -> Path:
+    """Where the units of a CSV file are: ``results.csv`` -> ``results.csv-metadata.json``."""
+    return Path(f"{path}-metadata.json")
+
+
+def write_csv_metadata(path: str | os.PathLike, columns: Iterable[tuple[str, str, str]], title: str) -> Path:
+    """The units of a CSV file in a W3C "CSV on the Web" sidecar (``csv_metadata_path``).
+
+    ``columns``: ``(name, unit, description)`` in file order; unit "1" is dimensionless and ""
+    a label.  The CSV keeps one plain header row of names, so numpy, pandas, FMPy and
+    spreadsheets read it as numbers, and names stay the ones the signal table gives; CSVW
+    processors find the sidecar by its name, and people and scripts read it as JSON.
+    """
+    path = Path(path)
+    meta = {
+        "@context": "http://www.w3.org/ns/csvw",
+        "url": path.name,
+        "dc:title": title,
+        "tableSchema": {"columns": [
+            {"name": name, "titles": name, "datatype": "number" if unit else "string",
+             "dc:description": description, **({"schema:unitText": unit} if unit else {})}
+            for name, unit, description in columns
+        ]},
+    }
+    target = csv_metadata_path(path)
+    target.write_text(json.dumps(meta, indent=1) + "\n", encoding="utf-8")
+    return target
 
 
 def _pyplot():

@@ -148,7 +148,7 @@ def _assumptions(spec: CraneSpec) -> list[str]:
         "## What we assumed where the paper is silent",
         "",
         "- **Crane data.** The paper gives the pedestal height (31.9 m), the frame (\"nearly 15 m\"), the "
-        "boom (\"about 59 m\") and the load (10 t); the rest comes from `shared/reference-crane.md`, "
+        "boom (\"about 59 m\") and the load (10 t); the rest comes from `docs/reference-crane.md`, "
         "shipped as the built-in spec (`crane_model/data/reference_crane.toml`). Here: pedestal "
         f"{_g(p.height)} m x {_g(p.outer_diameter)} m, wall {_g(p.wall_thickness)} m, steel; king frame "
         f"{_g(spec.king_frame.mass / 1e3)} t, rigid; frame {_g(f.height)} m, EI {_g(f.bending_stiffness)} N m²; "

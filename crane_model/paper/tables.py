@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from ..equivalent_pedestal import PAPER_TABLE1, PAPER_TABLE1_PRINTED, equivalent_pedestal
+from ..report import write_csv_metadata
 from ..spec import CraneSpec
 from .cases import CONVERGENCE_SERIES, SECTION4_CASES, JobResult, convergence_case
 
@@ -103,15 +104,73 @@ def convergence_rows(results: Mapping[str, JobResult], max_sdes: int) -> dict[st
     return table
 
 
-def write_rows(rows: Sequence[Mapping[str, Any]], path: str | os.PathLike) -> Path:
-    """``rows`` as CSV with a header of their keys; floats as ``%.10g``."""
+# unit ("" = a label, "1" = dimensionless) and meaning of every column the tables above write
+COLUMNS: dict[str, tuple[str, str]] = {
+    "case": ("", "case name (a discretization, or a section-4 pedestal model)"),
+    "series": ("", "convergence series: the component(s) divided into n sdes"),
+    "discretization": ("", "the paper's KxWyJz"),
+    "pedestal_model": ("", "rfem or equivalent"),
+    "n": ("1", "number of sdes per divided component"),
+    "no": ("1", "row of the paper's Table 1"),
+    "coordinates": ("1", "number of generalized coordinates nq"),
+    "step": ("s", "RK4 step"),
+    "stable_step": ("s", "largest stable RK4 step of the model linearised at the static state"),
+    "rope_taut_time": ("s", "time the hoist rope tightens"),
+    "lift_off_time": ("s", "time the load leaves the deck"),
+    "peak_eta": ("1", "largest dynamic coefficient eta, eq. (34)"),
+    "peak_eta_time": ("s", "time of the largest eta"),
+    "peak_abs_az": ("m/s2", "largest |z''| of the load"),
+    "peak_luff_rope_force": ("N", "largest luffing rope force"),
+    "max_pedestal_top_tilt": ("rad", "largest inclination of the pedestal's upper plane"),
+    "hook_speed": ("m/s", "steady hook speed after lift-off"),
+    "late_eta_min": ("1", "smallest eta in the last 10 s of the run"),
+    "late_eta_max": ("1", "largest eta in the last 10 s of the run"),
+    "load_z_min": ("m", "lowest load z"),
+    "load_z_max": ("m", "highest load z"),
+    "hoist_rope_force_min": ("N", "smallest hoist rope force"),
+    "hoist_rope_force_max": ("N", "largest hoist rope force"),
+    "M_k": ("N.m", "moment on the pedestal top in the FEM model"),
+    "dU_y": ("m", "horizontal displacement of the pedestal top (FEM)"),
+    "dU_z": ("m", "vertical displacement of the flange edge (FEM)"),
+    "phi_deg": ("deg", "pedestal-top angle phi_k, eq. (35)"),
+    "phi_deg_rounded": ("deg", "phi_k rounded to 0.01 deg"),
+    "phi_deg_printed": ("deg", "phi_k as printed in Table 1"),
+    "l10": ("m", "length l(1,0) of the first element, eq. (36)"),
+    "l10_printed": ("m", "l(1,0) as printed in Table 1"),
+    "l10_rel": ("1", "l10 / l10_printed - 1"),
+    "c": ("N.m/rad", "sde stiffness, eq. (37), from the exact angle"),
+    "c_as_printed": ("N.m/rad", "eq. (37) from phi_k rounded to 0.01 deg"),
+    "c_printed": ("N.m/rad", "stiffness as printed in Table 1, read as kN m/rad"),
+    "c_as_printed_rel": ("1", "c_as_printed / c_printed - 1"),
+    "c_rel": ("1", "c / c_printed - 1"),
+    "simulated": ("s", "simulated time of a timed run"),
+    "runs": ("1", "timed runs"),
+    "wall": ("s", "wall time (median over the timed runs)"),
+    "real_time_factor": ("1", "simulated time / wall time"),
+    "paper_wall": ("s", "computation time printed in the paper, section 4.2"),
+    "relative_to_cyl_0": ("1", "wall time / wall time of cyl_0"),
+    "paper_relative_to_cyl_0": ("1", "the paper's time / the paper's time of cyl_0"),
+    "f1": ("Hz", "first natural frequency of structure and ropes"),
+    "f2": ("Hz", "second natural frequency of structure and ropes"),
+    "sway_frequency": ("Hz", "pendulum frequency of the load"),
+}
+
+
+def write_rows(rows: Sequence[Mapping[str, Any]], path: str | os.PathLike, title: str = "") -> Path:
+    """``rows`` as CSV with a header of their keys; floats as ``%.10g``; the units and meanings of
+    the columns (:data:`COLUMNS`) in the sidecar ``<file>-metadata.json``."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    names = list(rows[0]) if rows else []
+    undeclared = [name for name in names if name not in COLUMNS]
+    if undeclared:
+        raise KeyError(f"no unit declared for the column(s) {', '.join(undeclared)}; add them to tables.COLUMNS")
     with open(path, "w", newline="") as f:
         if not rows:
             return path
         writer = csv.writer(f)
-        writer.writerow(list(rows[0]))
+        writer.writerow(names)
         for row in rows:
             writer.writerow([f"{v:.10g}" if isinstance(v, float) else v for v in row.values()])
+    write_csv_metadata(path, [(name, *COLUMNS[name]) for name in names], title or path.stem.replace("_", " "))
     return path

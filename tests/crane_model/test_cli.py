@@ -58,6 +58,25 @@ def test_run_writes_csv_and_plots(tmp_path, capsys):
     assert "peak dynamic coefficient" in out and "real-time factor" in out
 
 
+def test_results_csv_units_are_in_its_sidecar(tmp_path):
+    """results.csv keeps one header row of names; results.csv-metadata.json gives each column's unit."""
+    import json
+
+    from crane_model.report import csv_metadata_path
+
+    path = write_csv(fake_history(), tmp_path / "results.csv")
+    meta = json.loads(csv_metadata_path(path).read_text())
+    assert csv_metadata_path(path).name == "results.csv-metadata.json"
+    assert meta["@context"] == "http://www.w3.org/ns/csvw" and meta["url"] == "results.csv"
+    columns = meta["tableSchema"]["columns"]
+    assert [c["name"] for c in columns] == ["time", *OUTPUT_NAMES]
+    units = {c["name"]: c["schema:unitText"] for c in columns}
+    assert units["time"] == "s"
+    for sig in OUTPUTS:
+        assert units[sig.name] == sig.unit
+    assert units["hoist_rope_force"] == "N" and units["load_az"] == "m/s2" and units["slew_angle"] == "rad"
+
+
 def test_run_summary_keeps_compilation_out_of_the_real_time_factor(tmp_path, capsys, monkeypatch):
     """A first run compiles the kernels (~30 s): that time is reported apart, not in the real-time factor."""
     import re

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 import re
 
 import pytest
@@ -12,7 +13,7 @@ from crane_model import cli
 from crane_model.errors import InputError
 from crane_model.paper import reproduce_paper
 from crane_model.paper.figures import FIGURES
-from crane_model.report import CSV_COLUMNS
+from crane_model.report import CSV_COLUMNS, csv_metadata_path
 
 
 @pytest.fixture(scope="module")
@@ -37,6 +38,25 @@ def test_every_figure_and_table_is_written(paper_dir):
         rows = list(csv.DictReader(f))
     assert [(r["series"], r["n"]) for r in rows] == [(s, str(n)) for s in ("pedestal", "frame", "boom", "all")
                                                     for n in range(3)]
+
+
+def test_every_csv_has_its_units_beside_it(paper_dir):
+    """Each CSV's sidecar (CSV on the Web) names every header column, in order, with a unit."""
+    csvs = sorted(paper_dir.rglob("*.csv"))
+    assert len(csvs) >= 5 + 11
+    for path in csvs:
+        with open(path) as f:
+            header = next(csv.reader(f))
+        meta = json.loads(csv_metadata_path(path).read_text())
+        assert meta["url"] == path.name
+        columns = meta["tableSchema"]["columns"]
+        assert [c["name"] for c in columns] == header, path
+        for c in columns:
+            assert c["dc:description"], (path, c)
+            assert ("schema:unitText" in c) == (c["datatype"] == "number"), (path, c)
+    timing = {c["name"]: c for c in json.loads(csv_metadata_path(paper_dir / "timing.csv").read_text())
+              ["tableSchema"]["columns"]}
+    assert timing["wall"]["schema:unitText"] == "s" and timing["case"]["datatype"] == "string"
 
 
 def test_report(paper_dir):
