@@ -1,6 +1,6 @@
 """offshore-crane-sim core: the MRFEM offshore pedestal crane model.
 
-Public API (shared/interfaces.md)::
+Public API (docs/interfaces.md)::
 
     import crane_model as cm
     spec = cm.load_spec()

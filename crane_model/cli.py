@@ -1,4 +1,4 @@
-"""The ``crane-sim`` command (shared/interfaces.md, "Command line").
+"""The ``crane-sim`` command (docs/interfaces.md, "Command line").
 
 A thin layer: argument parsing, a progress bar, files and a summary.  The
 physics is in the core, the plots and CSV in :mod:`crane_model.report`, the
@@ -315,7 +315,8 @@ def cmd_replay(args: argparse.Namespace) -> int:
     try:
         replay = importlib.import_module("ros2_node.replay")
         if args.republish:
-            counts = replay.republish(args.file, args.rate)
+            counts = replay.republish(args.file, args.rate, args.wait_for_subscribers,
+                                      announce=lambda subs: print(replay.subscriber_summary(subs), flush=True))
             print(f"republished {sum(counts.values())} messages on {len(counts)} topics")
             return 0
         if args.plot:
@@ -432,6 +433,9 @@ def build_parser() -> argparse.ArgumentParser:
     mode.add_argument("--resimulate", action="store_true", help="re-run the core and compare")
     mode.add_argument("--plot", action="store_true", help="PNG plots of the recorded outputs")
     replay.add_argument("--rate", type=_positive_float, default=1.0, help="republish rate (default: %(default)s)")
+    replay.add_argument("--wait-for-subscribers", type=float, default=0.0, metavar="S",
+                        help="--republish first waits up to S s of wall time for a subscriber on every topic "
+                             "(default: %(default)s: publish at once; the subscriber counts are printed)")
     replay.add_argument("--tolerance", type=_positive_float, default=1e-6,
                         help="relative tolerance of --resimulate (default: %(default)s)")
     replay.add_argument("--out", default="replay", metavar="DIR", help="plot directory (default: %(default)s)")

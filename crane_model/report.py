@@ -17,9 +17,10 @@ from pathlib import Path
 import numpy as np
 
 from .signals import BY_NAME, OUTPUT_NAMES, Signal
+from .spec import RULES
 
-__all__ = ["CSV_COLUMNS", "PLOTS", "csv_metadata_path", "plot_history", "signal_table_markdown", "write_csv",
-           "write_csv_metadata"]
+__all__ = ["CSV_COLUMNS", "PLOTS", "csv_metadata_path", "plot_history", "signal_table_markdown",
+           "spec_keys_markdown", "write_csv", "write_csv_metadata"]
 
 CSV_COLUMNS: tuple[str, ...] = ("time", *OUTPUT_NAMES)
 
@@ -152,13 +153,75 @@ def _cell(text: str) -> str:
     return text.replace("|", r"\|")
 
 
-def signal_table_markdown(signals: Iterable[Signal]) -> str:
-    """A Markdown table (name, unit, meaning) of ``signals``, e.g. ``signals.OUTPUTS``.
+def signal_table_markdown(signals: Iterable[Signal], *, details: bool = False) -> str:
+    """A Markdown table (name, unit, meaning) of ``signals``, e.g. ``signals.OUTPUTS``; with
+    ``details`` also each one's default and allowed values (for inputs and parameters).
 
-    The README's outputs table is this function's output pasted in; a test keeps them equal.
+    The README's outputs table and the tables of ``docs/interfaces.md`` are this function's
+    output pasted in; tests keep them equal.
     """
-    lines = ["| name | unit | meaning |", "|---|---|---|"]
+    if details:
+        lines = ["| name | unit | default | allowed | meaning |", "|---|---|---|---|---|"]
+    else:
+        lines = ["| name | unit | meaning |", "|---|---|---|"]
     for sig in signals:
         unit = "bool" if sig.kind == "bool" else (sig.unit or "-")
-        lines.append(f"| `{sig.name}` | {_cell(unit)} | {_cell(sig.description)} |")
+        if details:
+            default = f'"{sig.default}"' if sig.kind == "string" else f"{sig.default:g}"
+            lines.append(f"| `{sig.name}` | {_cell(unit)} | `{_cell(default)}` | {_cell(sig.expected())} "
+                         f"| {_cell(sig.description)} |")
+        else:
+            lines.append(f"| `{sig.name}` | {_cell(unit)} | {_cell(sig.description)} |")
     return "\n".join(lines) + "\n"
+
+
+def _reference_comments() -> dict[tuple[str, str], str]:
+    """``(section, key) -> comment`` of the built-in reference TOML (its unit and meaning)."""
+    from importlib.resources import files
+
+    text = (files(__package__) / "data" / "reference_crane.toml").read_text(encoding="utf-8")
+    comments: dict[tuple[str, str], str] = {}
+    section = ""
+    for line in text.splitlines():
+        stripped = line.strip()
+        if stripped.startswith("[") and not stripped.startswith("[["):
+            section = stripped[1 : stripped.index("]")]
+        elif "=" in stripped and not stripped.startswith("#"):
+            key, _, rest = stripped.partition("=")
+            comments[(section, key.strip())] = rest.partition("#")[2].strip()
+    return comments
+
+
+LIST_MEANINGS = {  # the list keys, whose reference TOML comment stands above them
+    "harmonics": "each row adds amplitude sin(omega t + phase) to one degree of freedom: m or rad, rad/s, rad",
+    "fem_table": "rows [M_k (N m), dU_y (m), dU_z (m)] of section 4.1, Table 1",
+}
+
+
+def _toml_number(value) -> str:
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml_number(v) for v in value) + "]"
+    return f"{value:.6g}" if isinstance(value, float) else repr(value)
+
+
+def spec_keys_markdown() -> str:
+    """Every key of a crane spec as Markdown tables, one per section: the reference crane's value,
+    its unit and meaning (the reference TOML's comment) and the allowed values (``spec.RULES``).
+    ``docs/spec-format.md`` holds this output; a test keeps them equal."""
+    from .spec import _default_data
+
+    data = _default_data()
+    comments = _reference_comments()
+    out = []
+    for section, rules in RULES.items():
+        out += [f"### `[{section}]`", "", "| key | reference crane | unit, meaning | allowed |", "|---|---|---|---|"]
+        for key, rule in rules.items():
+            value = data[section][key]
+            if rule.kind in ("harmonics", "fem_table"):
+                shown = f"{len(value)} rows" if value else "none"
+            else:
+                shown = f"`{_toml_number(value)}`"
+            meaning = comments.get((section, key), "") or LIST_MEANINGS.get(key, "")
+            out.append(f"| `{key}` | {_cell(shown)} | {_cell(meaning) or '-'} | {_cell(rule.expected)} |")
+        out.append("")
+    return "\n".join(out)

@@ -1,7 +1,7 @@
 """Crane spec: the typed, validated parameter set of the offshore pedestal crane.
 
 The schema is the built-in reference crane, ``crane_model/data/reference_crane.toml``
-(values explained in ``shared/reference-crane.md``): its sections and keys are the
+(values explained in ``docs/reference-crane.md``; the format in ``docs/spec-format.md``): its sections and keys are the
 fields of :class:`CraneSpec` and of its section dataclasses, all frozen. SI units.
 
 A user spec (a TOML file, a dict, and/or ``overrides``) is merged over that
