@@ -107,3 +107,15 @@ def test_deck_start_succeeds_at_any_phase_of_a_rolling_deck_and_heaving_base(tmp
     assert sim.workspace.scal[1] == pytest.approx(-0.75, abs=1e-9)
     hist = sim.run(start_time + 0.3, output_step=0.01)
     assert np.all(hist["load_on_deck"] == 1.0)
+
+
+def test_the_shipped_heaving_vessel_example_starts_on_its_sinking_deck():
+    """examples/specs/heaving_supply_vessel.toml (make demo) starts with the deck below its mean height."""
+    from pathlib import Path
+
+    spec = cm.load_spec(Path(__file__).resolve().parents[2] / "examples" / "specs" / "heaving_supply_vessel.toml")
+    heave = next(h for h in spec.deck_motion.harmonics if h.dof == "z")
+    assert heave.amplitude * np.sin(heave.phase) < -0.5 and np.cos(heave.phase) < 0  # below, and sinking
+    sim = cm.Simulator(cm.compile_model(spec, "K1W1J1"), load_start="deck")
+    out = sim.outputs()
+    assert out["load_on_deck"] and out["load_vz"] < 0
