@@ -221,3 +221,16 @@ def test_run_core_bench_small():
 def test_bench_rejects_bad_case_before_timing(capsys):
     assert cli.main(["bench", "--cases", "K0W0J0,nope", "--repeat", "1", "--t-end", "0.1"]) == 2
     assert "discretization" in capsys.readouterr().err
+
+
+def test_one_default_discretization_everywhere():
+    """crane-sim run, compile_model and the signal table (the FMU's and the node's parameter) agree."""
+    import inspect
+
+    from crane_model.signals import BY_NAME, DEFAULT_DISCRETIZATION
+
+    run_defaults = cli.build_parser().parse_args(["run"])
+    assert run_defaults.discretization == DEFAULT_DISCRETIZATION  # was K3W3J3 against the FMU's K1W1J1
+    assert inspect.signature(cm.compile_model).parameters["discretization"].default == DEFAULT_DISCRETIZATION
+    assert BY_NAME["discretization"].default == DEFAULT_DISCRETIZATION
+    assert cm.compile_model(cm.load_spec()).name == DEFAULT_DISCRETIZATION
