@@ -423,8 +423,10 @@ def build_parser() -> argparse.ArgumentParser:
     fmu.add_argument("--out", default=".", metavar="DIR", help="output directory (default: %(default)s)")
     fmu.set_defaults(func=cmd_build_fmu)
 
-    replay = sub.add_parser("replay", help="replay an MCAP log: re-simulate it or plot it",
-                            description="Replay a log of crane-sim run or of the node: --resimulate re-runs the "
+    replay = sub.add_parser("replay", help="replay an MCAP log: republish, re-simulate or plot it",
+                            description="Replay a log of crane-sim run or of the node: --republish publishes "
+                                        "every recorded message on ROS 2 at the recorded timing (at once, "
+                                        "printing the subscribers per topic); --resimulate re-runs the "
                                         "core from its commands and parameters and prints the largest deviation "
                                         "per output (exit 1 beyond the tolerance); --plot draws its outputs.")
     replay.add_argument("file", metavar="FILE.mcap")

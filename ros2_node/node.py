@@ -1,14 +1,18 @@
 """The ROS 2 node ``crane_sim``: the core served over topics, logged to MCAP.
 
-A wall timer advances the core every ``update_period`` by ``real_time_factor
-x update_period`` of simulated time (0 = as fast as the core goes within the
-period).  Commands are the per-input ``std_msgs/Float64`` topics ``~/<input>``;
-the latest valid value is held, a topic silent for ``command_timeout`` counts
-as 0, and a non-finite or out-of-range value is dropped with a throttled
-warning and counted on ``/diagnostics``.  Every output goes out on
-``~/<output>``, with ``~/joint_states``, ``~/load_position``, ``~/markers``,
-``/clock`` and ``/diagnostics``; header stamps are simulation time.  Nothing
-here computes physics.
+A timer on the steady (wall) clock advances the core every ``update_period``
+by ``real_time_factor x update_period`` of simulated time (0 = as fast as the
+core goes within the period); the node is the clock source, so
+``use_sim_time`` is warned about and ignored for stepping.  Every parameter is
+declared with a descriptor (meaning, unit, range or choices); real ones take
+integers; a bad value is refused with the reason at start (exit status 2) and
+when set.  Commands are the per-input ``std_msgs/Float64`` topics
+``~/<input>``; the latest valid value is held, a topic silent for
+``command_timeout`` counts as 0, and a non-finite or out-of-range value is
+dropped with a throttled warning and counted on ``/diagnostics``.  Every
+output goes out on ``~/<output>``, with ``~/joint_states``,
+``~/load_position``, ``~/markers``, ``/clock`` and ``/diagnostics``; header
+stamps are simulation time.  Nothing here computes physics.
 """
 
 from __future__ import annotations
@@ -23,9 +27,13 @@ import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Point, PointStamped
-from rcl_interfaces.msg import SetParametersResult
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType, SetParametersResult
+from rclpy.clock import Clock as RosClock
+from rclpy.clock import ClockType
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
@@ -36,23 +44,38 @@ from std_srvs.srv import SetBool, Trigger
 from visualization_msgs.msg import MarkerArray
 
 import crane_model as cm
-from crane_model.signals import INPUTS, OUTPUT_NAMES, PARAMETERS
-from crane_model.simulate import MODEL_PARAMETERS, SIM_PARAMETERS, check_value
+from crane_model.discretization import MAX_SDES
+from crane_model.signals import INPUTS, OUTPUT_NAMES, PARAMETERS, Signal
+from crane_model.simulate import SIM_PARAMETERS, check_value
 from crane_model.spec import spec_to_dict
 
 from .mcap_log import APPLIED_NAME, McapLog, diagnostics, encode, joint_state, marker_array, stamp
 
 NODE_NAME = "crane_sim"
-# node parameters beyond the signal table's: (default, minimum, maximum); None = not a number
-NODE_PARAMETERS: dict[str, tuple[Any, float | None, float | None]] = {
-    "step_size": (0.001, 0.0, 0.1),
-    "update_period": (0.01, 0.001, 1.0),
-    "real_time_factor": (1.0, 0.0, 1000.0),
-    "publish_clock": (True, None, None),
-    "command_timeout": (0.5, 0.0, 3600.0),
-    "mcap_path": ("", None, None),
-}
+# the node's parameters beyond the signal table's, in the table's form (unit, range, description)
+NODE_PARAMETERS: tuple[Signal, ...] = (
+    Signal("step_size", "s", "RK4 step (the signal table's internal_step; when not 0.001 it replaces it)",
+           default=0.001, minimum=0.0, maximum=0.1),
+    Signal("update_period", "s", "wall time between two advances of the core", default=0.01,
+           minimum=0.001, maximum=1.0),
+    Signal("real_time_factor", "1", "simulated time per wall time; 0 = as fast as the core goes",
+           default=1.0, minimum=0.0, maximum=1000.0),
+    Signal("publish_clock", "", "publish /clock (simulation time)", kind="bool", default=True),
+    Signal("command_timeout", "s", "a command topic silent for longer counts as 0", default=0.5,
+           minimum=0.0, maximum=3600.0),
+    Signal("mcap_path", "", "MCAP log of every topic; empty = no log", kind="string", default=""),
+)
+ALL_PARAMETERS = (*PARAMETERS, *NODE_PARAMETERS)
+NODE_BY_NAME = {sig.name: sig for sig in NODE_PARAMETERS}
+REAL_PARAMETERS = frozenset(sig.name for sig in ALL_PARAMETERS if sig.kind == "real")
 RUNTIME_PARAMETERS = ("update_period", "real_time_factor", "publish_clock", "command_timeout")
+READ_ONLY_PARAMETERS = ("mcap_path",)  # the log is opened once, at start, and goes on across resets
+# what `ros2 param describe` shows for strings that have no list of choices
+STRING_CONSTRAINTS = {
+    "discretization": f"KxWyJz with x, y, z whole numbers from 0 to {MAX_SDES} (e.g. K3W3J3); 0 = rigid",
+    "spec_file": "empty, or the path of a readable crane spec TOML (loaded when set)",
+    "mcap_path": "empty, or the path of the MCAP file to write",
+}
 LEVEL_OK, LEVEL_WARN, LEVEL_ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
 WARN_EVERY = 2.0  # s of wall time between repeated warnings of one kind
 
@@ -62,43 +85,95 @@ def _time_msg(t: float) -> Time:
     return Time(sec=s["sec"], nanosec=s["nanosec"])
 
 
+def parameter_descriptor(sig: Signal) -> ParameterDescriptor:
+    """What ``ros2 param describe`` shows: meaning and unit, when a change applies, the allowed values."""
+    unit = f", in {sig.unit}" if sig.unit not in ("", "1") else ""
+    if sig.name in READ_ONLY_PARAMETERS:
+        when = "read-only: set it at start (-p or --params-file)"
+    elif sig.name in RUNTIME_PARAMETERS:
+        when = "a change takes effect at once"
+    else:
+        when = "a change is checked at once and applies at the next ~/reset"
+    d = ParameterDescriptor(name=sig.name, description=f"{sig.description}{unit}; {when}",
+                            read_only=sig.name in READ_ONLY_PARAMETERS)
+    if sig.kind == "real":
+        d.type = ParameterType.PARAMETER_DOUBLE
+        d.floating_point_range = [FloatingPointRange(from_value=float(sig.minimum), to_value=float(sig.maximum))]
+        d.additional_constraints = (f"a number from {sig.minimum:g} to {sig.maximum:g}"
+                                    f"{' ' + sig.unit if unit else ''}; an integer is taken as a float")
+    elif sig.kind == "bool":
+        d.type = ParameterType.PARAMETER_BOOL
+        d.additional_constraints = "true or false"
+    else:
+        d.type = ParameterType.PARAMETER_STRING
+        d.additional_constraints = STRING_CONSTRAINTS.get(sig.name) or sig.expected()
+    return d
+
+
 def check_node_parameter(name: str, value: Any) -> Any:
-    """Validate one parameter of the node (signal-table ones through the core); returns the clean value."""
-    if name in NODE_PARAMETERS:
-        default, lo, hi = NODE_PARAMETERS[name]
-        if isinstance(default, bool):
-            if not isinstance(value, bool):
-                raise cm.InputError(f"`{name}`: not a boolean, got {value!r}; expected true or false")
-            return value
-        if isinstance(default, str):
-            if not isinstance(value, str):
-                raise cm.InputError(f"`{name}`: not a string, got {value!r}; expected a file path or empty")
-            return value
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
-                or not lo <= value <= hi:
-            raise cm.InputError(f"`{name}`: out of range, got {value!r}; expected a number from {lo:g} to {hi:g}")
-        return float(value)
-    if name in MODEL_PARAMETERS:
-        if not isinstance(value, str):
-            raise cm.InputError(f"`{name}`: not a string, got {value!r}")
+    """Validate one parameter of the node on its own; returns the clean value (a float for a real one).
+
+    The model's parameters are checked by what uses them: the discretization is parsed, the spec
+    file loaded.  Whether they work together is checked by building the simulator (the node does).
+    """
+    if name == "discretization":
+        cm.parse_discretization(value)  # raises with the reason for e.g. "K9"
         return value
-    return check_value(name, value)
+    if name == "spec_file":
+        if not isinstance(value, str):
+            raise cm.InputError(f"`spec_file`: not a string, got {value!r}; expected {STRING_CONSTRAINTS[name]}")
+        if value:
+            try:
+                cm.load_spec(value)
+            except (cm.SpecError, OSError) as err:
+                reasons = "; ".join(err.problems) if isinstance(err, cm.SpecError) else str(err)
+                raise cm.InputError(f"`spec_file`: not a usable crane spec, got {value!r}: {reasons}") from err
+        return value
+    sig = NODE_BY_NAME.get(name)
+    if sig is None:
+        return check_value(name, value)  # the signal table's own check (range, choices)
+    if sig.kind == "bool":
+        if not isinstance(value, bool):
+            raise cm.InputError(f"`{name}`: not a boolean, got {value!r}; expected true or false")
+        return value
+    if sig.kind == "string":
+        if not isinstance(value, str):
+            raise cm.InputError(f"`{name}`: not a string, got {value!r}; expected {STRING_CONSTRAINTS[name]}")
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+            or not sig.minimum <= value <= sig.maximum:
+        raise cm.InputError(f"`{name}`: out of range, got {value!r}; expected a number from {sig.minimum:g} to "
+                            f"{sig.maximum:g}{' ' + sig.unit if sig.unit not in ('', '1') else ''}")
+    return float(value)
+
+
+def make_simulator(values: dict[str, Any]) -> cm.Simulator:
+    """The simulator that the node's parameter values describe (raises CraneError with the reason)."""
+    spec = cm.load_spec(values["spec_file"] or None)
+    model = cm.compile_model(spec, values["discretization"], pedestal_model=values["pedestal_model"])
+    params = {name: values[name] for name in SIM_PARAMETERS}
+    if values["step_size"] != NODE_BY_NAME["step_size"].default:
+        params["internal_step"] = values["step_size"]  # step_size is the node's name for internal_step
+    return cm.Simulator(model, **params)
 
 
 class CraneSimNode(Node):
     def __init__(self, **kwargs: Any):
         super().__init__(NODE_NAME, **kwargs)
-        for sig in PARAMETERS:
-            default = sig.default if sig.kind == "string" else float(sig.default)
-            self.declare_parameter(sig.name, default)
-        for name, (default, _, _) in NODE_PARAMETERS.items():
-            self.declare_parameter(name, default)
-        self.values = {}
-        for name in [*(s.name for s in PARAMETERS), *NODE_PARAMETERS]:
-            self.values[name] = check_node_parameter(name, self.get_parameter(name).value)
+        self.values = self._declare_parameters()
         self.pending: dict[str, Any] = {}  # accepted changes of core parameters, applied on ~/reset
-        self.sim = self._make_simulator()
+        self.next_sim: cm.Simulator | None = None  # built from them when they were checked
+        self._checked: tuple[dict[str, Any], cm.Simulator | None] = ({}, None)
+        self.sim = make_simulator(self.values)
+        self.add_pre_set_parameters_callback(self._reals_as_floats)
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.add_post_set_parameters_callback(self._after_set_parameters)
+        # the node is the clock source: it steps on the steady clock, never on the /clock it publishes
+        # (with use_sim_time a ROS-time timer would wait for itself and /clock would stay at 0)
+        self.steady_clock = RosClock(clock_type=ClockType.STEADY_TIME)
+        self._sim_time_warned = False
+        if self.get_parameter("use_sim_time").value:
+            self._warn_use_sim_time()
 
         self.last_command: dict[str, tuple[float, float]] = {}  # name -> (value, wall time received)
         self.dropped: dict[str, int] = {s.name: 0 for s in INPUTS}
@@ -112,7 +187,11 @@ class CraneSimNode(Node):
         self.resets = 0
         self.log: McapLog | None = None
         if self.values["mcap_path"]:
-            self.log = McapLog(self.values["mcap_path"], self._metadata())
+            try:
+                self.log = McapLog(self.values["mcap_path"], self._metadata())
+            except OSError as err:
+                raise cm.InputError(f"`mcap_path`: cannot be written, got {self.values['mcap_path']!r}; "
+                                    f"{err.strerror or err}") from err
 
         self.pub = {name: self.create_publisher(Float64, f"~/{name}", 10) for name in OUTPUT_NAMES}
         self.joint_pub = self.create_publisher(JointState, "~/joint_states", 10)
@@ -125,21 +204,95 @@ class CraneSimNode(Node):
             self.create_subscription(Float64, f"~/{sig.name}", lambda msg, s=sig: self._on_command(s, msg), 10)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.create_service(SetBool, "~/pause", self._on_pause)
-        self.timer = self.create_timer(self.values["update_period"], self._on_timer)
+        self.timer = self.create_timer(self.values["update_period"], self._on_timer, clock=self.steady_clock)
         self._publish(self.sim.outputs())
         self.get_logger().info(f"{self.sim.model.name}: static state at t = 0; stepping every "
                                f"{self.values['update_period']:g} s at real-time factor "
                                f"{self.values['real_time_factor']:g}")
 
-    # --- set-up
-    def _make_simulator(self) -> cm.Simulator:
-        v = self.values
-        spec = cm.load_spec(v["spec_file"] or None)
-        model = cm.compile_model(spec, v["discretization"], pedestal_model=v["pedestal_model"])
-        params = {name: v[name] for name in SIM_PARAMETERS}
-        if v["step_size"] != NODE_PARAMETERS["step_size"][0]:
-            params["internal_step"] = v["step_size"]  # step_size is the node's name for internal_step
-        return cm.Simulator(model, **params)
+    # --- parameters
+    def _declare_parameters(self) -> dict[str, Any]:
+        """Declare every parameter with its descriptor; the clean start values, or every problem at once."""
+        values, problems = {}, []
+        for sig in ALL_PARAMETERS:
+            try:
+                values[sig.name] = self._declare(sig)
+            except cm.CraneError as err:
+                problems.append(str(err))
+        if problems:
+            raise cm.InputError(f"{len(problems)} bad parameter value{'s' if len(problems) > 1 else ''}:\n  "
+                                + "\n  ".join(problems))
+        return values
+
+    def _declare(self, sig: Signal) -> Any:
+        """Declare one parameter; its clean start value (from -p, --params-file or the default)."""
+        default = float(sig.default) if sig.kind == "real" else sig.default
+        try:
+            return check_node_parameter(sig.name, self.declare_parameter(sig.name, default,
+                                                                         parameter_descriptor(sig)).value)
+        except (InvalidParameterTypeException, InvalidParameterValueException):
+            pass
+        # rclpy refused the start value in its own words (load_mass:=8000 is an integer, or the value
+        # is out of range): read it as given, check it in ours, and declare it again with a float
+        raw = self.declare_parameter(sig.name, None, ParameterDescriptor(dynamic_typing=True)).value
+        self.undeclare_parameter(sig.name)
+        value = check_node_parameter(sig.name, raw)
+        self.declare_parameter(sig.name, value, parameter_descriptor(sig), ignore_override=True)
+        return value
+
+    def _reals_as_floats(self, params: list[Parameter]) -> list[Parameter]:
+        # `ros2 param set /crane_sim load_mass 8000` sends an integer: a real parameter stores it as a float
+        return [Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
+                if p.name in REAL_PARAMETERS and p.type_ == Parameter.Type.INTEGER else p for p in params]
+
+    def _on_set_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        """Refuse a bad value with the reason: each value on its own, then the core's together by
+        building the simulator they give (what ~/reset will start from).  rclpy has already checked
+        each type, read-only flag and range."""
+        changes = {}
+        for p in params:
+            if p.name not in self.values:
+                continue
+            try:
+                changes[p.name] = check_node_parameter(p.name, p.value)
+            except cm.CraneError as err:
+                return SetParametersResult(successful=False, reason=str(err))
+        core = {name: value for name, value in changes.items() if name not in RUNTIME_PARAMETERS}
+        sim = None
+        if core:
+            try:
+                sim = make_simulator(self.values | self.pending | core)
+            except cm.CraneError as err:
+                given = ", ".join(f"{name} = {value!r}" for name, value in core.items())
+                return SetParametersResult(successful=False, reason=f"{given} refused: {err}")
+        self._checked = (changes, sim)
+        return SetParametersResult(successful=True)
+
+    def _after_set_parameters(self, params: list[Parameter]) -> None:
+        if any(p.name == "use_sim_time" and p.value is True for p in params):
+            self._warn_use_sim_time()
+        changes, sim = self._checked
+        self._checked = ({}, None)
+        for name, value in changes.items():
+            if name in RUNTIME_PARAMETERS:
+                self.values[name] = value
+                if name == "update_period":
+                    self.destroy_timer(self.timer)
+                    self.timer = self.create_timer(value, self._on_timer, clock=self.steady_clock)
+            else:
+                self.pending[name] = value
+        if sim is not None:
+            self.next_sim = sim
+            self.get_logger().info(", ".join(f"{name} = {value!r}" for name, value in changes.items()
+                                             if name not in RUNTIME_PARAMETERS)
+                                   + ": accepted; applies at the next ~/reset")
+
+    def _warn_use_sim_time(self) -> None:
+        if not self._sim_time_warned:
+            self._sim_time_warned = True
+            self.get_logger().warning("use_sim_time is true, but this node is the clock source: it steps on "
+                                      "the steady clock and publishes /clock itself; use_sim_time is ignored "
+                                      "for stepping")
 
     def _metadata(self) -> dict[str, Any]:
         return {
@@ -151,25 +304,6 @@ class CraneSimNode(Node):
             "output_step": self.values["real_time_factor"] * self.values["update_period"] or None,
             "spec": spec_to_dict(self.sim.model.spec),
         }
-
-    def _on_set_parameters(self, params) -> SetParametersResult:
-        accepted = {}
-        for p in params:
-            if p.name not in self.values:
-                continue
-            try:
-                accepted[p.name] = check_node_parameter(p.name, p.value)
-            except cm.CraneError as err:
-                return SetParametersResult(successful=False, reason=str(err))
-        for name, value in accepted.items():
-            if name in RUNTIME_PARAMETERS:
-                self.values[name] = value
-                if name == "update_period":
-                    self.timer.cancel()
-                    self.timer = self.create_timer(value, self._on_timer)
-            else:
-                self.pending[name] = value  # takes effect on ~/reset
-        return SetParametersResult(successful=True)
 
     # --- commands
     def _warn(self, kind: str, text: str) -> None:
@@ -286,17 +420,20 @@ class CraneSimNode(Node):
         values = {"sim_time": f"{self.sim.t:.6f}", "late_updates": str(self.behind),
                   "paused": str(self.paused).lower()}
         values |= {f"dropped_{name}": str(n) for name, n in self.dropped.items() if n}
+        if self.pending:
+            values["pending_reset"] = ", ".join(self.pending)  # accepted, applied by the next ~/reset
         values["dropped_commands"] = str(sum(self.dropped.values()))
         self._publish_built(self.diag_pub, "/diagnostics", "diagnostic_msgs/msg/DiagnosticArray",
                             diagnostics(self.sim.t, self.sim.model.name, level, message, values))
 
     # --- services
     def _on_reset(self, _request, response):
+        applied = ", ".join(f"{name} = {value!r}" for name, value in self.pending.items())
         try:
-            if self.pending:
+            if self.next_sim is not None:  # built and checked when the parameters were set
+                self.sim, self.next_sim = self.next_sim, None
                 self.values.update(self.pending)
                 self.pending.clear()
-                self.sim = self._make_simulator()
             else:
                 self.sim.reset()
         except cm.CraneError as err:
@@ -306,7 +443,8 @@ class CraneSimNode(Node):
         self.last_command.clear()
         self.resets += 1
         self._publish(self.sim.outputs())
-        response.success, response.message = True, "back to the initial static state"
+        response.success = True
+        response.message = "back to the initial static state" + (f" with {applied}" if applied else "")
         return response
 
     def _on_pause(self, request, response):
@@ -326,7 +464,11 @@ def main(args: list[str] | None = None) -> int:
     """``crane-sim node [--ros-args ...]``: run the node until Ctrl-C or SIGTERM."""
     # Ctrl-C and SIGTERM only raise a flag: the callback running then finishes (a message being
     # logged is never cut in half), the loop ends, and the log is closed in order
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except RuntimeError as err:  # rcl's RCLError: a malformed -p, a missing --params-file, ...
+        print(f"crane-sim: node: bad --ros-args: {str(err).split(', at /')[0]}", file=sys.stderr)
+        return 2
     stop = []
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.append(True))

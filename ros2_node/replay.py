@@ -3,7 +3,7 @@
 ``resimulate`` reads the run's parameters and spec from the log's metadata
 and its commands from the command topics, runs the core again and compares
 every recorded output with the recomputed one.  ``plot`` draws the recorded
-outputs over time.  (Republishing to ROS comes with the node.)
+outputs over time.  ``republish`` publishes every recorded message again (needs rclpy).
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import os
 from collections import defaultdict
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -96,12 +97,32 @@ def plot(path: str | os.PathLike, out_dir: str | os.PathLike) -> list[Path]:
     return plot_history({Path(path).stem: history}, Path(out_dir))
 
 
-def republish(path: str | os.PathLike, rate: float = 1.0, wait_for_subscribers: float = 10.0) -> dict[str, int]:
+def subscriber_summary(subscribers: dict[str, int]) -> str:
+    """One line: how many subscribers the topics have, e.g. ``subscribers: 1 on /clock, /crane_sim/load_z;
+    0 on 33 topics``; a group of more than five topics is given by its size, not its names."""
+    groups: dict[int, list[str]] = defaultdict(list)
+    for topic, count in subscribers.items():
+        groups[count].append(topic)
+    parts = []
+    for count in sorted(groups, reverse=True):
+        topics = groups[count]
+        where = (f"all {len(topics)} topics" if len(topics) == len(subscribers) and len(topics) > 1
+                 else ", ".join(topics) if len(topics) <= 5 else f"{len(topics)} topics")
+        parts.append(f"{count} on {where}")
+    line = "subscribers: " + "; ".join(parts)
+    if groups.get(0):
+        line += " (a topic without a subscriber publishes anyway; --wait-for-subscribers S waits for them)"
+    return line
+
+
+def republish(path: str | os.PathLike, rate: float = 1.0, wait_for_subscribers: float = 0.0,
+              announce: Callable[[dict[str, int]], None] | None = None) -> dict[str, int]:
     """Publish every recorded message on its topic at the recorded (simulation) timing scaled by
     ``1 / rate``, ``/clock`` included; returns the count per topic.  Needs rclpy.
 
-    Before the first message it waits up to ``wait_for_subscribers`` s of wall time for every
-    topic to have a subscriber, so that a listener started first receives everything.
+    Publishing starts at once; with ``wait_for_subscribers`` > 0 it first waits up to that many s of
+    wall time for every topic to have a subscriber (DDS discovery takes a moment even for a listener
+    started first).  ``announce`` is called with the subscriber count per topic before the first message.
     """
     import importlib
     import time
@@ -112,6 +133,9 @@ def republish(path: str | os.PathLike, rate: float = 1.0, wait_for_subscribers: 
 
     if not (rate > 0 and math.isfinite(rate)):
         raise ValueError(f"`rate`: not positive, got {rate!r}; expected a number > 0")
+    if not (wait_for_subscribers >= 0 and math.isfinite(wait_for_subscribers)):
+        raise ValueError(f"`wait_for_subscribers`: not a duration, got {wait_for_subscribers!r}; "
+                         f"expected a number of s >= 0")
     with open(path, "rb") as f:
         reader = make_reader(f)
         summary = reader.get_summary()
@@ -133,6 +157,8 @@ def republish(path: str | os.PathLike, rate: float = 1.0, wait_for_subscribers: 
         deadline = time.monotonic() + wait_for_subscribers
         while time.monotonic() < deadline and any(p.get_subscription_count() == 0 for p in publishers.values()):
             rclpy.spin_once(node, timeout_sec=0.05)
+        if announce is not None:
+            announce({topic: p.get_subscription_count() for topic, p in publishers.items()})
         from rclpy.serialization import deserialize_message
 
         start_wall = time.monotonic()

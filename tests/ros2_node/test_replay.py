@@ -10,7 +10,7 @@ from mcap.reader import make_reader
 from mcap.writer import Writer
 
 from crane_model.cli import main
-from ros2_node.replay import resimulate
+from ros2_node.replay import resimulate, subscriber_summary
 
 
 @pytest.fixture(scope="module")
@@ -77,6 +77,17 @@ def test_replay_errors_are_clear(log, tmp_path, capsys):
     assert "replay:" in capsys.readouterr().err
     assert main(["replay", str(tmp_path / "missing.mcap"), "--republish"]) == 2
     assert "missing.mcap" in capsys.readouterr().err
+    assert main(["replay", str(log), "--republish", "--wait-for-subscribers", "-1"]) == 2  # before any ROS
+    assert "`wait_for_subscribers`: not a duration, got -1.0" in capsys.readouterr().err
     bare = tmp_path / "bare.mcap"
     shutil.copy(log, bare)
     assert main(["replay", str(bare), "--plot", "--out", str(tmp_path / "p")]) == 0
+
+
+def test_subscriber_summary_groups_the_topics_by_count():
+    topics = {f"/crane_sim/t{i}": 0 for i in range(8)} | {"/clock": 1, "/crane_sim/load_z": 2}
+    line = subscriber_summary(topics)
+    assert line.startswith("subscribers: 2 on /crane_sim/load_z; 1 on /clock; 0 on 8 topics")
+    assert "--wait-for-subscribers S" in line
+    assert subscriber_summary({"/a": 1, "/b": 1}) == "subscribers: 1 on all 2 topics"
+    assert subscriber_summary({"/a": 0}).startswith("subscribers: 0 on /a (")
