@@ -22,6 +22,10 @@ class Signal:
 
     ``kind`` is ``"real"``, ``"bool"`` or ``"string"``; ``minimum``/``maximum``
     bound real values (inclusive); ``choices`` lists allowed strings.
+    ``depends_on`` (outputs only) names the inputs the output depends on
+    directly: a new value changes it at once, before the state moves
+    (``Simulator.set_inputs`` then ``Simulator.outputs``); the FMU declares
+    these as its outputs' dependencies.
     """
 
     name: str
@@ -32,6 +36,7 @@ class Signal:
     minimum: float = -math.inf
     maximum: float = math.inf
     choices: tuple[str, ...] = ()
+    depends_on: tuple[str, ...] = ()
 
     def expected(self) -> str:
         if self.kind == "string":
@@ -62,6 +67,14 @@ INPUTS: tuple[Signal, ...] = (
     *_base_inputs(),
 )
 
+# Direct dependencies of the outputs on the inputs (stepping.outputs_into): the slew command sets the
+# slewing acceleration (eq. 31), which enters the accelerations of everything above the slew bearing and
+# so the base wrench.  The hoist and luffing commands act only on the accelerations of the drum and the
+# winch, which no output shows, and the load's acceleration follows from the rope force alone.  The base
+# inputs are taken up when the next step starts (Simulator._load_base_inputs), so they change no output
+# before a step.  tests/crane_model/test_signals.py checks every input against every output.
+_SLEW = ("slew_speed_cmd",)
+
 OUTPUTS: tuple[Signal, ...] = (
     Signal("hoist_rope_force", "N", "force of the hoist rope system on the hook (all falls), S_L of eq. (34); 0 when slack"),
     Signal("dynamic_coefficient", "1", "eta = S_L / (m_L g), eq. (34)"),
@@ -83,12 +96,12 @@ OUTPUTS: tuple[Signal, ...] = (
     Signal("boom_head_y", "m", "boom head sheave position y"),
     Signal("boom_head_z", "m", "boom head sheave position z"),
     Signal("pedestal_top_tilt", "rad", "inclination of the pedestal's upper plane"),
-    Signal("base_force_x", "N", "force the crane exerts on its base at the pedestal foot, x"),
-    Signal("base_force_y", "N", "force the crane exerts on its base at the pedestal foot, y"),
-    Signal("base_force_z", "N", "force the crane exerts on its base at the pedestal foot, z"),
-    Signal("base_torque_x", "N.m", "moment the crane exerts on its base about the pedestal foot, x"),
-    Signal("base_torque_y", "N.m", "moment the crane exerts on its base about the pedestal foot, y"),
-    Signal("base_torque_z", "N.m", "moment the crane exerts on its base about the pedestal foot, z"),
+    Signal("base_force_x", "N", "force the crane exerts on its base at the pedestal foot, x", depends_on=_SLEW),
+    Signal("base_force_y", "N", "force the crane exerts on its base at the pedestal foot, y", depends_on=_SLEW),
+    Signal("base_force_z", "N", "force the crane exerts on its base at the pedestal foot, z", depends_on=_SLEW),
+    Signal("base_torque_x", "N.m", "moment the crane exerts on its base about the pedestal foot, x", depends_on=_SLEW),
+    Signal("base_torque_y", "N.m", "moment the crane exerts on its base about the pedestal foot, y", depends_on=_SLEW),
+    Signal("base_torque_z", "N.m", "moment the crane exerts on its base about the pedestal foot, z", depends_on=_SLEW),
     Signal("energy_total", "J", "kinetic + potential (gravity, sdes, ropes, deck) energy of the crane and load"),
     Signal("base_heave", "m", "vertical position of the crane base (the pedestal foot), as a motion reference unit measures it"),
     Signal("base_heave_rate", "m/s", "vertical velocity of the crane base (the pedestal foot)"),

@@ -12,9 +12,10 @@ from fmpy.fmi2 import FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2Ca
 
 
 class Driver:
-    """An FMPy co-simulation instance with captured log messages."""
+    """An FMPy co-simulation instance with captured log messages (``logging_on``: fmi2Instantiate's
+    loggingOn; ``start``: start values set in initialization mode)."""
 
-    def __init__(self, fmu: Path, name: str = "crane", **start: object):
+    def __init__(self, fmu: Path, name: str = "crane", *, logging_on: bool = True, **start: object):
         self.description = read_model_description(str(fmu))
         self.vr = {v.name: v.valueReference for v in self.description.modelVariables}
         self.kind = {v.name: v.type for v in self.description.modelVariables}
@@ -33,13 +34,15 @@ class Driver:
         self._callbacks = callbacks
         self.fmu = FMU2Slave(guid=self.description.guid, unzipDirectory=self.dir,
                              modelIdentifier=self.description.coSimulation.modelIdentifier, instanceName=name)
-        self.fmu.instantiate(callbacks=callbacks, loggingOn=True)
+        self.fmu.instantiate(callbacks=callbacks, loggingOn=logging_on)
         self.t = 0.0
         self.start = start
         self.fatal = False
+        self.closed = False
 
-    def initialize(self) -> None:
-        self.fmu.setupExperiment(startTime=0.0)
+    def initialize(self, start_time: float = 0.0) -> None:
+        self.t = start_time
+        self.fmu.setupExperiment(startTime=start_time)
         self.fmu.enterInitializationMode()
         self.set(**self.start)
         try:
@@ -68,6 +71,10 @@ class Driver:
         return values
 
     def close(self) -> None:
+        """Terminate (unless the instance failed fatally) and free; once only, however often called."""
+        if self.closed:
+            return
+        self.closed = True
         if not self.fatal:
             self.fmu.terminate()
         self.fmu.freeInstance()

@@ -2,20 +2,22 @@
 
 from __future__ import annotations
 
+import math
 import re
+import shutil
 import subprocess
 import sys
 import zipfile
 
 import numpy as np
 import pytest
-from fmpy import simulate_fmu
+from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 from fmu_driver import as_array
 
 import crane_model as cm
-from crane_model.signals import INPUTS, OUTPUT_NAMES, PARAMETERS
+from crane_model.signals import INPUTS, OUTPUT_NAMES, OUTPUTS, PARAMETERS
 
 HANGING = {"load_start": "hanging", "base_motion": "none"}
 
@@ -37,6 +39,46 @@ def test_model_description_is_valid_and_complete(fmu_path):
     assert len(md.initialUnknowns) == len(OUTPUT_NAMES)
 
 
+def test_display_units(fmu_path):
+    md = read_model_description(str(fmu_path))
+    shown = {u.name: {d.name: d.factor for d in u.displayUnits} for u in md.unitDefinitions}
+    degree = 180.0 / math.pi
+    assert shown["rad"] == {"deg": pytest.approx(degree, rel=1e-15)}
+    assert shown["rad/s"] == {"deg/s": pytest.approx(degree, rel=1e-15)}
+    assert shown["rad/s2"] == {"deg/s2": pytest.approx(degree, rel=1e-15)}
+    assert shown["N"] == {"kN": 1e-3} and shown["N.m"] == {"kN.m": 1e-3} and shown["J"] == {"MJ": 1e-6}
+    assert shown["m"] == {} and shown["kg"] == {}
+    by_name = {v.name: v for v in md.modelVariables}
+    expected = {"slew_angle": "deg", "initial_boom_angle": "deg", "base_roll": "deg", "slew_speed_cmd": "deg/s",
+                "base_pitch_ddot": "deg/s2", "hoist_rope_force": "kN", "base_torque_z": "kN.m",
+                "energy_total": "MJ", "load_z": None, "load_mass": None}
+    assert {name: by_name[name].displayUnit for name in expected} == expected
+    assert all(v.displayUnit in shown[v.unit] for v in md.modelVariables if v.displayUnit)
+    assert validate_fmu(str(fmu_path)) == []
+
+
+def test_outputs_declare_their_direct_dependencies(fmu_path):
+    md = read_model_description(str(fmu_path))
+    declared = {u.variable.name: sorted(v.name for v in u.dependencies) for u in md.outputs}
+    assert declared == {s.name: sorted(s.depends_on) for s in OUTPUTS}
+    assert declared["base_force_x"] == ["slew_speed_cmd"] and declared["load_az"] == []
+    assert all(v.causality == "input" for u in md.outputs for v in u.dependencies)
+
+
+def test_outputs_follow_the_inputs_they_depend_on_before_the_step(driver):
+    d = driver(**{**HANGING, "base_motion": "input"})
+    d.initialize()
+    for _ in range(30):
+        d.set(slew_speed_cmd=0.02, base_z_dot=0.1)
+        d.step(0.01)
+    before = d.read()
+    d.set(slew_speed_cmd=-0.3, hoist_speed_cmd=0.5, luff_speed_cmd=0.2, base_z=0.5, base_roll_ddot=1.0)
+    after = d.read()  # same communication point, no step
+    assert {n for n in before if after[n] != before[n]} == {s.name for s in OUTPUTS if s.depends_on}
+    d.set(slew_speed_cmd=0.02, hoist_speed_cmd=0.0, luff_speed_cmd=0.0, base_z=0.0, base_roll_ddot=0.0)
+    assert d.read() == before  # back to the inputs the outputs were computed with
+
+
 def test_bundled_core_has_a_build_unique_name(fmu_path):
     names = zipfile.ZipFile(fmu_path).namelist()
     package = zipfile.ZipFile(fmu_path).read("resources/crane_core_package.txt").decode().strip()
@@ -55,6 +97,37 @@ def test_hanging_load_at_rest_keeps_dynamic_coefficient_one(fmu_path):
     assert np.abs(res["dynamic_coefficient"] - 1.0).max() < 1e-4
 
 
+def test_default_experiment_is_the_section3_lift(fmu_path):
+    ex = read_model_description(str(fmu_path)).defaultExperiment
+    assert (float(ex.startTime), float(ex.stopTime), float(ex.stepSize)) == (
+        0.0, cm.SCENARIOS["paper_section3"].t_end, 0.01)
+    assert ex.tolerance is None  # fixed-step RK4: nothing a tolerance could set
+
+
+def test_fmpy_default_run_covers_the_whole_lift(fmu_path):
+    res = simulate_fmu(str(fmu_path), output=["load_z", "dynamic_coefficient"])  # every setting by default
+    assert res["time"][0] == 0.0 and res["time"][-1] == pytest.approx(40.0)
+    assert np.all(np.diff(res["time"]) > 0)
+    assert np.all(np.isfinite(res["load_z"]))
+
+
+def test_fmpy_run_from_a_later_start_time_advances(fmu_path):
+    res = simulate_fmu(str(fmu_path), start_time=5.0, stop_time=6.0, step_size=0.01, output_interval=0.01,
+                       start_values=HANGING, output=["load_z", "dynamic_coefficient"])
+    assert res["time"] == pytest.approx(5.0 + 0.01 * np.arange(101))
+    # a hanging load under a still base stays at rest, whenever it starts
+    assert np.abs(res["dynamic_coefficient"] - 1.0).max() < 1e-4
+    assert np.ptp(res["load_z"]) < 1e-6
+
+
+def test_fmu_started_later_equals_the_core_started_then(driver):
+    start = {**HANGING, "base_motion": "paper_eq38"}  # the base heave's phase depends on the start time
+    rows = _fmu_run(driver(**start), _lift, 0.01, 50, t0=5.0)
+    core = _core_run(start, _lift, 0.01, 50, t0=5.0)
+    assert rows == core
+    assert core[0]["base_heave"] != pytest.approx(_core_run(start, _lift, 0.01, 1)[0]["base_heave"], abs=1e-3)
+
+
 def test_input_table_hoists_the_load_two_metres(fmu_path):
     # hoist up at 0.5 m/s for 4 s; the kinematic drive's acceleration ramps at the start and the
     # stop are mirror images, so the hook ends 2 m higher once the rope's oscillation has settled
@@ -67,18 +140,18 @@ def test_input_table_hoists_the_load_two_metres(fmu_path):
     assert rise == pytest.approx(2.0, rel=0.02)
 
 
-def _core_run(start, schedule, h, n):
+def _core_run(start, schedule, h, n, t0=0.0):
     model = cm.compile_model(cm.load_spec(), start.get("discretization", "K1W1J1"))
     params = {k: v for k, v in start.items() if k != "discretization"}
-    sim = cm.Simulator(model, **params)
+    sim = cm.Simulator(model, start_time=t0, **params)
     rows = []
     for k in range(n):  # to t + h, as an FMI master steps (not to (k + 1) h)
         rows.append(sim.advance(sim.t + h, **schedule(k * h)))
     return rows
 
 
-def _fmu_run(d, schedule, h, n):
-    d.initialize()
+def _fmu_run(d, schedule, h, n, t0=0.0):
+    d.initialize(start_time=t0)
     rows = []
     for k in range(n):
         d.set(**schedule(k * h))
@@ -126,6 +199,28 @@ def test_state_round_trip_is_bit_identical(driver):
     assert first == again  # exact equality, every output of every step
 
 
+def test_state_saved_between_setting_inputs_and_stepping_keeps_those_inputs(driver):
+    d = driver(**{**HANGING, "hoist_drive": "kinematic"})
+    d.initialize()
+    d.step(0.01)
+    d.set(hoist_speed_cmd=0.5)  # set, not yet stepped with: the state must carry it
+    state = d.fmu.getFMUstate()
+    t_saved = d.t
+    first = []
+    for _ in range(20):
+        d.step(0.01)
+        first.append(d.read())
+    d.fmu.setFMUstate(state)
+    d.t = t_saved
+    again = []
+    for _ in range(20):
+        d.step(0.01)
+        again.append(d.read())
+    d.fmu.freeFMUstate(state)
+    assert again == first
+    assert first[-1]["load_z"] > first[0]["load_z"] + 0.005  # the hoist ran (the restored state has its command)
+
+
 def test_reset_returns_to_the_freshly_initialized_state(driver):
     start = {**HANGING, "base_motion": "paper_eq38", "discretization": "K0W1J1"}
     d = driver(**start)
@@ -135,17 +230,32 @@ def test_reset_returns_to_the_freshly_initialized_state(driver):
     assert _fmu_run(d, _lift, 0.01, 40) == fresh
 
 
-@pytest.mark.parametrize("name, value, expected", [
-    ("discretization", "K1X1J1", "discretization"),
-    ("load_mass", -5.0, "load_mass"),
-    ("spec_file", "/nonexistent/crane.toml", "crane.toml"),
+FMI2_ERROR, FMI2_FATAL = 3, 4
+
+
+@pytest.mark.parametrize("logging_on", [True, False])
+@pytest.mark.parametrize("name, value, expected", [  # the parameter, its value and what is allowed
+    ("discretization", "K9", ["`discretization`", "'K9'", "KxWyJz", "from 0 to 40"]),
+    ("load_mass", -5.0, ["`load_mass`", "-5.0", "from 1 to 1e+06 (kg)"]),
+    ("spec_file", "/nonexistent/crane.toml", ["`spec_file`", "'/nonexistent/crane.toml'", "readable TOML file"]),
 ])
-def test_bad_parameter_fails_initialization_with_a_message(driver, name, value, expected):
-    d = driver(**{name: value})
+def test_bad_parameter_fails_initialization_with_a_message(driver, capfd, logging_on, name, value, expected):
+    d = driver(logging_on=logging_on, **{name: value})
     with pytest.raises(FMICallException) as info:
         d.initialize()
-    assert info.value.status >= 3  # fmi2Error or fmi2Fatal, never a crash
-    assert any(expected in message for _, message in d.messages), d.messages
+    # pythonfmu 0.7 reports every exception raised in Python as fmi2Fatal: fmi2Error is out of reach
+    assert info.value.status == FMI2_FATAL
+    # with logging on the host's logger gets the reason; pythonfmu drops every message with logging
+    # off, so the reason also goes to standard error, which reaches the user either way
+    logged = [m for status, m in d.messages if status == FMI2_ERROR]
+    if logging_on:
+        assert len(logged) == 1 and all(part in logged[0] for part in expected), d.messages
+    else:
+        assert d.messages == []
+    stderr = capfd.readouterr().err
+    assert "crane: OffshoreCrane initialization failed" in stderr
+    assert all(part in stderr for part in expected), stderr
+    d.close()  # the host frees the failed instance (fmi2FreeInstance only, after fmi2Fatal)
     good = driver("after", **HANGING)  # the process survives and a new instance works
     good.initialize()
     good.step(0.01)
@@ -226,6 +336,52 @@ def test_libcosim_runs_two_instances_for_ten_seconds(fmu_path, tmp_path):
         core = _core_run({**HANGING, "base_motion": "paper_eq38", "discretization": start},
                          lambda t: {}, 0.01, 1000)[-1]
         assert values[name] == pytest.approx([core["load_z"], core["dynamic_coefficient"]], rel=1e-9)
+
+
+OSP_LATE_START = """<?xml version="1.0" encoding="utf-8"?>
+<OspSystemStructure xmlns="http://opensimulationplatform.com/MSMI/OSPSystemStructure" version="0.1">
+  <StartTime>5.0</StartTime>
+  <BaseStepSize>0.01</BaseStepSize>
+  <Algorithm>fixedStep</Algorithm>
+  <Simulators>
+    <Simulator name="crane" source="OffshoreCrane.fmu" stepSize="0.01">
+      <InitialValues>
+        <InitialValue variable="load_start"><String value="hanging"/></InitialValue>
+        <InitialValue variable="base_motion"><String value="paper_eq38"/></InitialValue>
+      </InitialValues>
+    </Simulator>
+  </Simulators>
+</OspSystemStructure>
+"""
+
+COSIM_LATE_START_SCRIPT = r"""
+import sys
+from libcosimpy.CosimExecution import CosimExecution
+from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+from libcosimpy.CosimObserver import CosimObserver
+
+log_output_level(CosimLogLevel.ERROR)
+ex = CosimExecution.from_osp_config_file(osp_path=sys.argv[1])
+observer = CosimObserver.create_last_value()
+ex.add_observer(observer)
+refs = {v.name.decode(): v.reference for v in ex.slave_variables(0)}
+assert ex.simulate_until(target_time=6_000_000_000), "simulate_until failed"
+status = ex.status()
+assert status.current_time == 6_000_000_000, status
+print(*observer.last_real_values(0, [refs["load_z"], refs["dynamic_coefficient"], refs["base_heave"]]))
+"""
+
+
+def test_libcosim_runs_from_a_start_time_of_five_seconds(fmu_path, tmp_path):
+    shutil.copy(fmu_path, tmp_path / "OffshoreCrane.fmu")
+    (tmp_path / "OspSystemStructure.xml").write_text(OSP_LATE_START)
+    script = tmp_path / "cosim.py"
+    script.write_text(COSIM_LATE_START_SCRIPT)
+    run = subprocess.run([sys.executable, str(script), str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr[-3000:]
+    values = [float(x) for x in run.stdout.split()]
+    core = _core_run({"load_start": "hanging", "base_motion": "paper_eq38"}, lambda t: {}, 0.01, 100, t0=5.0)[-1]
+    assert values == pytest.approx([core["load_z"], core["dynamic_coefficient"], core["base_heave"]], rel=1e-9)
 
 
 def test_requirements_install_and_import_in_a_clean_venv(fmu_path, tmp_path):
