@@ -1,7 +1,7 @@
 """The one table of inputs, outputs and parameters.
 
 The FMU, the ROS node, the CLI and the CSV/MCAP writers all take their names,
-units, ranges and descriptions from here (shared/interfaces.md).
+units, ranges and descriptions from here (docs/interfaces.md).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """MCAP logs in rosbag2's layout, written without rclpy (``crane-sim run`` and the node share it).
 
-Layout (shared/interfaces.md): profile ``ros2``, message encoding ``cdr``,
+Layout (docs/interfaces.md): profile ``ros2``, message encoding ``cdr``,
 schema encoding ``ros2msg``, schema name ``pkg/msg/Type``, schema text with
 every dependency in rosbag2's form (a line of 80 ``=``, then ``MSG:
 pkg/Type``), ``log_time`` = ``publish_time`` = simulation time in ns,
