@@ -21,7 +21,8 @@ class Signal:
     """One named input, output or parameter.
 
     ``kind`` is ``"real"``, ``"bool"`` or ``"string"``; ``minimum``/``maximum``
-    bound real values (inclusive); ``choices`` lists allowed strings.
+    bound real values (inclusive); ``choices`` lists allowed strings and
+    ``allowed`` describes a free-form string's values (``expected()`` prints it).
     ``depends_on`` (outputs only) names the inputs the output depends on
     directly: a new value changes it at once, before the state moves
     (``Simulator.set_inputs`` then ``Simulator.outputs``); the FMU declares
@@ -37,8 +38,11 @@ class Signal:
     maximum: float = math.inf
     choices: tuple[str, ...] = ()
     depends_on: tuple[str, ...] = ()
+    allowed: str = ""
 
     def expected(self) -> str:
+        if self.allowed:
+            return self.allowed
         if self.kind == "string":
             return "one of: " + ", ".join(self.choices) if self.choices else "a string"
         if self.kind == "bool":
@@ -108,9 +112,9 @@ OUTPUTS: tuple[Signal, ...] = (
 )
 
 PARAMETERS: tuple[Signal, ...] = (
-    Signal("discretization", "", "the paper's KxWyJz: sdes in pedestal, frame, boom; 0 = rigid", kind="string", default=DEFAULT_DISCRETIZATION),
+    Signal("discretization", "", "the paper's KxWyJz: sdes in pedestal, frame, boom; 0 = rigid", kind="string", default=DEFAULT_DISCRETIZATION, allowed="KxWyJz, x, y and z whole numbers from 0 to 40"),
     Signal("pedestal_model", "", "rfem, or equivalent (section 4, variable-length elements)", kind="string", default="rfem", choices=("rfem", "equivalent")),
-    Signal("spec_file", "", "a crane spec TOML; empty = the built-in reference crane", kind="string", default=""),
+    Signal("spec_file", "", "a crane spec TOML; empty = the built-in reference crane", kind="string", default="", allowed="a readable crane spec TOML file, or empty"),
     Signal("load_mass", "kg", "load and hook block", default=10000.0, minimum=1.0, maximum=1.0e6),
     Signal("initial_slew_angle", "rad", "slew angle at the start", default=0.0, minimum=-2 * math.pi, maximum=2 * math.pi),
     Signal("initial_boom_angle", "rad", "boom angle psi at the start", default=0.5236, minimum=-0.2, maximum=1.45),

@@ -55,3 +55,13 @@ def test_exactly_the_declared_outputs_follow_each_input_at_once(model, hoist_dri
         sim.set_state(state)
     assert not found, f"undeclared direct dependencies (output, input): {sorted(found)}"
     assert sim.outputs() == before
+
+
+def test_discretization_range_as_printed_is_the_parsers():
+    from crane_model.discretization import MAX_SDES
+    from crane_model.signals import BY_NAME
+
+    assert f"from 0 to {MAX_SDES}" in BY_NAME["discretization"].expected()
+    cm.parse_discretization(f"K{MAX_SDES}W0J0")
+    with pytest.raises(cm.InputError):
+        cm.parse_discretization(f"K{MAX_SDES + 1}W0J0")
