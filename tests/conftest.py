@@ -7,9 +7,8 @@ freshly random each time. Tests size themselves with ``fuzz_budget.examples(n)``
 
 from __future__ import annotations
 
-from hypothesis import HealthCheck, settings
-
 from fuzz_budget import LONG
+from hypothesis import HealthCheck, settings
 
 settings.register_profile("crane", deadline=None, derandomize=not LONG, print_blob=True,
                           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
