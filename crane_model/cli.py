@@ -190,6 +190,41 @@ def _summary(history: dict[str, np.ndarray], label: str, scenario: str, walls: d
 # --------------------------------------------------------------------------- commands
 
 
+class _Stop:
+    """SIGINT and SIGTERM only set a flag while a run goes on: the run stops between two slices,
+    and the log, the CSV and the plots of the part done are written in order (no traceback)."""
+
+    SIGNALS = ("SIGINT", "SIGTERM")
+
+    def __init__(self):
+        self.signal: str | None = None
+        self._old: dict[int, Any] = {}
+
+    def __enter__(self) -> _Stop:
+        import signal
+        import threading
+
+        if threading.current_thread() is threading.main_thread():  # signal handlers live there only
+            for name in self.SIGNALS:
+                number = getattr(signal, name)
+                self._old[number] = signal.signal(number, self._on_signal)
+        return self
+
+    def _on_signal(self, number: int, _frame: Any) -> None:
+        import signal
+
+        self.signal = signal.Signals(number).name
+
+    def __exit__(self, *exc: object) -> None:
+        import signal
+
+        for number, handler in self._old.items():
+            signal.signal(number, handler)
+
+    def __call__(self) -> bool:
+        return self.signal is not None
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     overrides = dict(args.set or [])
     fixed = sorted(set(overrides) & set(MODEL_PARAMETERS))
@@ -198,6 +233,18 @@ def cmd_run(args: argparse.Namespace) -> int:
         return _error(f"`{fixed[0]}`: fixed when the model is compiled, got --set {fixed[0]}=...; "
                       f"expected the option {option[fixed[0]]}")
     out_dir = Path(args.out)
+    with _Stop() as stop:
+        return _run(args, overrides, out_dir, stop)
+
+
+def _run(args: argparse.Namespace, overrides: dict[str, Any], out_dir: Path, stop: _Stop) -> int:
+    import importlib
+
+    # the log's writer lives with the ROS adapter but imports no rclpy
+    run_log = importlib.import_module("ros2_node.run_log")
+    log = None
+    history: dict[str, np.ndarray] | None = None
+    failure: str | None = None
     try:
         spec = load_spec(args.spec)
         model = compile_model(spec, args.discretization, pedestal_model=args.pedestal_model)
@@ -205,48 +252,78 @@ def cmd_run(args: argparse.Namespace) -> int:
             scenario_simulator(model, args.scenario)  # raises the core's InputError naming the scenarios
         scenario = SCENARIOS[args.scenario]
         total = scenario.t_end if args.t_end is None else args.t_end
+        run_log.plan_rows(0.0, total, args.output_step)  # a run too long to hold is refused before it starts
         print(f"{PROG}: {model.name} ({model.nq} coordinates), scenario {args.scenario}: model code "
               f"(compiled on a machine's first run, ~30 s, then loaded from numba's cache)", file=sys.stderr)
         walls = {"code": warm_up(model)}
         start = time.perf_counter()
         sim = scenario_simulator(model, args.scenario, **overrides)
         walls["statics"] = time.perf_counter() - start
+        if stop():
+            return _error(f"interrupted by {stop.signal} before the run started; nothing written")
+        log = _open_log(out_dir, spec, model, args, overrides, total, sim.t)
         progress = None if args.no_progress else Progress(total)
         start = time.perf_counter()
         try:
-            history = sim.run(total, output_step=args.output_step, schedule=list(scenario.schedule),
-                              progress=progress, record_state=True)
+            history, reached = run_log.run_in_slices(
+                sim, total, args.output_step, list(scenario.schedule), on_slice=log.write_rows,
+                progress=progress, stop=stop, record_state=True)
         finally:
             if progress is not None:
                 progress.finish()
         walls["integration"] = time.perf_counter() - start
+        if not reached:
+            failure = f"interrupted by {stop.signal} at t = {sim.t:.6g} s of {total:g} s"
     except StepError as err:
-        if err.history is not None and len(err.history["time"]) > 0:
-            try:
-                paths = _write_results(err.history, out_dir, model.name)
-                paths.append(_write_mcap(err.history, out_dir, spec, model, args, overrides))
-            except OSError as io_err:
-                print(f"{PROG}: could not write the partial results: {io_err}", file=sys.stderr)
-            else:
-                print(f"{PROG}: partial results up to t = {err.history['time'][-1]:.6g} s written to "
-                      f"{', '.join(str(p) for p in paths)}", file=sys.stderr)
-        return _error(str(err))
-    except CraneError as err:
-        return _error(str(err))
-
+        history, failure = err.history, str(err)
+    except (CraneError, OSError) as err:
+        if log is not None:  # e.g. a disk that filled up: the log says it is incomplete, if it still can
+            _finish_quietly(log, str(err))
+        if isinstance(err, CraneError):
+            return _error(str(err))
+        return _error(f"cannot write the results to {str(out_dir)!r}: {err.strerror or err}")
+    except BaseException:
+        if log is not None:  # a bug: the log says the run is incomplete, the traceback shows
+            _finish_quietly(log, "stopped by an unexpected error")
+        raise
+    if failure is not None:
+        return _partial(history, out_dir, model.name, log, failure)
     try:
         paths = _write_results(history, out_dir, model.name)
-        paths.append(_write_mcap(history, out_dir, spec, model, args, overrides))
+        paths.append(log.finish(True))
     except OSError as err:
-        return _error(f"cannot write the results to {str(out_dir)!r}: {err}")
+        return _error(f"cannot write the results to {str(out_dir)!r}: {err.strerror or err}")
     print(_summary(history, model.name, args.scenario, walls))
     print("  wrote: " + ", ".join(str(p) for p in paths))
     return 0
 
 
-def _write_mcap(history, out_dir: Path, spec, model, args: argparse.Namespace, overrides: dict) -> Path:
-    """``results.mcap`` with the ROS node's topics (the writer lives with the ROS adapter but
-    imports no rclpy)."""
+def _finish_quietly(log: Any, reason: str) -> None:
+    try:
+        log.finish(False, reason)
+    except OSError:
+        pass  # the error that got us here is the one to report
+
+
+def _partial(history: dict[str, np.ndarray] | None, out_dir: Path, label: str, log: Any, failure: str) -> int:
+    """A run that stopped early: its log says so, the CSV and plots of the part done are written."""
+    paths = []
+    try:
+        if log is not None:
+            paths.append(log.finish(False, failure))
+        if history is not None and len(history["time"]) > 0:
+            paths = _write_results(history, out_dir, label) + paths
+    except OSError as io_err:
+        print(f"{PROG}: could not write the partial results: {io_err.strerror or io_err}", file=sys.stderr)
+    else:
+        if history is not None and len(history["time"]) > 0:
+            print(f"{PROG}: partial results up to t = {history['time'][-1]:.6g} s written to "
+                  f"{', '.join(str(p) for p in paths)}", file=sys.stderr)
+    return _error(failure)
+
+
+def _open_log(out_dir: Path, spec, model, args: argparse.Namespace, overrides: dict, total: float, t0: float):
+    """``results.mcap``, opened before the run with what repeats it (``replay --resimulate``)."""
     import importlib
 
     from .spec import spec_to_dict
@@ -261,11 +338,12 @@ def _write_mcap(history, out_dir: Path, spec, model, args: argparse.Namespace, o
         "pedestal_model": model.pedestal_model,
         "parameters": {**scenario.params, **overrides},
         "schedule": schedule,
-        "t_end": float(history["time"][-1]),
+        "t_start": t0,
+        "planned_t_end": total,
         "output_step": args.output_step,
         "spec": spec_to_dict(spec),
     }
-    return mcap_log.write_history(out_dir / "results.mcap", history, metadata, schedule, model=model)
+    return mcap_log.RunLog(out_dir / "results.mcap", metadata, schedule, model=model)
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
@@ -312,25 +390,40 @@ def cmd_replay(args: argparse.Namespace) -> int:
     # replaying lives with the ROS adapter; --resimulate and --plot need no ROS
     import importlib
 
+    replay = importlib.import_module("ros2_node.replay")
+    log_error = importlib.import_module("ros2_node.log_reader").LogError
     try:
-        replay = importlib.import_module("ros2_node.replay")
         if args.republish:
             counts = replay.republish(args.file, args.rate, args.wait_for_subscribers,
                                       announce=lambda subs: print(replay.subscriber_summary(subs), flush=True))
             print(f"republished {sum(counts.values())} messages on {len(counts)} topics")
             return 0
         if args.plot:
-            paths = replay.plot(args.file, args.out)
+            rec = replay.read_recording(args.file)
+            if not rec.complete:
+                print(f"{PROG}: replay: {rec.status}", file=sys.stderr)
+            paths = replay.plot_recording(rec, args.out)
             print("wrote: " + ", ".join(str(p) for p in paths))
             return 0
-        deviations, ok = replay.resimulate(args.file, args.tolerance)
-    except (OSError, ValueError, KeyError, CraneError) as err:
+        result = replay.resimulate_log(args.file, args.tolerance)
+    except OSError as err:
+        where = err.filename if err.filename is not None else args.file
+        return _error(f"replay: {where}: {err.strerror or err}")
+    except (log_error, CraneError) as err:
         return _error(f"replay: {err}")
+    deviations = result.deviations
     width = max(len(name) for name in deviations)
-    print(f"largest deviation per output, re-simulated from {args.file} (tolerance {args.tolerance:g} relative):")
+    print(f"largest deviation per output, re-simulated from {args.file} over {result.rows} rows "
+          f"(tolerance {args.tolerance:g} relative):")
     for name, value in deviations.items():
         print(f"  {name:<{width}}  {value:.3g}")
-    if not ok:
+    if not result.recording.complete:
+        print(f"{PROG}: replay: {result.recording.status}", file=sys.stderr)
+        part = "matches" if result.within else "departs from"
+        print(f"{PROG}: replay: the part of the log present {part} the re-simulation, but the log is incomplete",
+              file=sys.stderr)
+        return 1
+    if not result.within:
         print(f"{PROG}: replay: the re-simulation departs from the log beyond the tolerance", file=sys.stderr)
         return 1
     print("within tolerance")

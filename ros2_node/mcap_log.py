@@ -26,6 +26,7 @@ from mcap.writer import Writer as McapWriter
 from mcap_ros2._dynamic import serialize_dynamic
 
 NODE = "crane_sim"
+LEVEL_OK, LEVEL_WARN, LEVEL_ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
 PRIMITIVES = {
     "bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16", "int32", "uint32",
     "int64", "uint64", "string", "wstring",
@@ -33,6 +34,10 @@ PRIMITIVES = {
 SEPARATOR = "=" * 80
 METADATA_NAME = "crane_sim"
 APPLIED_NAME = "crane_sim_applied"  # the node: the commands it applied, when, and its resets
+END_NAME = "crane_sim_end"  # crane-sim run: written last, says whether the run reached its t_end
+# Metadata records cannot be rewritten: the first one says `complete: false`, and only a log closed
+# in order ends with a record saying `complete: true` (crane-sim run: at its planned end; the node:
+# when it is stopped), so a killed process leaves a log that says it is incomplete.
 # rosbag2's offered_qos_profiles for a reliable, volatile keep-last(10) publisher (and /clock's best effort)
 QOS_RELIABLE = (
     "- history: 1\n  depth: 10\n  reliability: 1\n  durability: 2\n  deadline:\n    sec: 9223372036\n"
@@ -122,21 +127,27 @@ def encode(type_name: str, message: dict[str, Any]) -> bytes:
 
 
 class McapLog:
-    """One MCAP file: register schemas and channels on first use, write messages as dicts."""
+    """One MCAP file: register schemas and channels on first use, write messages as dicts.
 
-    def __init__(self, path: str | os.PathLike, metadata: dict[str, Any] | None = None):
+    ``flush()`` ends the chunk in progress and hands it to the operating system, so a process
+    killed later loses only what it wrote after its last flush (mcap's streaming reader, and
+    ``crane-sim replay``, read such a file up to there)."""
+
+    def __init__(self, path: str | os.PathLike, metadata: dict[str, Any] | None = None,
+                 chunk_size: int = 1024 * 1024):
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._file = open(self.path, "wb")  # noqa: SIM115 - closed in close()
-        self._writer = McapWriter(self._file, compression=CompressionType.ZSTD, use_chunking=True,
-                                  use_statistics=True, use_summary_offsets=True, index_types=IndexType.ALL)
+        self._writer = McapWriter(self._file, chunk_size=chunk_size, compression=CompressionType.ZSTD,
+                                  use_chunking=True, use_statistics=True, use_summary_offsets=True,
+                                  index_types=IndexType.ALL)
         self._writer.start(profile="ros2", library="offshore-crane-sim")
         self._schemas: dict[str, int] = {}
         self._channels: dict[str, int] = {}
         self._closed = False
         self.count = 0
         if metadata:
-            self._writer.add_metadata(METADATA_NAME, {k: json.dumps(v) for k, v in metadata.items()})
+            self.add_metadata(METADATA_NAME, metadata)
 
     def _channel(self, name: str, type_name: str, qos: str) -> int:
         channel = self._channels.get(name)
@@ -180,6 +191,11 @@ class McapLog:
         """A metadata record (values stored as JSON), e.g. what a run applied, written at its end."""
         self._writer.add_metadata(name, {k: json.dumps(v) for k, v in data.items()})
 
+    def flush(self) -> None:
+        """Write the chunk in progress to the file now (one chunk per call)."""
+        if not self._closed:
+            self._writer.flush()
+
     def close(self) -> None:
         if not self._closed:
             self._closed = True
@@ -193,16 +209,36 @@ class McapLog:
         self.close()
 
 
-def read_metadata(path: str | os.PathLike) -> dict[str, Any]:
-    """The run's parameters and commands stored in the log's metadata."""
-    from mcap.reader import make_reader
-
+def decode_metadata(records: Iterable[tuple[str, dict[str, str]]], where: str = "the log") -> dict[str, Any]:
+    """The run's parameters, commands and end from the log's metadata records, in the order written:
+    a later record's key replaces an earlier one's, and the node's ``applied_schedule`` segments
+    (one per flush) are joined.  A value that is not JSON raises ValueError naming the key."""
     found: dict[str, Any] = {}
-    with open(path, "rb") as f:
-        for record in make_reader(f).iter_metadata():
-            if record.name in (METADATA_NAME, APPLIED_NAME):
-                found.update({k: json.loads(v) for k, v in record.metadata.items()})
+    applied: list[Any] = []
+    for name, data in records:
+        if name not in (METADATA_NAME, APPLIED_NAME, END_NAME):
+            continue
+        for key, text in data.items():
+            try:
+                value = json.loads(text)
+            except ValueError:
+                raise ValueError(f"{where}: metadata `{name}.{key}` is not JSON, got {text[:60]!r}") from None
+            if key == "applied_schedule":
+                if not isinstance(value, list):
+                    raise ValueError(f"{where}: metadata `{name}.{key}` is not a list, got {text[:60]!r}")
+                applied.extend(value)
+            else:
+                found[key] = value
+    if applied:
+        found["applied_schedule"] = applied
     return found
+
+
+def read_metadata(path: str | os.PathLike) -> dict[str, Any]:
+    """The run's parameters and commands stored in the log's metadata (as far as the log is intact)."""
+    from .log_reader import read_log
+
+    return decode_metadata(read_log(path, keep=lambda _: False).metadata, str(path))
 
 
 def _point(p) -> dict[str, float]:
@@ -247,48 +283,94 @@ def diagnostics(t: float, model_name: str, level: int, message: str, values: dic
                         "values": [{"key": k, "value": v} for k, v in values.items()]}]}
 
 
-def write_history(path: str | os.PathLike, history: dict[str, Any], metadata: dict[str, Any],
-                  commands: Iterable[tuple[float, dict[str, float]]], model=None,
-                  marker_every: int = 10) -> Path:
-    """Log a finished run (``crane-sim run``) with the node's topics: ``/clock``, every output
-    on ``~/<output>``, ``~/load_position`` at every recorded row, every command on
-    ``~/<input>`` at the time it applied, and, given the ``model`` and a history with
-    ``"state"``, ``~/joint_states`` at every row, ``~/markers`` every ``marker_every`` rows
-    and ``/diagnostics`` at the start and the end.  ``metadata`` (parameters, spec, schedule)
-    is stored for ``crane-sim replay --resimulate``."""
-    from crane_model.signals import OUTPUT_NAMES
+class RunLog:
+    """The log of a run (``crane-sim run``), written as the run goes, with the node's topics:
+    ``/clock``, every output on ``~/<output>``, ``~/load_position`` at every recorded row, every
+    command on ``~/<input>`` at the time it applied, and, given the ``model`` and rows with
+    ``"state"``, ``~/joint_states`` at every row, ``~/markers`` every ``marker_every`` rows and
+    ``/diagnostics`` at the start and the end.  ``metadata`` (parameters, spec, schedule) is stored
+    first, with ``complete: false``; :meth:`finish` adds the end record (``complete``, ``t_end``).
 
-    times = history["time"]
-    states = history.get("state") if model is not None else None
-    sim = None
-    if states is not None:
-        from crane_model.simulate import SimState, Simulator
+    Each :meth:`write_rows` ends with a flush, so the file on disk holds every slice written so far
+    even if the process is killed before :meth:`finish`."""
 
-        sim = Simulator(model, **metadata.get("parameters", {}))
-        blank = sim.get_state()
-        names = list(model.coordinate_names)
-        stiffness = model.kernel.sde_stiffness
-    with McapLog(path, metadata) as log:
-        pending = sorted(commands, key=lambda c: c[0])
-        for row, t in enumerate(times):
-            t = float(t)
-            while pending and pending[0][0] <= t + 1e-12:
-                when, values = pending.pop(0)
-                log.write_float64(values.items(), max(when, float(times[0])))
+    def __init__(self, path: str | os.PathLike, metadata: dict[str, Any],
+                 commands: Iterable[tuple[float, dict[str, float]]], model=None, marker_every: int = 10):
+        self.log = McapLog(path, {**metadata, "complete": False})
+        self.path = Path(path)
+        self.pending = sorted(commands, key=lambda c: c[0])
+        self.model = model
+        self.marker_every = marker_every
+        self.rows = 0
+        self.t_first: float | None = None
+        self.t_last: float | None = None
+        self._sim = None
+        self._parameters = metadata.get("parameters", {})
+
+    def write_rows(self, history: dict[str, Any], first: int = 0) -> None:
+        """Write the rows ``first:`` of ``history`` (``time``, every output, optionally ``state``)."""
+        from crane_model.signals import OUTPUT_NAMES
+
+        log, model = self.log, self.model
+        states = history.get("state") if model is not None else None
+        if states is not None and self._sim is None:
+            from crane_model.simulate import Simulator
+
+            self._sim = Simulator(model, **self._parameters)  # only for the markers' geometry
+            self._blank = self._sim.get_state()
+        for row in range(first, len(history["time"])):
+            t = float(history["time"][row])
+            if self.t_first is None:
+                self.t_first = t
+            while self.pending and self.pending[0][0] <= t + 1e-12:
+                when, values = self.pending.pop(0)
+                log.write_float64(values.items(), max(when, self.t_first))
             log.write_clock(t)
             log.write_float64(((name, history[name][row]) for name in OUTPUT_NAMES), t)
             log.write_load_position(t, float(history["load_x"][row]), float(history["load_y"][row]),
                                     float(history["load_z"][row]))
-            if sim is not None:
-                y = states[row]
-                log.write(topic("joint_states"), "sensor_msgs/msg/JointState",
-                          joint_state(names, y, model.n_struct, stiffness, t), t)
-                if row % marker_every == 0:
-                    sim.set_state(SimState(t, y, blank.inputs, blank.base_in))
-                    log.write(topic("markers"), "visualization_msgs/msg/MarkerArray",
-                              marker_array(sim.geometry(), t), t)
-                if row in (0, len(times) - 1):
-                    log.write("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray",
-                              diagnostics(t, model.name, 0, "running" if row == 0 else "finished", {
-                                  "sim_time": f"{t:.6f}", "late_updates": "0", "dropped_commands": "0"}), t)
-    return Path(path)
+            if states is not None:
+                self._write_state(states[row], t)
+            self.rows += 1
+            self.t_last = t
+        log.flush()
+
+    def _write_state(self, y, t: float) -> None:
+        from crane_model.simulate import SimState
+
+        model, log = self.model, self.log
+        log.write(topic("joint_states"), "sensor_msgs/msg/JointState",
+                  joint_state(list(model.coordinate_names), y, model.n_struct, model.kernel.sde_stiffness, t), t)
+        if self.rows % self.marker_every == 0:
+            self._sim.set_state(SimState(t, y, self._blank.inputs, self._blank.base_in))
+            log.write(topic("markers"), "visualization_msgs/msg/MarkerArray", marker_array(self._sim.geometry(), t), t)
+        if self.rows == 0:
+            self._diagnostics(t, LEVEL_OK, "running")
+
+    def _diagnostics(self, t: float, level: int, message: str) -> None:
+        self.log.write("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray",
+                       diagnostics(t, self.model.name, level, message, {
+                           "sim_time": f"{t:.6f}", "late_updates": "0", "dropped_commands": "0"}), t)
+
+    def finish(self, complete: bool, stopped: str | None = None) -> Path:
+        """Close the log with its end record: ``complete`` (the run reached its planned end),
+        ``t_end`` (the last row's time), ``rows`` and, for a run that stopped early, ``stopped``
+        (why)."""
+        if self.model is not None and self._sim is not None and self.t_last is not None:
+            self._diagnostics(self.t_last, LEVEL_OK if complete else LEVEL_ERROR,
+                              "finished" if complete else f"stopped: {stopped}")
+        end: dict[str, Any] = {"complete": bool(complete), "t_end": self.t_last, "rows": self.rows}
+        if stopped:
+            end["stopped"] = stopped
+        self.log.add_metadata(END_NAME, end)
+        self.log.close()
+        return self.path
+
+
+def write_history(path: str | os.PathLike, history: dict[str, Any], metadata: dict[str, Any],
+                  commands: Iterable[tuple[float, dict[str, float]]], model=None,
+                  marker_every: int = 10) -> Path:
+    """Log a finished run at once (see :class:`RunLog`)."""
+    log = RunLog(path, metadata, commands, model=model, marker_every=marker_every)
+    log.write_rows(history)
+    return log.finish(True)

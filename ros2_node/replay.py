@@ -1,100 +1,223 @@
 """Replaying an MCAP log without ROS: re-simulate it from its commands, or plot it.
 
-``resimulate`` reads the run's parameters and spec from the log's metadata
-and its commands from the command topics, runs the core again and compares
-every recorded output with the recomputed one.  ``plot`` draws the recorded
-outputs over time.  ``republish`` publishes every recorded message again (needs rclpy).
+Every mode reads the log with :func:`ros2_node.log_reader.read_log`, so a log cut short (a killed
+run or node) is used as far as it is intact and the loss is stated (:attr:`Recording.status`);
+a file that is not a log of ``crane-sim run`` or of the node is refused with :class:`LogError`.
+``resimulate`` reads the run's parameters and spec from the log's metadata and its commands from
+the metadata or the command topics, runs the core again (in the slices ``crane-sim run`` used, so
+a run log is repeated bit for bit) and compares every recorded output with the recomputed one; an
+incomplete log is never called within tolerance.  ``plot`` draws the recorded outputs over time.
+``republish`` publishes every recorded message again (needs rclpy).
 """
 
 from __future__ import annotations
 
 import math
 import os
+import sys
 from collections import defaultdict
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from crane_model import compile_model
+from crane_model import InputError, compile_model
 from crane_model.signals import INPUT_NAMES, OUTPUT_NAMES
 from crane_model.simulate import Simulator
 from crane_model.spec import spec_from_dict
 
-from .mcap_log import NODE, read_metadata
+from .log_reader import FLOAT64, LogError, LogRead, read_log
+from .mcap_log import NODE, decode_metadata
+from .run_log import plan_rows, run_in_slices
 
 PREFIX = f"/{NODE}/"
+MAX_GAP = 60.0  # s of simulated time between two messages that republish waits through
+# the message types the node publishes (and a log of it or of crane-sim run holds): republish makes
+# only these, never a type named by a file
+KNOWN_TYPES = frozenset({FLOAT64, "rosgraph_msgs/msg/Clock", "geometry_msgs/msg/PointStamped",
+                         "sensor_msgs/msg/JointState", "visualization_msgs/msg/MarkerArray",
+                         "diagnostic_msgs/msg/DiagnosticArray"})
 
 
-def read_topics(path: str | os.PathLike) -> dict[str, list[tuple[float, Any]]]:
-    """Every message of the log by topic: ``[(simulation time in s, decoded message), ...]``."""
-    from mcap.reader import make_reader
-    from mcap_ros2.decoder import DecoderFactory
+@dataclass
+class Recording:
+    """A log as far as it could be read: its metadata, its outputs (whole rows only) and commands."""
 
-    topics: dict[str, list[tuple[float, Any]]] = defaultdict(list)
-    with open(path, "rb") as f:
-        for _, channel, message, decoded in make_reader(f, decoder_factories=[DecoderFactory()]) \
-                .iter_decoded_messages(log_time_order=True):
-            topics[channel.topic].append((message.log_time * 1e-9, decoded))
-    return dict(topics)
+    path: Path
+    raw: LogRead
+    metadata: dict[str, Any]
+    times: np.ndarray  # s, the rows at which every output was recorded
+    outputs: dict[str, np.ndarray]
+    commands: list[tuple[float, dict[str, float]]]  # from the command topics
+
+    @property
+    def complete(self) -> bool:
+        """The log was closed in order and, for a run, reached its planned end."""
+        planned = self.metadata.get("planned_t_end")
+        reached = not _is_number(planned) or (len(self.times) and self.times[-1] >= planned - 1e-9)
+        return self.raw.intact and self.metadata.get("complete", True) is True and bool(reached)
+
+    @property
+    def status(self) -> str:
+        """One sentence: how far the log goes and, for an incomplete one, what is missing and why."""
+        end = f"t = {self.times[-1]:.6g} s" if len(self.times) else "no whole row of outputs"
+        if self.complete:
+            return f"{self.path}: complete, {len(self.times)} rows up to {end}"
+        why = []
+        if not self.raw.intact:
+            why.append(f"{self.raw.damage}; read up to byte {self.raw.good_bytes} of {self.raw.size}")
+        stopped = self.metadata.get("stopped")
+        if isinstance(stopped, str):
+            why.append(f"the run stopped: {stopped}")
+        elif self.raw.intact:
+            why.append("the log was not closed by its writer")
+        planned = self.metadata.get("planned_t_end")
+        if _is_number(planned) and len(self.times):
+            lost = f" of a planned {planned:g} s ({max(0.0, planned - self.times[-1]):.6g} s lost)"
+        elif _is_number(planned):
+            lost = f"; {planned:g} s were planned"
+        else:
+            lost = ""
+        return f"{self.path}: incomplete, ends at {end}{lost}: {'; '.join(why)}"
 
 
-def recorded_outputs(topics: dict[str, list[tuple[float, Any]]]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    times = np.array([t for t, _ in topics[PREFIX + OUTPUT_NAMES[0]]])
-    values = {name: np.array([m.data for _, m in topics.get(PREFIX + name, [])]) for name in OUTPUT_NAMES}
-    return times, values
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
-def recorded_commands(topics: dict[str, list[tuple[float, Any]]]) -> list[tuple[float, dict[str, float]]]:
-    """The commands as a schedule: at each time, the inputs that were received then."""
-    changes: dict[float, dict[str, float]] = defaultdict(dict)
+def read_recording(path: str | os.PathLike, keep: Callable | None = None) -> Recording:
+    """Read a log of ``crane-sim run`` or of the node (see the module's docstring)."""
+    raw = read_log(path, keep)
+    meta = decode_metadata(raw.metadata, str(path))
+    for channel in raw.channels.values():
+        name = channel.topic.removeprefix(PREFIX)
+        if channel.topic.startswith(PREFIX) and name in (*OUTPUT_NAMES, *INPUT_NAMES) and \
+                (channel.message_encoding != "cdr" or raw.schema_name(channel) != FLOAT64):
+            raise LogError(f"{path}: topic {channel.topic} holds {channel.message_encoding or 'unencoded'} "
+                           f"messages of {raw.schema_name(channel)}; a log of crane-sim has CDR {FLOAT64} there")
+    series = {name: raw.floats.get(PREFIX + name) for name in OUTPUT_NAMES}
+    missing = [name for name, s in series.items() if s is None]
+    if len(missing) == len(OUTPUT_NAMES):
+        why = f" ({raw.damage})" if raw.damage else ""
+        raise LogError(f"{path}: no outputs of crane-sim in this log{why}; expected std_msgs/Float64 "
+                       f"messages on {PREFIX}<output>, e.g. {PREFIX}{OUTPUT_NAMES[0]}")
+    if missing:
+        raise LogError(f"{path}: the log has no messages on {', '.join(PREFIX + n for n in missing[:3])}"
+                       f"{' and others' if len(missing) > 3 else ''}; a log of crane-sim has every output")
+    rows = min(len(s[0]) for s in series.values())  # a log cut mid-row keeps only whole rows
+    times = np.frombuffer(series[OUTPUT_NAMES[0]][0], dtype=np.int64)[:rows] * 1e-9
+    outputs = {name: np.frombuffer(s[1], dtype=np.float64)[:rows].copy() for name, s in series.items()}
+    changes: dict[float, dict[str, float]] = {}
     for name in INPUT_NAMES:
-        for t, message in topics.get(PREFIX + name, []):
-            changes[round(t, 9)][name] = float(message.data)
-    return sorted(changes.items())
+        if PREFIX + name in raw.floats:
+            stamps, values = raw.floats[PREFIX + name]
+            for ns, value in zip(stamps, values, strict=True):
+                changes.setdefault(round(ns * 1e-9, 9), {})[name] = value
+    return Recording(Path(path), raw, meta, times, outputs, sorted(changes.items()))
+
+
+def _check_metadata(path: Path, meta: dict[str, Any]) -> list[str]:
+    """What in the metadata keeps the log from being re-simulated (every problem, with its key)."""
+    missing = [k for k in ("spec", "discretization", "pedestal_model", "parameters") if k not in meta]
+    if missing:
+        return [f"the log's metadata lacks {', '.join(missing)}; it cannot be re-simulated"]
+    problems = []
+    for key, kind, what in (("spec", dict, "a table"), ("parameters", dict, "a table"),
+                            ("discretization", str, "a string"), ("pedestal_model", str, "a string")):
+        if not isinstance(meta[key], kind):
+            problems.append(f"metadata `{key}`: not {what}, got {str(meta[key])[:60]!r}")
+    params = meta["parameters"]
+    if isinstance(params, dict):
+        for name, value in params.items():
+            if not isinstance(value, (int, float, str)):
+                problems.append(f"metadata `parameters.{name}`: not a number or a string, got {str(value)[:60]!r}")
+    schedule = meta.get("applied_schedule", [])
+    if not isinstance(schedule, list) or not all(
+            isinstance(c, list) and len(c) == 2 and _is_number(c[0]) and isinstance(c[1], dict)
+            and all(_is_number(v) for v in c[1].values()) for c in schedule):
+        problems.append("metadata `applied_schedule`: not a list of [time, {input: value}] with finite numbers")
+    return problems
+
+
+@dataclass
+class Resimulation:
+    deviations: dict[str, float]  # the largest deviation of each output (absolute, in its unit)
+    within: bool  # every deviation within the tolerance over the rows compared
+    rows: int  # rows compared
+    recording: Recording
+
+    @property
+    def ok(self) -> bool:
+        """Within the tolerance, and the log complete: an incomplete log is never "within tolerance"."""
+        return self.within and self.recording.complete
+
+
+def resimulate_log(path: str | os.PathLike, tolerance: float = 1e-6) -> Resimulation:
+    """Re-run the logged run (see the module's docstring); the work is bounded by the log's own
+    rows: a log whose times do not fit its output step is refused, not run."""
+    rec = read_recording(path)
+    meta = rec.metadata
+    problems = _check_metadata(rec.path, meta)
+    if problems:
+        raise LogError(f"{path}: " + "; ".join(problems))
+    if meta.get("resets"):
+        raise LogError(f"{path}: the node was reset {meta['resets']} time(s) during this log; "
+                       f"only a log without resets can be re-simulated")
+    step = meta.get("output_step")
+    if not meta.get("output_step"):
+        raise LogError(f"{path}: no fixed output step (a node run at real_time_factor 0); it cannot be re-simulated")
+    if not _is_number(step) or step <= 0:
+        raise LogError(f"{path}: metadata `output_step`: not a positive number, got {step!r}")
+    if len(rec.times) == 0:
+        raise LogError(f"{path}: not one whole row of outputs in the log; nothing to re-simulate")
+    schedule = [(t, v) for t, v in meta["applied_schedule"]] if "applied_schedule" in meta else rec.commands
+    model = compile_model(spec_from_dict(meta["spec"]), meta["discretization"], pedestal_model=meta["pedestal_model"])
+    sim = Simulator(model, **meta["parameters"])
+    t_first, t_last = float(rec.times[0]), float(rec.times[-1])
+    rows = len(rec.times)
+    if abs(t_first - sim.t) > 0.5 * step:
+        raise LogError(f"{path}: the log's first row is at t = {t_first:.6g} s; a re-simulation starts at "
+                       f"t = {sim.t:.6g} s")
+    span = plan_rows(sim.t, t_last, step)  # refuses a span beyond what any run holds
+    if span > 2 * rows + 10:  # the node's rows come every output step, give or take a late update
+        raise LogError(f"{path}: {rows} rows span {t_last - t_first:.6g} s, which at the output step of "
+                       f"{step:g} s is {span} rows: the log's times do not fit its output step")
+    history, _ = run_in_slices(sim, t_last, float(step), schedule)
+    n = min(rows, len(history["time"]))
+    deviations, within = {}, True
+    for name in OUTPUT_NAMES:
+        again = np.asarray(history[name][:n], dtype=float)
+        logged = rec.outputs[name][:n]
+        with np.errstate(invalid="ignore", over="ignore"):
+            deviation = float(np.max(np.abs(again - logged))) if n else math.inf
+            scale = max(1.0, float(np.max(np.abs(logged)))) if n else 1.0
+        deviation = deviation if not math.isnan(deviation) else math.inf  # a NaN in the log never matches
+        deviations[name] = deviation
+        within &= deviation <= tolerance * scale
+    within &= n >= rows - 1
+    return Resimulation(deviations, bool(within), n, rec)
 
 
 def resimulate(path: str | os.PathLike, tolerance: float = 1e-6) -> tuple[dict[str, float], bool]:
     """Re-run the logged run; the largest deviation of each output (absolute, in its unit) and
-    whether all stay within ``tolerance`` x max(1, the output's largest magnitude)."""
-    meta = read_metadata(path)
-    missing = [k for k in ("spec", "discretization", "pedestal_model", "parameters") if k not in meta]
-    if missing:
-        raise ValueError(f"{path}: the log's metadata lacks {', '.join(missing)}; it cannot be re-simulated")
-    if meta.get("resets"):
-        raise ValueError(f"{path}: the node was reset {meta['resets']} time(s) during this log; "
-                         f"only a log without resets can be re-simulated")
-    if not meta.get("output_step"):
-        raise ValueError(f"{path}: no fixed output step (a node run at real_time_factor 0); it cannot be re-simulated")
-    topics = read_topics(path)
-    times, recorded = recorded_outputs(topics)
-    schedule = [(t, v) for t, v in meta["applied_schedule"]] if "applied_schedule" in meta \
-        else recorded_commands(topics)
-    model = compile_model(spec_from_dict(meta["spec"]), meta["discretization"], pedestal_model=meta["pedestal_model"])
-    sim = Simulator(model, **meta["parameters"])
-    history = sim.run(float(times[-1]), output_step=float(meta["output_step"]), schedule=schedule)
-    deviations, ok = {}, True
-    complete = min(len(v) for v in recorded.values())  # a log stopped mid-row keeps only whole rows
-    n = min(complete, len(history["time"]))
-    for name in OUTPUT_NAMES:
-        again = np.asarray(history[name][:n], dtype=float)
-        logged = recorded[name][:n]
-        deviation = float(np.max(np.abs(again - logged))) if n else math.inf
-        deviations[name] = deviation
-        scale = max(1.0, float(np.max(np.abs(logged)))) if n else 1.0
-        ok &= deviation <= tolerance * scale
-    ok &= n >= len(times) - 1
-    return deviations, ok
+    whether all stay within ``tolerance`` x max(1, the output's largest magnitude) and the log is
+    complete."""
+    result = resimulate_log(path, tolerance)
+    return result.deviations, result.ok
 
 
 def plot(path: str | os.PathLike, out_dir: str | os.PathLike) -> list[Path]:
-    """PNG plots of the logged outputs (the plots of ``crane-sim run``)."""
+    """PNG plots of the logged outputs (the plots of ``crane-sim run``), as far as the log goes."""
+    return plot_recording(read_recording(path), out_dir)
+
+
+def plot_recording(rec: Recording, out_dir: str | os.PathLike) -> list[Path]:
     from crane_model.report import plot_history
 
-    times, recorded = recorded_outputs(read_topics(path))
-    history = {"time": times, **recorded}
-    return plot_history({Path(path).stem: history}, Path(out_dir))
+    history = {"time": rec.times, **rec.outputs}
+    return plot_history({rec.path.stem: history}, Path(out_dir))
 
 
 def subscriber_summary(subscribers: dict[str, int]) -> str:
@@ -128,23 +251,34 @@ def republish(path: str | os.PathLike, rate: float = 1.0, wait_for_subscribers: 
     import time
 
     import rclpy
-    from mcap.reader import make_reader
     from rclpy.qos import QoSProfile, ReliabilityPolicy
 
     if not (rate > 0 and math.isfinite(rate)):
-        raise ValueError(f"`rate`: not positive, got {rate!r}; expected a number > 0")
+        raise InputError(f"`rate`: not positive, got {rate!r}; expected a number > 0")
     if not (wait_for_subscribers >= 0 and math.isfinite(wait_for_subscribers)):
-        raise ValueError(f"`wait_for_subscribers`: not a duration, got {wait_for_subscribers!r}; "
+        raise InputError(f"`wait_for_subscribers`: not a duration, got {wait_for_subscribers!r}; "
                          f"expected a number of s >= 0")
-    with open(path, "rb") as f:
-        reader = make_reader(f)
-        summary = reader.get_summary()
-        records = [(channel.topic, message.log_time, message.data)
-                   for _, channel, message in reader.iter_messages(log_time_order=True)]
+    rec = read_recording(path, keep=lambda _: True)  # read (and refused) before ROS starts
+    if not rec.complete:
+        print(f"crane-sim: replay: {rec.status}", file=sys.stderr)
     types = {}
-    for channel in summary.channels.values():
-        pkg, _, name = summary.schemas[channel.schema_id].name.partition("/msg/")
-        types[channel.topic] = getattr(importlib.import_module(f"{pkg}.msg"), name)
+    for channel in rec.raw.channels.values():
+        name = rec.raw.schema_name(channel)
+        if name not in KNOWN_TYPES or channel.message_encoding != "cdr":
+            raise LogError(f"{path}: topic {channel.topic} holds {channel.message_encoding} messages of {name}; "
+                           f"republish knows the node's types: {', '.join(sorted(KNOWN_TYPES))}")
+        pkg, _, type_name = name.partition("/msg/")
+        types[channel.topic] = getattr(importlib.import_module(f"{pkg}.msg"), type_name)
+    topic_of = {cid: channel.topic for cid, channel in rec.raw.channels.items()}
+    records = sorted(((topic_of[cid], log_time, data) for cid, log_time, data in rec.raw.messages),
+                     key=lambda r: r[1])
+    step = rec.metadata.get("output_step")
+    longest = max(MAX_GAP, 2 * step) if _is_number(step) else MAX_GAP
+    gaps = np.diff([r[1] for r in records]) * 1e-9 if len(records) > 1 else np.zeros(0)
+    if len(gaps) and gaps.max() > longest:  # both writers log every row: a long silence is a crafted time
+        i = int(np.argmax(gaps))
+        raise LogError(f"{path}: {gaps[i]:.6g} s pass between two messages (at t = {records[i][1] * 1e-9:.6g} s); "
+                       f"a log of crane-sim has a message at least every {longest:g} s")
     rclpy.init()
     node = rclpy.create_node("crane_sim_replay")
     counts = {topic: 0 for topic in types}

@@ -1,0 +1,189 @@
+"""Reading an MCAP log as far as it is intact, with bounded work.
+
+A log cut short (a killed run or node: no summary, no footer, maybe half a
+chunk at the end) is read record by record with mcap's streaming reader up to
+the last whole record; what stopped the reading is kept in
+:attr:`LogRead.damage`.  A file that is no MCAP at all, or whose records claim
+absurd sizes, raises :class:`LogError` with a reason a user can act on.  Only
+public mcap API is used: chunks are taken whole (``emit_chunks``) and opened
+here, so a chunk claiming gigabytes is refused before anything is allocated.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import struct
+import zlib
+from array import array
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from mcap.exceptions import EndOfFile
+from mcap.records import Channel, Chunk, DataEnd, Footer, Message, Metadata, Schema
+from mcap.stream_reader import StreamReader
+
+MAGIC = b"\x89MCAP0\r\n"
+MAX_RECORD = 256 * 2**20  # bytes; our chunks are about 1 MiB, a metadata record (the spec) a few kB
+MAX_CHUNK = 256 * 2**20  # bytes of one chunk once decompressed
+MAX_DECOMPRESSED = 8 * 2**30  # bytes of all chunks together (a day of the node at 100 Hz is ~13 GiB)
+FLOAT64 = "std_msgs/msg/Float64"
+
+
+class LogError(ValueError):
+    """The file is not a log this tool can read; the message says why."""
+
+
+@dataclass
+class LogRead:
+    """What could be read of a log.
+
+    ``floats``: for every ``std_msgs/msg/Float64`` channel in CDR the log times (ns) and values;
+    ``messages``: ``(channel id, log time in ns, CDR bytes)`` of the channels ``keep`` selected;
+    ``intact``: read to the footer; ``damage``: why the reading stopped before it (None when intact).
+    """
+
+    path: Path
+    size: int
+    schemas: dict[int, Schema] = field(default_factory=dict)
+    channels: dict[int, Channel] = field(default_factory=dict)
+    metadata: list[tuple[str, dict[str, str]]] = field(default_factory=list)
+    floats: dict[str, tuple[array, array]] = field(default_factory=dict)
+    messages: list[tuple[int, int, bytes]] = field(default_factory=list)
+    intact: bool = False
+    damage: str | None = None
+    good_bytes: int = 0  # the file up to the end of the last whole record read
+
+    def schema_name(self, channel: Channel) -> str:
+        schema = self.schemas.get(channel.schema_id)
+        return schema.name if schema is not None else "(no schema)"
+
+
+def _decode_float64(data: bytes) -> float | None:
+    """The value of a CDR ``std_msgs/Float64`` (4 bytes of encapsulation header, then the double)."""
+    if len(data) < 12 or data[0] != 0:
+        return None
+    if data[1] == 1:  # CDR little endian
+        return struct.unpack_from("<d", data, 4)[0]
+    if data[1] == 0:  # CDR big endian
+        return struct.unpack_from(">d", data, 4)[0]
+    return None
+
+
+def _open_chunk(chunk: Chunk, budget: int) -> bytes:
+    """The chunk's records as bytes; at most ``min(MAX_CHUNK, budget)`` bytes are ever produced."""
+    size = chunk.uncompressed_size
+    if size > MAX_CHUNK:
+        raise LogError(f"a chunk claims {size} bytes once decompressed, more than the {MAX_CHUNK} this reader "
+                       f"accepts: the file is damaged or not a log of crane-sim")
+    if size > budget:
+        raise LogError(f"the chunks hold more than {MAX_DECOMPRESSED} bytes once decompressed; "
+                       f"a log that large is refused")
+    if chunk.compression == "zstd":
+        import zstandard
+
+        # a stream reader stops at `size + 1` bytes whatever the frame header claims
+        with zstandard.ZstdDecompressor().stream_reader(io.BytesIO(chunk.data)) as stream:
+            data = stream.read(size + 1)
+    elif chunk.compression == "lz4":
+        import lz4.frame
+
+        data = lz4.frame.LZ4FrameDecompressor().decompress(chunk.data, max_length=size + 1)
+    elif chunk.compression == "":
+        data = chunk.data
+    else:
+        raise LogError(f"a chunk is compressed with {chunk.compression!r}; expected zstd, lz4 or none")
+    if len(data) != size:
+        raise ValueError(f"a chunk decompresses to {len(data)} bytes, its record says {size}")
+    if chunk.uncompressed_crc and zlib.crc32(data) != chunk.uncompressed_crc:
+        raise ValueError("a chunk's CRC does not match its content")
+    return data
+
+
+def _chunk_records(data: bytes) -> list:
+    records = []
+    reader = StreamReader(io.BytesIO(data), skip_magic=True, record_size_limit=MAX_RECORD)
+    try:
+        for record in reader.records:
+            records.append(record)
+    except EndOfFile:
+        pass  # a chunk's records end with its data: no footer inside
+    return records
+
+
+def _describe(err: BaseException, good: int, size: int) -> str:
+    """Why the reading stopped at byte ``good`` of ``size``, in a user's words."""
+    if isinstance(err, EndOfFile) and good == size:
+        return "the file ends after a whole record, without MCAP's summary and footer: its writer did not close it"
+    if isinstance(err, (EndOfFile, struct.error)) or good == size:
+        return f"the file is cut short in the record at byte {good}"
+    return f"the record at byte {good} is damaged ({type(err).__name__}: {str(err)[:120]})"
+
+
+def read_log(path: str | os.PathLike, keep: Callable[[Channel], bool] | None = None) -> LogRead:
+    """Read ``path`` as far as it is intact (see the module's docstring); raise :class:`LogError`
+    for a file that is not an MCAP log at all."""
+    path = Path(path)
+    with open(path, "rb") as f:
+        size = os.fstat(f.fileno()).st_size
+        head = f.read(len(MAGIC))
+        if head != MAGIC:
+            what = "empty" if not head else "too short" if len(head) < len(MAGIC) else "not an MCAP file"
+            raise LogError(f"{path}: {what} (an MCAP file starts with the bytes 89 4D 43 41 50 30 0D 0A)")
+        f.seek(0)
+        log = LogRead(path, size)
+        budget = MAX_DECOMPRESSED
+        records = iter(StreamReader(f, emit_chunks=True, record_size_limit=MAX_RECORD).records)
+        while True:
+            try:
+                record = next(records)
+                if isinstance(record, Chunk):
+                    data = _open_chunk(record, budget)
+                    budget -= len(data)
+                    inner = _chunk_records(data)
+                else:
+                    inner = [record]
+            except StopIteration:
+                break
+            except LogError:
+                raise
+            except Exception as err:  # noqa: BLE001 - mcap, struct, zstd, lz4 and str decoding each raise
+                # their own kind on damaged bytes; whichever it is, the file is intact only up to here
+                if not log.intact:  # bytes after a whole footer do not matter
+                    log.damage = _describe(err, log.good_bytes, size)
+                break
+            log.good_bytes = f.tell()
+            for item in inner:
+                _take(log, item, keep)
+            if isinstance(record, Footer):
+                log.intact = True
+        if not log.intact and log.damage is None:
+            log.damage = "the file has no footer"
+    return log
+
+
+def _take(log: LogRead, record, keep: Callable[[Channel], bool] | None) -> None:
+    if isinstance(record, Schema):
+        log.schemas.setdefault(record.id, record)
+    elif isinstance(record, Channel):
+        log.channels.setdefault(record.id, record)
+    elif isinstance(record, Metadata):
+        log.metadata.append((record.name, dict(record.metadata)))
+    elif isinstance(record, Message):
+        channel = log.channels.get(record.channel_id)
+        if channel is None:
+            return  # a message before its channel: not readable, as in any MCAP reader
+        if channel.message_encoding == "cdr" and log.schema_name(channel) == FLOAT64:
+            value = _decode_float64(record.data)
+            if value is not None:
+                times, values = log.floats.setdefault(channel.topic, (array("q"), array("d")))
+                times.append(record.log_time)
+                values.append(value)
+        if keep is not None and keep(channel):
+            log.messages.append((record.channel_id, record.log_time, record.data))
+    elif isinstance(record, DataEnd):
+        pass
+
+
+__all__ = ["LogError", "LogRead", "read_log", "MAX_CHUNK", "MAX_RECORD"]
