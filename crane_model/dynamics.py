@@ -40,7 +40,8 @@ from .forces import contact_force, hoist_rope_stiffness, motor_torque, norm3, ro
 from .kinematics import axis_rotation, euler_frame, harmonic_motion, input_motion
 
 # --- per-run scalars (RunData.sim)
-S_LOAD_MASS, S_HOIST_L0, S_LUFF_L0, S_DECK_X, S_DECK_Y, S_DECK_Z, S_BASE_MODE, N_SIM = range(8)
+# S_HOOK_CLEARANCE: the hook's distance below the boom-head sheave as the upper hoist limit switch last saw it
+S_LOAD_MASS, S_HOIST_L0, S_LUFF_L0, S_DECK_X, S_DECK_Y, S_DECK_Z, S_BASE_MODE, S_HOOK_CLEARANCE, N_SIM = range(9)
 BASE_NONE, BASE_HARMONIC, BASE_INPUT = 0, 1, 2
 
 # --- per-step drive values (drv), set by the drive logic at each step's start

@@ -109,6 +109,8 @@ OUTPUTS: tuple[Signal, ...] = (
     Signal("energy_total", "J", "kinetic + potential (gravity, sdes, ropes, deck) energy of the crane and load"),
     Signal("base_heave", "m", "vertical position of the crane base (the pedestal foot), as a motion reference unit measures it"),
     Signal("base_heave_rate", "m/s", "vertical velocity of the crane base (the pedestal foot)"),
+    Signal("luff_limit", "1", "luffing end stop reached: -1 the lower, +1 the upper (the winch stops that way), 0 none"),
+    Signal("hoist_limit", "1", "hoist limit reached: -1 the lower (last wraps on the drum), +1 the upper (two-block clearance), 0 none"),
 )
 
 PARAMETERS: tuple[Signal, ...] = (

@@ -20,17 +20,37 @@ import numpy as np
 
 from . import dynamics as D
 from . import stepping as S
-from .errors import InputError, StepError
+from .discretization import parse_discretization
+from .errors import CraneError, InputError, StaticsError, StepError
 from .integrators import rk4_stability_limit
 from .kinematics import BASE_IN_SIZE, PAPER_EQ33, PAPER_EQ38, harmonics_array
 from .model import POINT_APEX, POINT_DRUM, POINT_HEAD, CraneModel
 from .signals import BY_NAME, INPUT_NAMES, INPUTS, OUTPUT_NAMES, PARAMETERS
+from .spec import load_spec
 from .statics import static_state
 
 MODEL_PARAMETERS = ("discretization", "pedestal_model", "spec_file")  # fixed by compile_model
 SIM_PARAMETERS = tuple(p.name for p in PARAMETERS if p.name not in MODEL_PARAMETERS)
 DEFAULTS = {p.name: p.default for p in PARAMETERS}
 STABILITY_MARGIN = 0.8  # internal_step = 0 picks this fraction of the stability limit
+# |t| <= MAX_TIME: a 115-day run; beyond it the RK4 step count and the time grid lose meaning (at
+# 1 ms steps 9.3e15 s overflowed the step counter and "advanced" without integrating anything)
+MAX_TIME = 1.0e7
+MIN_OUTPUT_STEP = 1.0e-6  # s: finer recording than this is no output step but a bug
+MAX_RECORD_BYTES = 2 * 1024**3  # a run() history larger than this is refused before it is allocated
+UNSTABLE_RATE = 1.0e-3  # 1/s: a static state whose linearisation grows faster than this is reported
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(value, (bool, np.bool_))
+
+
+def check_time(name: str, value: Any) -> float:
+    """A finite time within +-MAX_TIME (s), as float."""
+    if not _is_number(value) or not math.isfinite(float(value)) or abs(float(value)) > MAX_TIME:
+        raise InputError(f"`{name}`: not a usable time, got {value!r}; expected a finite number of seconds "
+                         f"from {-MAX_TIME:g} to {MAX_TIME:g}")
+    return float(value)
 
 
 def check_value(name: str, value: Any) -> Any:
@@ -40,7 +60,7 @@ def check_value(name: str, value: Any) -> Any:
         if not isinstance(value, str) or (sig.choices and value not in sig.choices):
             raise InputError(f"`{name}`: not allowed, got {value!r}; expected {sig.expected()}")
         return value
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+    if not _is_number(value):
         raise InputError(f"`{name}`: not a number, got {value!r}; expected {sig.expected()} ({sig.unit})")
     value = float(value)
     if not math.isfinite(value) or not sig.minimum <= value <= sig.maximum:
@@ -48,16 +68,42 @@ def check_value(name: str, value: Any) -> Any:
     return value
 
 
-def check_parameters(params: dict[str, Any]) -> dict[str, Any]:
-    """All simulation parameters (defaults filled in), validated."""
+def check_parameters(params: dict[str, Any], model: CraneModel | None = None) -> dict[str, Any]:
+    """All simulation parameters (defaults filled in), validated.
+
+    A model parameter (``MODEL_PARAMETERS``) is fixed when the model is compiled: with ``model``
+    given it is accepted when it names that model's value and refused otherwise, never ignored."""
     unknown = sorted(set(params) - set(SIM_PARAMETERS) - set(MODEL_PARAMETERS))
     if unknown:
         raise InputError(
             f"`{unknown[0]}`: unknown parameter, got {params[unknown[0]]!r}; "
             f"expected one of: {', '.join(SIM_PARAMETERS)}"
         )
+    if model is not None:
+        for name in MODEL_PARAMETERS:
+            if name in params:
+                _check_model_parameter(model, name, params[name])
     clean = {name: check_value(name, params.get(name, DEFAULTS[name])) for name in SIM_PARAMETERS}
     return clean
+
+
+def _check_model_parameter(model: CraneModel, name: str, value: Any) -> None:
+    if not isinstance(value, str):
+        raise InputError(f"`{name}`: not a string, got {value!r}; expected {BY_NAME[name].expected()}")
+    if name == "discretization":
+        same = parse_discretization(value).name == model.discretization.name
+        has = model.discretization.name
+    elif name == "pedestal_model":
+        same, has = value == model.pedestal_model, model.pedestal_model
+    else:
+        try:
+            same = load_spec(value or None) == model.spec
+        except (CraneError, OSError) as exc:
+            raise InputError(f"`spec_file`: no usable crane spec, got {value!r}: {exc}") from exc
+        has = "the spec it was compiled from"
+    if not same:
+        raise InputError(f"`{name}`: fixed when the model is compiled, got {value!r}; expected the model's "
+                         f"{has!r} (compile another model with compile_model for another value)")
 
 
 def check_inputs(inputs: dict[str, Any]) -> dict[str, float]:
@@ -78,6 +124,7 @@ class SimState:
     y: np.ndarray
     inputs: np.ndarray
     base_in: np.ndarray
+    hook_clearance: float = math.inf  # what the upper hoist limit switch last measured (m)
 
 
 class Simulator:
@@ -92,11 +139,9 @@ class Simulator:
 
     def __init__(self, model: CraneModel, *, inputs: dict[str, float] | None = None, start_time: float = 0.0,
                  **params: Any):
-        if isinstance(start_time, bool) or not isinstance(start_time, (int, float, np.floating, np.integer)) \
-                or not math.isfinite(start_time):
-            raise InputError(f"`start_time`: not a finite time, got {start_time!r}; expected a finite number (s)")
+        start_time = check_time("start_time", start_time)
         self.model = model
-        self.params = check_parameters(params)
+        self.params = check_parameters(params, model)
         p = self.params
         spec = model.spec
         self._inputs = np.zeros(len(INPUT_NAMES))
@@ -113,6 +158,7 @@ class Simulator:
         sim[D.S_BASE_MODE] = base_mode
         sim[D.S_DECK_Z] = spec.deck.height
         sim[D.S_HOIST_L0] = sim[D.S_LUFF_L0] = 1e9  # slack until statics sets them
+        sim[D.S_HOOK_CLEARANCE] = math.inf  # no limit switch has tripped before the first step
         self.run_data = D.RunData(
             sim=sim,
             base_harmonics=np.ascontiguousarray(base_harmonics, dtype=np.float64),
@@ -135,11 +181,22 @@ class Simulator:
         cfg[S.G_MAX_TORQUE_RATIO] = hoist.max_torque_ratio
         cfg[S.G_BRAKE_TORQUE] = hoist.brake_torque_ratio * nominal_torque
         cfg[S.G_I_PSI] = model.i_psi if model.structure == "crane" else -1
+        winch = spec.luffing_winch
+        cfg[S.G_PSI_MIN], cfg[S.G_PSI_MAX] = winch.minimum_boom_angle, winch.maximum_boom_angle
+        cfg[S.G_ROPE_MAX] = hoist.rope_length - hoist.minimum_wraps * 2 * math.pi * hoist.drum_radius
+        cfg[S.G_TWO_BLOCK] = hoist.two_block_clearance
         self.cfg = cfg
+        if model.structure == "crane" and not winch.minimum_boom_angle <= p["initial_boom_angle"] \
+                <= winch.maximum_boom_angle:
+            raise InputError(f"`initial_boom_angle`: beyond the luffing end stops, got {p['initial_boom_angle']!r}; "
+                             f"expected from {winch.minimum_boom_angle:g} to {winch.maximum_boom_angle:g} rad "
+                             f"(luffing_winch.minimum_boom_angle and maximum_boom_angle of the spec)")
         if inputs:
             self.set_inputs(**inputs)
         self._t = float(start_time)  # the static state is the one at the start time (base and deck phase)
         self._y = self._initial_state()
+        if model.structure == "crane":
+            self._check_hoist_limits()
         self.stable_step = self._stability_limit()
         requested = p["internal_step"]
         if requested == 0.0:
@@ -174,6 +231,27 @@ class Simulator:
             hanging_length=p["hanging_rope_length"], slew0=p["initial_slew_angle"],
         )
 
+    def _check_hoist_limits(self) -> None:
+        """The start lies within the hoist's limits; the limit switch takes its first reading."""
+        p, hoist = self.params, self.model.spec.hoist
+        D.evaluate(self.model.kernel, self.workspace, self.run_data, self._t, self._y, np.zeros(D.N_DRV),
+                   np.empty_like(self._y))
+        hook = self._y[self.model.i_load : self.model.i_load + 3]
+        clearance = float(np.linalg.norm(self.workspace.pt_pos[POINT_HEAD] - hook))
+        paid_out = self.run_data.sim[D.S_HOIST_L0]
+        if paid_out > self.cfg[S.G_ROPE_MAX]:
+            raise InputError(
+                f"`{'hanging_rope_length' if p['load_start'] == 'hanging' else 'load_start'}`: the start needs "
+                f"{paid_out:.4g} m of hoist rope paid out, got {p['load_start']} with "
+                f"{p['hanging_rope_length'] if p['load_start'] == 'hanging' else p['rope_slack']!r} m; expected at "
+                f"most {self.cfg[S.G_ROPE_MAX]:.4g} m (hoist.rope_length less hoist.minimum_wraps on the drum)")
+        if clearance <= hoist.two_block_clearance:
+            raise InputError(
+                f"`hanging_rope_length`: the hook would start within the two-block clearance, got "
+                f"{p['hanging_rope_length']!r}; expected more than hoist.two_block_clearance = "
+                f"{hoist.two_block_clearance:g} m below the boom-head sheave")
+        self.run_data.sim[D.S_HOOK_CLEARANCE] = clearance
+
     def linearize(self, eps: float = 1e-7) -> np.ndarray:
         """Jacobian d(y')/dy of the state equations at the current state, drives held."""
         y0 = self._y
@@ -194,7 +272,18 @@ class Simulator:
         return jac
 
     def _stability_limit(self) -> float:
-        return rk4_stability_limit(np.linalg.eigvals(self.linearize()))
+        """The largest stable RK4 step at the static state, which must itself be stable."""
+        eigenvalues = np.linalg.eigvals(self.linearize())
+        growth = float(np.max(eigenvalues.real))
+        if growth > UNSTABLE_RATE:
+            p = self.params
+            raise StaticsError(
+                f"static initial state ({self.model.name}): unstable, its linearisation grows at {growth:.3g} 1/s "
+                f"(doubling every {math.log(2) / growth:.3g} s); with load_mass = {p['load_mass']:g} kg and "
+                f"load_start = {p['load_start']} the structure would buckle or collapse instead of holding "
+                f"the load: expected a load the crane can carry"
+            )
+        return rk4_stability_limit(eigenvalues)
 
     # --- inputs
     def set_inputs(self, **inputs: float) -> None:
@@ -221,17 +310,30 @@ class Simulator:
         return self._y.copy()
 
     def get_state(self) -> SimState:
-        return SimState(self._t, self._y.copy(), self._inputs.copy(), self._base_in.copy())
+        return SimState(self._t, self._y.copy(), self._inputs.copy(), self._base_in.copy(),
+                        float(self.run_data.sim[D.S_HOOK_CLEARANCE]))
 
     def set_state(self, state: SimState) -> None:
-        if state.y.shape != self._y.shape:
-            raise InputError(
-                f"`state`: wrong size for {self.model.name}, got {state.y.shape[0]}; expected {self._y.shape[0]}"
-            )
-        self._t = state.t
-        self._y = state.y.copy()
-        self._inputs[:] = state.inputs
-        self._base_in[:] = state.base_in
+        """Restore a state of :meth:`get_state`: all of it, or (on InputError) nothing."""
+        if not isinstance(state, SimState):
+            raise InputError(f"`state`: not a SimState, got {type(state).__name__}; expected what get_state returns")
+        t = check_time("state.t", state.t)
+        y = _state_array("state.y", state.y, self._y.shape[0], self.model.name)
+        inputs = _state_array("state.inputs", state.inputs, self._inputs.shape[0], self.model.name)
+        base_in = _state_array("state.base_in", state.base_in, self._base_in.shape[0], self.model.name)
+        try:
+            check_inputs(dict(zip(INPUT_NAMES, inputs.tolist(), strict=True)))  # each within its range
+        except InputError as exc:
+            raise InputError(f"`state.inputs`: {exc}") from exc
+        clearance = state.hook_clearance
+        if not _is_number(clearance) or math.isnan(clearance) or clearance < 0:
+            raise InputError(f"`state.hook_clearance`: not a distance, got {clearance!r}; expected a number >= 0 "
+                             f"(m, or inf)")
+        self.run_data.sim[D.S_HOOK_CLEARANCE] = clearance
+        self._t = t
+        self._y = y
+        self._inputs[:] = inputs
+        self._base_in[:] = base_in
 
     def reset(self) -> None:
         """Back to the static initial state."""
@@ -246,6 +348,9 @@ class Simulator:
         out = np.empty(S.N_OUT)
         S.outputs(self.model.kernel, self.workspace, self.run_data, self._t, self._y, self._commands(),
                   self.cfg, self.internal_step, out)
+        if not np.all(np.isfinite(out)):
+            bad = [name for name, value in zip(OUTPUT_NAMES, out, strict=True) if not math.isfinite(value)]
+            raise StepError(self._t, f"{S.STATUS_TEXT[S.OUTPUT_NOT_FINITE]}: {', '.join(bad)}", self.get_state())
         values = dict(zip(OUTPUT_NAMES, out.tolist(), strict=True))
         values["load_on_deck"] = bool(values["load_on_deck"])
         return values
@@ -277,21 +382,24 @@ class Simulator:
         ``rollback=True`` the one this call started from (an FMI master's
         discarded step).
         """
-        if not (isinstance(t_end, (int, float)) and math.isfinite(t_end)) or t_end < self._t:
-            raise InputError(
-                f"`t_end`: not after the current time, got {t_end!r}; expected a finite time >= {self._t!r}"
-            )
+        t_end = self._check_t_end(t_end)
         self.set_inputs(**inputs)
-        if t_end > self._t:
-            n, h = self._steps(t_end)
-            t0, y0 = self._t, self._y  # _integrate replaces self._y, never writes into it
-            try:
+        t0, y0 = self._t, self._y  # _integrate replaces self._y, never writes into it
+        try:
+            if t_end > self._t:
+                n, h = self._steps(t_end)
                 self._integrate(n, h, 0, np.zeros((1, 1 + S.N_OUT)))
-            except StepError:
-                if rollback:
-                    self._t, self._y = t0, y0
-                raise
-        return self.outputs()
+            return self.outputs()
+        except StepError:
+            if rollback:
+                self._t, self._y = t0, y0
+            raise
+
+    def _check_t_end(self, t_end: Any) -> float:
+        t_end = check_time("t_end", t_end)
+        if t_end < self._t:
+            raise InputError(f"`t_end`: not after the current time, got {t_end!r}; expected a time >= {self._t!r}")
+        return t_end
 
     def _integrate(self, n: int, h: float, rec_every: int, rec: np.ndarray, rec_start: int = 0) -> int:
         self._load_base_inputs(self._t)
@@ -315,18 +423,31 @@ class Simulator:
         (times are rounded to the output grid).  On a :class:`StepError` the
         history so far is attached to the error as ``error.history``.
         """
-        if output_step <= 0 or not math.isfinite(output_step):
-            raise InputError(f"`output_step`: not positive, got {output_step!r}; expected a time > 0")
+        t_end = self._check_t_end(t_end)
+        if not _is_number(output_step) or not MIN_OUTPUT_STEP <= output_step <= MAX_TIME:
+            raise InputError(f"`output_step`: out of range, got {output_step!r}; expected a time from "
+                             f"{MIN_OUTPUT_STEP:g} to {MAX_TIME:g} s")
+        changes = _check_schedule(schedule)
+        if progress is not None and not callable(progress):
+            raise InputError(f"`progress`: not callable, got {progress!r}; expected a function of the time")
         per_row = max(1, math.ceil(output_step / self.internal_step * (1 - 1e-12)))
         h = output_step / per_row
         total_rows = max(0, round((t_end - self._t) / output_step))
         width = 1 + S.N_OUT + (len(self._y) if record_state else 0)
+        if (total_rows + 1) * width * 8 > MAX_RECORD_BYTES:
+            raise InputError(f"`output_step`: too fine for a run of {t_end - self._t:g} s, got {output_step!r}; "
+                             f"expected at most {MAX_RECORD_BYTES // (width * 8):d} rows of history (a larger "
+                             f"output step, or several shorter runs)")
         rec = np.full((total_rows + 1, width), np.nan)
+        try:
+            first = self.outputs()
+        except StepError as err:
+            err.history = _history(rec[:0])  # not even the first row is good
+            raise
         rec[0, 0] = self._t
-        rec[0, 1 : 1 + S.N_OUT] = list(self.outputs().values())
+        rec[0, 1 : 1 + S.N_OUT] = list(first.values())
         if record_state:
             rec[0, 1 + S.N_OUT :] = self._y
-        changes = sorted(schedule or [], key=lambda c: c[0])
         t_start = self._t
         row = 0
         chunk = max(1, round(1.0 / output_step))  # progress about every simulated second
@@ -363,6 +484,38 @@ def warm_up(model: CraneModel) -> float:
     sim = Simulator(model, load_start="hanging", base_motion="none", hoist_drive="kinematic")
     sim.advance(sim.t + sim.internal_step)  # the stepping kernel that run() uses too
     return time.perf_counter() - start
+
+
+def _state_array(name: str, value: Any, size: int, model_name: str) -> np.ndarray:
+    """A copy of ``value`` as ``size`` finite float64 values, or InputError."""
+    try:
+        array = np.array(value, dtype=np.float64)  # a copy: the caller's array never becomes the state
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"`{name}`: not numbers, got {type(value).__name__}; expected {size} finite "
+                         f"floats ({exc})") from exc
+    if array.shape != (size,):
+        raise InputError(f"`{name}`: wrong shape for {model_name}, got {array.shape}; expected ({size},)")
+    if not np.all(np.isfinite(array)):
+        raise InputError(f"`{name}`: not finite at index {int(np.argmin(np.isfinite(array)))}; expected {size} "
+                         f"finite values")
+    return array
+
+
+def _check_schedule(schedule: Any) -> list[tuple[float, dict[str, float]]]:
+    """``[(time, {input: value, ...}), ...]`` validated whole before the run starts."""
+    if schedule is None:
+        return []
+    if isinstance(schedule, (str, bytes, dict)) or not hasattr(schedule, "__iter__"):
+        raise InputError(f"`schedule`: not a list, got {type(schedule).__name__}; expected a list of "
+                         f"(time, {{input: value}}) pairs")
+    clean = []
+    for i, entry in enumerate(schedule):
+        if isinstance(entry, (str, bytes)) or not hasattr(entry, "__len__") or len(entry) != 2 \
+                or not isinstance(entry[1], dict):
+            raise InputError(f"`schedule[{i}]`: not a (time, inputs) pair, got {entry!r}; expected "
+                             f"(time in s, {{input name: value}})")
+        clean.append((check_time(f"schedule[{i}] time", entry[0]), check_inputs(entry[1])))
+    return sorted(clean, key=lambda c: c[0])
 
 
 def _history(rec: np.ndarray) -> dict[str, np.ndarray]:

@@ -27,6 +27,7 @@ import math
 import numbers
 import os
 import re
+import stat
 import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass, fields, is_dataclass
@@ -169,6 +170,9 @@ class HoistSpec:
     no_load_speed_ratio: float
     max_torque_ratio: float
     brake_torque_ratio: float
+    rope_length: float  # m, the whole hoist rope (paid out + on the drum)
+    minimum_wraps: float  # wraps that always stay on the drum: the lower hoist limit
+    two_block_clearance: float  # m: the upper hoist limit stops the hook this far below the boom-head sheave
 
 
 @dataclass(frozen=True)
@@ -185,6 +189,8 @@ class LuffingWinchSpec:
 
     acceleration_limit: float  # m/s^2
     speed_limit: float  # m/s
+    minimum_boom_angle: float  # rad: the lower luffing end stop
+    maximum_boom_angle: float  # rad: the upper luffing end stop
 
 
 @dataclass(frozen=True)
@@ -300,10 +306,29 @@ def _triangle(v: Vec3) -> bool:
 
 
 FINITE = Rule("number", None, "a finite number")
-POSITIVE = Rule("number", lambda v: v > 0, "a finite number > 0")
-NON_NEGATIVE = Rule("number", lambda v: v >= 0, "a finite number >= 0")
-DAMPING_TIME = Rule("number", lambda v: 0 <= v < 1, "a finite number >= 0 and < 1")
-POINT = Rule("vector", None, "a list of 3 finite numbers", item=FINITE)
+
+
+def positive(upper: float, unit: str) -> Rule:
+    """A number > 0 and <= ``upper``: the upper bound of what any crane of this class could have,
+    so that a typo (1e200) is refused here rather than overflowing in the model."""
+    return Rule("number", lambda v: 0 < v <= upper, f"a finite number > 0 and <= {upper:g}{unit and ' ' + unit}")
+
+
+def within(lower: float, upper: float, unit: str) -> Rule:
+    return Rule("number", lambda v: lower <= v <= upper,
+                f"a finite number from {lower:g} to {upper:g}{unit and ' ' + unit}")
+
+
+DAMPING_TIME = Rule("number", lambda v: 0 <= v < 1, "a finite number >= 0 and < 1 (s)")
+MAX_COORDINATE = 1000.0  # m: any point of the crane, the deck height
+POINT = Rule("vector", None, f"a list of 3 finite numbers from {-MAX_COORDINATE:g} to {MAX_COORDINATE:g} (m)",
+             item=within(-MAX_COORDINATE, MAX_COORDINATE, "m"))
+LENGTH = positive(1000.0, "m")  # heights, lengths of the structure
+MODULUS = positive(1.0e13, "Pa")  # beyond any material's (diamond: 1.2e12)
+BENDING = positive(1.0e15, "N m^2")
+MASS_PER_LENGTH = positive(1.0e6, "kg/m")
+GYRATION = positive(100.0, "m")
+MAX_ROWS = 10000  # harmonics or FEM rows
 WALL_EXPECTED = "a finite number > 0 and < outer_diameter/2"
 DOFS = ("x", "y", "z", "roll", "pitch", "yaw")
 TRANSLATIONS = ("x", "y", "z")
@@ -313,7 +338,7 @@ AMPLITUDE_EXPECTED = (
     f"a finite number with |amplitude| <= {MAX_TRANSLATION:g} m for x, y, z"
     f" and <= {MAX_ROTATION:g} rad for roll, pitch, yaw"
 )
-FEM_ROW_EXPECTED = "3 finite numbers > 0: [M_k (N m), dU_y (m), dU_z (m)]"
+FEM_ROW_EXPECTED = "3 finite numbers > 0: [M_k (N m) <= 1e+12, dU_y (m) <= 10, dU_z (m) <= 10]"
 
 HARMONIC_RULES: dict[str, Rule] = {
     "dof": Rule(
@@ -322,7 +347,7 @@ HARMONIC_RULES: dict[str, Rule] = {
     ),
     "amplitude": Rule("number", None, AMPLITUDE_EXPECTED),  # bound depends on dof
     "omega": Rule("number", lambda v: 0 <= v <= 100, "a finite number >= 0 and <= 100 (rad/s)"),
-    "phase": FINITE,
+    "phase": within(-1000.0, 1000.0, "rad"),
 }
 HARMONICS = Rule(
     "harmonics", None,
@@ -331,24 +356,24 @@ HARMONICS = Rule(
 
 #: section -> key -> Rule. Must hold exactly the sections and keys of the reference TOML.
 RULES: dict[str, dict[str, Rule]] = {
-    "environment": {"gravity": POSITIVE},
+    "environment": {"gravity": positive(100.0, "m/s^2")},
     "pedestal": {
-        "height": POSITIVE,
-        "outer_diameter": POSITIVE,
+        "height": LENGTH,
+        "outer_diameter": positive(100.0, "m"),
         "wall_thickness": Rule("number", lambda v: v > 0, WALL_EXPECTED),  # + a cross check
-        "youngs_modulus": POSITIVE,
-        "shear_modulus": POSITIVE,
-        "density": POSITIVE,
-        "flange_radius": POSITIVE,
+        "youngs_modulus": MODULUS,
+        "shear_modulus": MODULUS,
+        "density": positive(30000.0, "kg/m^3"),
+        "flange_radius": positive(100.0, "m"),
     },
     "king_frame": {
-        "mass": POSITIVE,
+        "mass": positive(1.0e8, "kg"),
         "center_of_mass": POINT,
         "inertia": Rule(
             "vector", _triangle,
-            "3 finite numbers > 0, each <= the sum of the other two",
+            "3 finite numbers > 0 and <= 1e+13 (kg m^2), each <= the sum of the other two",
             what="principal moments violate the triangle inequality",
-            item=POSITIVE,
+            item=positive(1.0e13, "kg m^2"),
         ),
         "boom_heel": POINT,
         "frame_foot": POINT,
@@ -356,47 +381,55 @@ RULES: dict[str, dict[str, Rule]] = {
         "luffing_drum": POINT,
     },
     "frame": {
-        "height": POSITIVE,
-        "bending_stiffness": POSITIVE,
-        "mass_per_length": POSITIVE,
-        "radius_of_gyration_transverse": POSITIVE,
-        "radius_of_gyration_polar": POSITIVE,
+        "height": LENGTH,
+        "bending_stiffness": BENDING,
+        "mass_per_length": MASS_PER_LENGTH,
+        "radius_of_gyration_transverse": GYRATION,
+        "radius_of_gyration_polar": GYRATION,
     },
     "boom": {
-        "length": POSITIVE,
-        "bending_stiffness_luffing": POSITIVE,
-        "bending_stiffness_slewing": POSITIVE,
-        "torsional_stiffness": POSITIVE,
-        "mass_per_length": POSITIVE,
-        "radius_of_gyration_transverse": POSITIVE,
-        "radius_of_gyration_polar": POSITIVE,
+        "length": LENGTH,
+        "bending_stiffness_luffing": BENDING,
+        "bending_stiffness_slewing": BENDING,
+        "torsional_stiffness": BENDING,
+        "mass_per_length": MASS_PER_LENGTH,
+        "radius_of_gyration_transverse": GYRATION,
+        "radius_of_gyration_polar": GYRATION,
     },
     "sde": {"damping_time": DAMPING_TIME},
     "hoist_rope": {
-        "youngs_modulus": POSITIVE,
-        "area": POSITIVE,
+        "youngs_modulus": MODULUS,
+        "area": positive(1.0, "m^2"),
         "reeving": Rule("integer", lambda v: 1 <= v <= 12, "an integer in 1..12"),
         "damping_time": DAMPING_TIME,
     },
-    "luffing_rope": {"stiffness": POSITIVE, "damping_time": DAMPING_TIME},
+    "luffing_rope": {"stiffness": positive(1.0e13, "N/m"), "damping_time": DAMPING_TIME},
     "hoist": {
-        "drum_radius": POSITIVE,
-        "drum_inertia": POSITIVE,
-        "acceleration_limit": POSITIVE,
-        "speed_limit": POSITIVE,
-        "rated_load": POSITIVE,
-        "torque_margin": POSITIVE,
-        "no_load_speed_ratio": Rule("number", lambda v: v > 1, "a finite number > 1"),
-        "max_torque_ratio": Rule("number", lambda v: v >= 1, "a finite number >= 1"),
-        "brake_torque_ratio": POSITIVE,
+        "drum_radius": positive(10.0, "m"),
+        "drum_inertia": positive(1.0e9, "kg m^2"),
+        "acceleration_limit": positive(100.0, "m/s^2"),
+        "speed_limit": positive(50.0, "m/s"),
+        "rated_load": positive(1.0e8, "kg"),
+        "torque_margin": positive(100.0, ""),
+        "no_load_speed_ratio": Rule("number", lambda v: 1 < v <= 100, "a finite number > 1 and <= 100"),
+        "max_torque_ratio": Rule("number", lambda v: 1 <= v <= 100, "a finite number from 1 to 100"),
+        "brake_torque_ratio": positive(100.0, ""),
+        "rope_length": positive(1.0e5, "m"),
+        "minimum_wraps": within(0.0, 1000.0, ""),
+        "two_block_clearance": within(0.0, 100.0, "m"),
     },
-    "slew": {"acceleration_limit": POSITIVE, "speed_limit": POSITIVE},
-    "luffing_winch": {"acceleration_limit": POSITIVE, "speed_limit": POSITIVE},
+    "slew": {"acceleration_limit": positive(100.0, "rad/s^2"), "speed_limit": positive(100.0, "rad/s")},
+    "luffing_winch": {
+        "acceleration_limit": positive(100.0, "m/s^2"),
+        "speed_limit": positive(50.0, "m/s"),
+        "minimum_boom_angle": within(-1.5, 1.5, "rad"),  # + a cross check: below the maximum
+        "maximum_boom_angle": within(-1.5, 1.5, "rad"),
+    },
     "deck": {
-        "height": FINITE,
-        "stiffness": POSITIVE,
-        "damping": NON_NEGATIVE,
-        "friction": NON_NEGATIVE,
+        "height": within(-MAX_COORDINATE, MAX_COORDINATE, "m"),
+        "stiffness": positive(1.0e13, "N/m"),
+        "damping": within(0.0, 1.0e12, "N s/m"),
+        "friction": within(0.0, 1.0e12, "N s/m"),
     },
     "base_motion": {"harmonics": HARMONICS},
     "deck_motion": {"harmonics": HARMONICS},
@@ -508,6 +541,10 @@ def _parse_harmonics(key: str, value: Any, rule: Rule,
         problems.append(problem(key, f"wrong type, {_type_name(value)} is not a list", value,
                                 rule.expected))
         return None
+    if len(value) > MAX_ROWS:
+        problems.append(problem(key, f"too many harmonics ({len(value)})", f"{len(value)} rows",
+                                f"{rule.expected}, at most {MAX_ROWS}"))
+        return None
     before = len(problems)
     out = []
     for i, item in enumerate(value):
@@ -541,7 +578,7 @@ def _fem_row_fault(row: Any) -> str | None:
             return f"wrong type, {_type_name(x)} is not a number"
     if not all(math.isfinite(x) for x in row):
         return "not finite"
-    if not all(x > 0 for x in row):
+    if not all(x > 0 for x in row) or row[0] > 1.0e12 or row[1] > 10.0 or row[2] > 10.0:
         return "out of range"
     return None
 
@@ -554,6 +591,10 @@ def _parse_fem_table(key: str, value: Any, rule: Rule,
                                 rule.expected))
         return None
     before = len(problems)
+    if len(value) > MAX_ROWS:
+        problems.append(problem(key, f"too many rows ({len(value)})", f"{len(value)} rows",
+                                f"{rule.expected}, at most {MAX_ROWS} rows"))
+        return None
     if len(value) < 2:
         problems.append(problem(key, f"too few rows ({len(value)})", value, rule.expected))
     rows: list[FemRow] = []
@@ -629,9 +670,29 @@ def _check_fem_flange(clean: dict[str, dict[str, Any]], problems: list[str]) -> 
                                     f"dU_z < pedestal.flange_radius = {radius!r}"))
 
 
+def _check_end_stops(clean: dict[str, dict[str, Any]], problems: list[str]) -> None:
+    winch = clean.get("luffing_winch", {})
+    if "minimum_boom_angle" in winch and "maximum_boom_angle" in winch \
+            and not winch["minimum_boom_angle"] < winch["maximum_boom_angle"]:
+        problems.append(problem("luffing_winch.minimum_boom_angle", "not below the upper end stop",
+                                winch["minimum_boom_angle"],
+                                f"< luffing_winch.maximum_boom_angle = {winch['maximum_boom_angle']!r}"))
+
+
+def _check_drum_holds_its_wraps(clean: dict[str, dict[str, Any]], problems: list[str]) -> None:
+    hoist = clean.get("hoist", {})
+    if {"rope_length", "minimum_wraps", "drum_radius"} <= set(hoist):
+        on_drum = hoist["minimum_wraps"] * 2 * math.pi * hoist["drum_radius"]
+        if not on_drum < hoist["rope_length"]:
+            problems.append(problem("hoist.minimum_wraps", "the wraps take the whole rope", hoist["minimum_wraps"],
+                                    f"minimum_wraps * 2 pi drum_radius < rope_length = {hoist['rope_length']!r} m"))
+
+
 CROSS_CHECKS: tuple[Callable[[dict[str, dict[str, Any]], list[str]], None], ...] = (
     _check_wall_thickness,
     _check_fem_flange,
+    _check_end_stops,
+    _check_drum_holds_its_wraps,
 )
 
 
@@ -660,6 +721,14 @@ def _merge(base: dict[str, Any], layer: Any, label: str, problems: list[str]) ->
 
 
 def _build(layers: list[tuple[str, Any]]) -> CraneSpec:
+    try:
+        return _build_unguarded(layers)
+    except RecursionError as e:  # a value nested hundreds deep: copying or printing it recursed
+        raise SpecError([problem(layers[-1][0] if layers else "<spec>", "nested too deep", "a recursion limit",
+                                 "a crane spec (tables and lists a few levels deep)")]) from e
+
+
+def _build_unguarded(layers: list[tuple[str, Any]]) -> CraneSpec:
     problems: list[str] = []
     data = copy.deepcopy(_default_data())
     for label, layer in layers:
@@ -684,9 +753,19 @@ def _build(layers: list[tuple[str, Any]]) -> CraneSpec:
     return CraneSpec(**{name: cls(**clean[name]) for name, cls in SECTION_TYPES.items()})
 
 
+MAX_SPEC_BYTES = 10 * 1024**2  # a crane spec is a few kB
+
+
 def _read_toml(path: str | os.PathLike) -> dict[str, Any]:
     name = os.fspath(path)
     try:
+        info = os.stat(name)
+        if not stat.S_ISREG(info.st_mode):  # a FIFO or a device would block or never end
+            raise SpecError([problem(str(name), "not a regular file", stat.filemode(info.st_mode),
+                                     "a readable TOML file")])
+        if info.st_size > MAX_SPEC_BYTES:
+            raise SpecError([problem(str(name), "too large for a crane spec", f"{info.st_size} bytes",
+                                     f"at most {MAX_SPEC_BYTES} bytes")])
         with open(name, "rb") as f:
             raw = f.read()
     except OSError as e:
@@ -695,6 +774,9 @@ def _read_toml(path: str | os.PathLike) -> dict[str, Any]:
                                  "a readable TOML file")]) from e
     try:
         return tomllib.loads(raw.decode("utf-8"))
+    except RecursionError as e:
+        raise SpecError([problem(str(name), "nested too deep", "a recursion limit",
+                                 "a crane spec (tables and lists a few levels deep)")]) from e
     except UnicodeDecodeError as e:
         raise SpecError([problem(str(name), "the spec file is not UTF-8 text", str(e),
                                  "a UTF-8 TOML file")]) from e

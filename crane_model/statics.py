@@ -19,7 +19,7 @@ import numpy as np
 
 from . import dynamics as D
 from . import model as M
-from .errors import StaticsError
+from .errors import InputError, StaticsError
 from .model import POINT_HEAD, CraneModel
 from .stepping import N_DRV
 
@@ -82,8 +82,14 @@ def static_state(model: CraneModel, W, run, t0: float, *, load_start: str, psi0:
     mL = run.sim[D.S_LOAD_MASS]
     n = k.par[1]
     ef = k.par[4]
-    y[il : il + 3] = head - np.array([0.0, 0.0, hanging_length]) if hanging \
-        else _on_deck_under(W, head, mL * g / k.par[M.P_DECK_STIFFNESS])
+    deck_under_head = _on_deck_under(W, head, mL * g / k.par[M.P_DECK_STIFFNESS])
+    if hanging and head[2] - hanging_length <= deck_under_head[2]:
+        raise InputError(
+            f"`hanging_rope_length`: the hook would hang in the supply-vessel deck, got {hanging_length!r}; "
+            f"expected less than {head[2] - deck_under_head[2]:.4g} m, the height of the boom head above the "
+            f"deck (or load_start = deck)"
+        )
+    y[il : il + 3] = head - np.array([0.0, 0.0, hanging_length]) if hanging else deck_under_head
     run.sim[D.S_HOIST_L0] = 1e9  # slack while the geometry is found
     run.sim[D.S_LUFF_L0] = 1e9
     _derivative(model, W, run, t0, y)

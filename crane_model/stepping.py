@@ -36,6 +36,7 @@ from .dynamics import (
     D_MOTOR_W0,
     N_DRV,
     S_HOIST_L0,
+    S_HOOK_CLEARANCE,
     S_LOAD_MASS,
     body_mass_geometry,
     com_motion,
@@ -58,13 +59,22 @@ from .signals import OUTPUT_NAMES
     G_MAX_TORQUE_RATIO,
     G_BRAKE_TORQUE,
     G_I_PSI,
+    G_PSI_MIN,  # luffing end stops (rad)
+    G_PSI_MAX,
+    G_ROPE_MAX,  # the longest rope the drum can pay out (m): the lower hoist limit
+    G_TWO_BLOCK,  # the hook's least distance below the boom-head sheave (m): the upper hoist limit
     N_CFG,
-) = range(13)
+) = range(17)
+
+LUFF_SLOWDOWN = 0.1  # rad before a luffing end stop where the winch slows down
+LUFF_CREEP = 0.05  # the fraction of the demand left at the end stop
 
 # --- step status
-OK, NOT_FINITE, BLOWN_UP, SINGULAR = 0, 1, 2, 3
+OK, NOT_FINITE, BLOWN_UP, SINGULAR, OUTPUT_NOT_FINITE = 0, 1, 2, 3, 4
 STATUS_TEXT = {
     NOT_FINITE: "the state became non-finite (NaN or inf)",
+    OUTPUT_NOT_FINITE: "an output became non-finite (NaN or inf) from a finite state: a value out of any "
+                       "physical range overflowed (see the spec's bounds)",
     BLOWN_UP: "the state blew up (an sde rotation beyond 0.5 rad or the load beyond 10 km)",
     SINGULAR: "the mass matrix lost positive definiteness",
 }
@@ -78,6 +88,7 @@ O_DRUM, O_DRUM_SPEED, O_ROPE_LEN = OUT["hoist_drum_angle"], OUT["hoist_drum_spee
 O_HEAD_X, O_TILT, O_FORCE_X = OUT["boom_head_x"], OUT["pedestal_top_tilt"], OUT["base_force_x"]
 O_TORQUE_X, O_ENERGY = OUT["base_torque_x"], OUT["energy_total"]
 O_HEAVE, O_HEAVE_RATE = OUT["base_heave"], OUT["base_heave_rate"]
+O_LUFF_LIMIT, O_HOIST_LIMIT = OUT["luff_limit"], OUT["hoist_limit"]
 
 
 @njit(cache=True, error_model="numpy", _nrt=False, inline="always")
@@ -89,25 +100,77 @@ def _limited(speed, demand, speed_limit, acc_limit, h):
 
 
 @njit(cache=True, error_model="numpy", _nrt=False, inline="always")
-def drive_step(K, y, cmds, cfg, h, drv):
+def luff_limit(y, cfg):
+    """-1 at or past the lower luffing end stop, +1 at or past the upper one, else 0."""
+    i_psi = int(cfg[G_I_PSI])
+    if i_psi < 0:
+        return 0.0
+    if y[i_psi] >= cfg[G_PSI_MAX]:
+        return 1.0
+    if y[i_psi] <= cfg[G_PSI_MIN]:
+        return -1.0
+    return 0.0
+
+
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+def hoist_limit(K, run, y, cfg):
+    """-1 with the rope paid out to its last wraps on the drum, +1 with the hook within the two-block
+    clearance of the boom-head sheave (as the limit switch last measured it), else 0."""
+    if cfg[G_I_PSI] < 0.0:
+        return 0.0
+    ns = K.sde_stiffness.shape[0]
+    if run.sim[S_HOOK_CLEARANCE] <= cfg[G_TWO_BLOCK]:
+        return 1.0
+    if run.sim[S_HOIST_L0] - y[ns + 3] * K.par[M.P_DRUM_RADIUS] >= cfg[G_ROPE_MAX]:
+        return -1.0
+    return 0.0
+
+
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+def drive_step(K, run, y, cmds, cfg, h, drv):
     """Drive values held over the coming step (eq. 31 and the hoist drive of section 2.3).
 
-    Returns True when the brake brings the drum to rest within this step.
+    A drive at one of its limits (luffing end stops, hoist upper and lower limits) gets no demand
+    beyond it: it decelerates within its acceleration limit (the hoist: brakes) and stays there,
+    while a demand back away from the limit is followed as usual.  Returns True when the brake
+    brings the drum to rest within this step.
     """
     ns = K.sde_stiffness.shape[0]
     nq = ns + 6
     qd = y[nq:]
     for i in range(N_DRV):
         drv[i] = 0.0
+    luff_demand = cmds[1]
+    luff_stop = luff_limit(y, cfg)
+    if luff_stop * luff_demand > 0.0:  # haul-in raises the boom: the stop blocks that way only
+        luff_demand = 0.0
+    elif luff_demand != 0.0 and cfg[G_I_PSI] >= 0.0:
+        # the slow-down zone before an end stop: the demand falls in proportion to the angle left, to
+        # LUFF_CREEP of itself, so the boom arrives slowly instead of overshooting (near vertical a
+        # metre of luffing rope turns the boom far, and an overshooting boom can go over backwards)
+        psi = y[int(cfg[G_I_PSI])]
+        left = cfg[G_PSI_MAX] - psi if luff_demand > 0.0 else psi - cfg[G_PSI_MIN]
+        luff_demand *= min(1.0, max(LUFF_CREEP, left / LUFF_SLOWDOWN))
+    hook_demand = cmds[2]
+    if hoist_limit(K, run, y, cfg) * hook_demand > 0.0:
+        hook_demand = 0.0
     drv[D_ACC_SLEW] = _limited(qd[ns + 4], cmds[0], cfg[G_SLEW_SPEED], cfg[G_SLEW_ACC], h)
-    drv[D_ACC_LUFF] = _limited(qd[ns + 5], cmds[1], cfg[G_LUFF_SPEED], cfg[G_LUFF_ACC], h)
+    drv[D_ACC_LUFF] = _limited(qd[ns + 5], luff_demand, cfg[G_LUFF_SPEED], cfg[G_LUFF_ACC], h)
     n = K.par[M.P_REEVING]
     r = K.par[M.P_DRUM_RADIUS]
     w = qd[ns + 3]
     if cfg[G_HOIST_TORQUE_MODE] <= 0.0:  # kinematic hoist: the drum follows the hook demand
-        drv[D_ACC_DRUM] = _limited(w, cmds[2] * n / r, cfg[G_HOOK_SPEED] * n / r, cfg[G_HOOK_ACC] * n / r, h)
+        # slowing down toward a limit so as to stop at it: v <= sqrt(2 a d) over the hook's room d
+        acc = cfg[G_HOOK_ACC]
+        if hook_demand > 0.0:
+            room = run.sim[S_HOOK_CLEARANCE] - cfg[G_TWO_BLOCK]
+            hook_demand = min(hook_demand, math.sqrt(2.0 * acc * max(room, 0.0)))
+        elif hook_demand < 0.0 and cfg[G_I_PSI] >= 0.0:
+            room = (cfg[G_ROPE_MAX] - run.sim[S_HOIST_L0] + y[ns + 3] * r) / n  # the hook moves 1/n of the rope
+            hook_demand = max(hook_demand, -math.sqrt(2.0 * acc * max(room, 0.0)))
+        drv[D_ACC_DRUM] = _limited(w, hook_demand * n / r, cfg[G_HOOK_SPEED] * n / r, acc * n / r, h)
         return False
-    demand = min(max(cmds[2], -cfg[G_HOOK_SPEED]), cfg[G_HOOK_SPEED])
+    demand = min(max(hook_demand, -cfg[G_HOOK_SPEED]), cfg[G_HOOK_SPEED])
     if demand == 0.0:  # holding brake applied
         if w == 0.0:
             return False
@@ -204,7 +267,7 @@ def _run_steps(K, W, run, t0, y, h, n_steps, cmds, cfg, rec_every, rec, rec_star
     for step in range(n_steps):
         t = t0 + step * h
         update_equivalent_pedestal(K, W, y)
-        stopping = drive_step(K, y, cmds, cfg, h, drv)
+        stopping = drive_step(K, run, y, cmds, cfg, h, drv)
         ok = rk4_step(K, W, run, t, y, h, drv, stage, tmp, ynew)
         if stopping:
             ynew[nq + ns + 3] = 0.0  # the brake holds the drum from here on
@@ -215,14 +278,31 @@ def _run_steps(K, W, run, t0, y, h, n_steps, cmds, cfg, rec_every, rec, rec_star
             return status, step, rows
         for i in range(n):
             y[i] = ynew[i]
+        # the upper hoist limit switch reads the geometry of the step's last stage (within one step of
+        # the new state); kept in the run data, it goes with the state so a restored run repeats exactly
+        run.sim[S_HOOK_CLEARANCE] = _hook_clearance(W, y, ns)
         if rec_every > 0 and (step + 1) % rec_every == 0:
-            outputs_into(K, W, run, t0 + (step + 1) * h, y, cmds, cfg, h, stage, drv_out, rec[rec_start + rows, 1:])
-            rec[rec_start + rows, 0] = t0 + (step + 1) * h
+            row = rec[rec_start + rows]
+            outputs_into(K, W, run, t0 + (step + 1) * h, y, cmds, cfg, h, stage, drv_out, row[1:])
+            for i in range(1, 1 + N_OUT):
+                if not math.isfinite(row[i]):
+                    for j in range(row.shape[0]):
+                        row[j] = math.nan  # the row is not part of the history
+                    return OUTPUT_NOT_FINITE, step + 1, rows
+            row[0] = t0 + (step + 1) * h
             if rec.shape[1] > 1 + N_OUT:  # the state too (Simulator.run(record_state=True))
                 for i in range(n):
                     rec[rec_start + rows, 1 + N_OUT + i] = y[i]
             rows += 1
     return OK, n_steps, rows
+
+
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+def _hook_clearance(W, y, ns):
+    dx = W.pt_pos[M.POINT_HEAD, 0] - y[ns]
+    dy = W.pt_pos[M.POINT_HEAD, 1] - y[ns + 1]
+    dz = W.pt_pos[M.POINT_HEAD, 2] - y[ns + 2]
+    return math.sqrt(dx * dx + dy * dy + dz * dz)
 
 
 @njit(cache=True, error_model="numpy")
@@ -237,7 +317,7 @@ def outputs_into(K, W, run, t, y, cmds, cfg, h, ydot, drv, out):
     ns = K.sde_stiffness.shape[0]
     nq = ns + 6
     update_equivalent_pedestal(K, W, y)
-    drive_step(K, y, cmds, cfg, h, drv)
+    drive_step(K, run, y, cmds, cfg, h, drv)
     evaluate(K, W, run, t, y, drv, ydot)
     qdd = W.qdd
     par = K.par
@@ -356,3 +436,5 @@ def outputs_into(K, W, run, t, y, cmds, cfg, h, ydot, drv, out):
     out[O_ENERGY] = kinetic + potential
     out[O_HEAVE] = f[0, 0, 2]  # the base frame's origin (the pedestal foot) and its velocity
     out[O_HEAVE_RATE] = f[0, 1, 2]
+    out[O_LUFF_LIMIT] = luff_limit(y, cfg)
+    out[O_HOIST_LIMIT] = hoist_limit(K, run, y, cfg)

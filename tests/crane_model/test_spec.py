@@ -138,7 +138,7 @@ def test_overrides_are_validated(tmp_path):
     with pytest.raises(SpecError) as info:
         load_spec(path, overrides={"luffing_rope": {"stifness": 1e11}, "boom": {"length": -1.0}})
     assert info.value.problems == [
-        "`boom.length`: out of range, got -1.0; expected a finite number > 0",
+        "`boom.length`: out of range, got -1.0; expected a finite number > 0 and <= 1000 m",
         ("`luffing_rope.stifness`: unknown key, got 'stifness'; "
          "expected one of: stiffness, damping_time"),
     ]
@@ -172,23 +172,23 @@ def test_section_that_is_not_a_table():
 
 def test_wrong_types():
     assert only_problem({"boom": {"length": "59"}}) == (
-        "`boom.length`: wrong type, str is not a number, got '59'; expected a finite number > 0"
+        "`boom.length`: wrong type, str is not a number, got '59'; expected a finite number > 0 and <= 1000 m"
     )
     assert only_problem({"environment": {"gravity": True}}) == (
         "`environment.gravity`: wrong type, bool is not a number, got True; "
-        "expected a finite number > 0"
+        "expected a finite number > 0 and <= 100 m/s^2"
     )
     assert only_problem({"king_frame": {"boom_heel": [2.5, 0.0]}}) == (
         "`king_frame.boom_heel`: wrong length, 2 elements instead of 3, got [2.5, 0.0]; "
-        "expected a list of 3 finite numbers"
+        "expected a list of 3 finite numbers from -1000 to 1000 (m)"
     )
     assert only_problem({"king_frame": {"boom_heel": 2.5}}) == (
         "`king_frame.boom_heel`: wrong type, float is not a list, got 2.5; "
-        "expected a list of 3 finite numbers"
+        "expected a list of 3 finite numbers from -1000 to 1000 (m)"
     )
     assert only_problem({"king_frame": {"hoist_drum": [-3.0, "0", 1.5]}}) == (
         "`king_frame.hoist_drum[1]`: wrong type, str is not a number, got '0'; "
-        "expected a finite number"
+        "expected a finite number from -1000 to 1000 m"
     )
     assert only_problem({"hoist_rope": {"reeving": 2.0}}) == (
         "`hoist_rope.reeving`: wrong type, float is not an integer, got 2.0; "
@@ -198,32 +198,32 @@ def test_wrong_types():
 
 def test_nan_and_inf(tmp_path):
     assert only_problem({"pedestal": {"height": math.nan}}) == (
-        "`pedestal.height`: not finite, got nan; expected a finite number > 0"
+        "`pedestal.height`: not finite, got nan; expected a finite number > 0 and <= 1000 m"
     )
     assert only_problem({"deck": {"height": -math.inf}}) == (
-        "`deck.height`: not finite, got -inf; expected a finite number"
+        "`deck.height`: not finite, got -inf; expected a finite number from -1000 to 1000 m"
     )
     path = tmp_path / "crane.toml"
     path.write_text("[king_frame]\ninertia = [1.2e6, nan, 1.0e6]\n", encoding="utf-8")
     with pytest.raises(SpecError) as info:
         load_spec(path)
     assert info.value.problems == [
-        "`king_frame.inertia[1]`: not finite, got nan; expected a finite number > 0"
+        "`king_frame.inertia[1]`: not finite, got nan; expected a finite number > 0 and <= 1e+13 kg m^2"
     ]
 
 
 def test_physical_ranges():
     assert only_problem({"king_frame": {"mass": -80000.0}}) == (
-        "`king_frame.mass`: out of range, got -80000.0; expected a finite number > 0"
+        "`king_frame.mass`: out of range, got -80000.0; expected a finite number > 0 and <= 1e+08 kg"
     )
     assert only_problem({"sde": {"damping_time": 1.0}}) == (
-        "`sde.damping_time`: out of range, got 1.0; expected a finite number >= 0 and < 1"
+        "`sde.damping_time`: out of range, got 1.0; expected a finite number >= 0 and < 1 (s)"
     )
     assert only_problem({"hoist": {"no_load_speed_ratio": 1.0}}) == (
-        "`hoist.no_load_speed_ratio`: out of range, got 1.0; expected a finite number > 1"
+        "`hoist.no_load_speed_ratio`: out of range, got 1.0; expected a finite number > 1 and <= 100"
     )
     assert only_problem({"deck": {"damping": -1.0}}) == (
-        "`deck.damping`: out of range, got -1.0; expected a finite number >= 0"
+        "`deck.damping`: out of range, got -1.0; expected a finite number from 0 to 1e+12 N s/m"
     )
     assert only_problem({"pedestal": {"wall_thickness": 1.8}}) == (
         "`pedestal.wall_thickness`: out of range, got 1.8; "
@@ -269,7 +269,7 @@ def test_bad_harmonics():
     assert problems == [
         ("`base_motion.harmonics[0].freq`: unknown key, got 'freq'; "
          "expected one of: dof, amplitude, omega, phase"),
-        "`base_motion.harmonics[0].phase`: missing key, got nothing; expected a finite number",
+        "`base_motion.harmonics[0].phase`: missing key, got nothing; expected a finite number from -1000 to 1000 rad",
         ("`base_motion.harmonics[1]`: wrong type, int is not a table, got 7; "
          "expected a table with keys: dof, amplitude, omega, phase"),
     ]
@@ -288,7 +288,7 @@ def test_fem_table_ordering():
     )
 
 
-FEM_ROW = "3 finite numbers > 0: [M_k (N m), dU_y (m), dU_z (m)]"
+FEM_ROW = "3 finite numbers > 0: [M_k (N m) <= 1e+12, dU_y (m) <= 10, dU_z (m) <= 10]"
 
 
 def test_fem_table_rows():
@@ -318,10 +318,10 @@ def test_inertia_triangle_inequality():
     assert only_problem({"king_frame": {"inertia": [1.0e6, 1.0e6, 3.0e6]}}) == (
         "`king_frame.inertia`: principal moments violate the triangle inequality, "
         "got [1000000.0, 1000000.0, 3000000.0]; "
-        "expected 3 finite numbers > 0, each <= the sum of the other two"
+        "expected 3 finite numbers > 0 and <= 1e+13 (kg m^2), each <= the sum of the other two"
     )
     assert only_problem({"king_frame": {"inertia": [1.0e6, 0.0, 1.0e6]}}) == (
-        "`king_frame.inertia[1]`: out of range, got 0.0; expected a finite number > 0"
+        "`king_frame.inertia[1]`: out of range, got 0.0; expected a finite number > 0 and <= 1e+13 kg m^2"
     )
     # A flat body (equality) is allowed.
     assert spec_from_dict({"king_frame": {"inertia": [1.0, 2.0, 3.0]}}).king_frame.inertia == (
@@ -362,7 +362,7 @@ def test_unreadable_file(tmp_path):
     with pytest.raises(SpecError) as info:
         load_spec(tmp_path)  # a directory
     assert len(info.value.problems) == 1
-    assert info.value.problems[0].startswith(f"`{tmp_path}`: cannot read the spec file, got ")
+    assert info.value.problems[0].startswith(f"`{tmp_path}`: not a regular file, got ")
 
 
 def test_bad_toml_syntax(tmp_path):
