@@ -263,15 +263,23 @@ def _run(args: argparse.Namespace, overrides: dict[str, Any], out_dir: Path, sto
             return _error(f"interrupted by {stop.signal} before the run started; nothing written")
         log = _open_log(out_dir, spec, model, args, overrides, total, sim.t)
         progress = None if args.no_progress else Progress(total)
+        writing = [0.0]
+
+        def write_slice(rows: dict[str, np.ndarray], first: int) -> None:
+            # the log is written between slices: its time is kept out of the real-time factor
+            begin = time.perf_counter()
+            log.write_rows(rows, first)
+            writing[0] += time.perf_counter() - begin
+
         start = time.perf_counter()
         try:
             history, reached = run_log.run_in_slices(
-                sim, total, args.output_step, list(scenario.schedule), on_slice=log.write_rows,
+                sim, total, args.output_step, list(scenario.schedule), on_slice=write_slice,
                 progress=progress, stop=stop, record_state=True)
         finally:
             if progress is not None:
                 progress.finish()
-        walls["integration"] = time.perf_counter() - start
+        walls["integration"] = time.perf_counter() - start - writing[0]
         if not reached:
             failure = f"interrupted by {stop.signal} at t = {sim.t:.6g} s of {total:g} s"
     except StepError as err:

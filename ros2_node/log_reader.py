@@ -177,7 +177,7 @@ def _take(log: LogRead, record, keep: Callable[[Channel], bool] | None) -> None:
         if channel.message_encoding == "cdr" and log.schema_name(channel) == FLOAT64:
             value = _decode_float64(record.data)
             if value is not None:
-                times, values = log.floats.setdefault(channel.topic, (array("q"), array("d")))
+                times, values = log.floats.setdefault(channel.topic, (array("Q"), array("d")))  # log_time: uint64
                 times.append(record.log_time)
                 values.append(value)
         if keep is not None and keep(channel):

@@ -25,6 +25,8 @@ from mcap.writer import CompressionType, IndexType
 from mcap.writer import Writer as McapWriter
 from mcap_ros2._dynamic import serialize_dynamic
 
+from .log_reader import LogError
+
 NODE = "crane_sim"
 LEVEL_OK, LEVEL_WARN, LEVEL_ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
 PRIMITIVES = {
@@ -212,7 +214,7 @@ class McapLog:
 def decode_metadata(records: Iterable[tuple[str, dict[str, str]]], where: str = "the log") -> dict[str, Any]:
     """The run's parameters, commands and end from the log's metadata records, in the order written:
     a later record's key replaces an earlier one's, and the node's ``applied_schedule`` segments
-    (one per flush) are joined.  A value that is not JSON raises ValueError naming the key."""
+    (one per flush) are joined.  A value that is not JSON raises LogError naming the key."""
     found: dict[str, Any] = {}
     applied: list[Any] = []
     for name, data in records:
@@ -222,10 +224,10 @@ def decode_metadata(records: Iterable[tuple[str, dict[str, str]]], where: str = 
             try:
                 value = json.loads(text)
             except ValueError:
-                raise ValueError(f"{where}: metadata `{name}.{key}` is not JSON, got {text[:60]!r}") from None
+                raise LogError(f"{where}: metadata `{name}.{key}` is not JSON, got {text[:60]!r}") from None
             if key == "applied_schedule":
                 if not isinstance(value, list):
-                    raise ValueError(f"{where}: metadata `{name}.{key}` is not a list, got {text[:60]!r}")
+                    raise LogError(f"{where}: metadata `{name}.{key}` is not a list, got {text[:60]!r}")
                 applied.extend(value)
             else:
                 found[key] = value

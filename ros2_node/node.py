@@ -21,6 +21,7 @@ import math
 import signal
 import sys
 import time
+from collections import deque
 from typing import Any
 
 import rclpy
@@ -78,6 +79,42 @@ STRING_CONSTRAINTS = {
 }
 LEVEL_OK, LEVEL_WARN, LEVEL_ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
 WARN_EVERY = 2.0  # s of wall time between repeated warnings of one kind
+FLUSH_EVERY = 2.0  # s of wall time between two flushes of the log (what a kill can lose; each flush
+# is a chunk whose index the MCAP writer keeps for the summary, ~4 kB: 2 s is ~7 MiB an hour)
+LATE_WINDOW = 10.0  # s of wall time over which late updates count for /diagnostics
+LATE_SHARE = 0.05  # the share of late updates in that window beyond which the node cannot keep up
+
+
+class LateUpdates:
+    """Updates that took longer than the update period: the total, and those of the last
+    ``window`` s of wall time, which alone decide whether the node keeps up now (one slow
+    update at start does not leave /diagnostics at WARN for the rest of the run)."""
+
+    def __init__(self, window: float = LATE_WINDOW, share: float = LATE_SHARE):
+        self.window, self.share = window, share
+        self.total = 0
+        self._recent: deque[tuple[float, bool]] = deque()  # (wall time, late) of the window's updates
+
+    def add(self, now: float, late: bool) -> None:
+        self.total += late
+        self._recent.append((now, late))
+        self._forget(now)
+
+    def _forget(self, now: float) -> None:
+        while self._recent and self._recent[0][0] < now - self.window:
+            self._recent.popleft()
+
+    def recent(self, now: float) -> int:
+        self._forget(now)
+        return sum(late for _, late in self._recent)
+
+    def updates(self, now: float) -> int:
+        self._forget(now)
+        return len(self._recent)
+
+    def behind(self, now: float) -> bool:
+        late = self.recent(now)
+        return late > 0 and late > self.share * len(self._recent)
 
 
 def _time_msg(t: float) -> Time:
@@ -180,10 +217,14 @@ class CraneSimNode(Node):
         self._warned: dict[str, float] = {}
         self.paused = False
         self.failure: str | None = None
-        self.behind = 0
+        self.late = LateUpdates()
         self.updates = 0
         self.applied: dict[str, float] = {}
+        # what the core was given and when, for replay --resimulate: only the part since the last
+        # flush is in memory, the rest is in the log (an hour of commands changing at 100 Hz is
+        # 360 000 entries); without a log nothing is kept
         self.schedule: list[tuple[float, dict[str, float]]] = []
+        self._last_flush = time.monotonic()
         self.resets = 0
         self.log: McapLog | None = None
         if self.values["mcap_path"]:
@@ -219,6 +260,13 @@ class CraneSimNode(Node):
                 values[sig.name] = self._declare(sig)
             except cm.CraneError as err:
                 problems.append(str(err))
+        # rclpy ignores a -p or params-file value for a parameter nobody declares: a typo would go
+        # unnoticed, so every value given for this node must name one of its parameters
+        unknown = sorted(name for name in self._parameter_overrides if not self.has_parameter(name))
+        for name in unknown:
+            problems.append(f"`{name}`: not a parameter of {NODE_NAME}, got {name}:="
+                            f"{self._parameter_overrides[name].value!r}; expected one of "
+                            f"{', '.join(sig.name for sig in ALL_PARAMETERS)}")
         if problems:
             raise cm.InputError(f"{len(problems)} bad parameter value{'s' if len(problems) > 1 else ''}:\n  "
                                 + "\n  ".join(problems))
@@ -303,6 +351,7 @@ class CraneSimNode(Node):
             | {"internal_step": self.sim.internal_step},
             "output_step": self.values["real_time_factor"] * self.values["update_period"] or None,
             "spec": spec_to_dict(self.sim.model.spec),
+            "complete": False,  # until the record written when the log is closed says otherwise
         }
 
     # --- commands
@@ -346,7 +395,8 @@ class CraneSimNode(Node):
         commands = self._commands(start)
         changed = {k: v for k, v in commands.items() if self.applied.get(k) != v}
         if changed:  # what the core is given, when: replay --resimulate runs it again from this
-            self.schedule.append((self.sim.t, changed))
+            if self.log is not None:
+                self.schedule.append((self.sim.t, changed))
             self.applied.update(changed)
         try:
             if rtf > 0.0:
@@ -362,11 +412,21 @@ class CraneSimNode(Node):
             self._diagnostics()
             self.close_log()
             return
-        if rtf > 0.0 and time.monotonic() - start > period:
-            self.behind += 1
+        now = time.monotonic()
+        self.late.add(now, rtf > 0.0 and now - start > period)
         self._publish(out)
         if self.updates % max(1, round(1.0 / period)) == 0:
             self._diagnostics()
+        if self.log is not None and now - self._last_flush >= FLUSH_EVERY:
+            self._flush_log(now)
+
+    def _flush_log(self, now: float) -> None:
+        """The commands applied since the last flush go to the log as one metadata record, and the
+        chunk in progress to the file: a node killed now loses at most FLUSH_EVERY s of its log."""
+        self._last_flush = now
+        self.log.add_metadata(APPLIED_NAME, {"applied_schedule": self.schedule, "resets": self.resets})
+        self.schedule = []
+        self.log.flush()
 
     def _publish(self, out: dict[str, Any]) -> None:
         self.last_outputs = out
@@ -412,12 +472,14 @@ class CraneSimNode(Node):
     def _diagnostics(self) -> None:
         if self.failure is not None:
             level, message = LEVEL_ERROR, f"stepping stopped: {self.failure}"
-        elif self.behind:
+        elif self.late.behind(now := time.monotonic()):
             level = LEVEL_WARN
-            message = f"the core cannot keep up with the real-time factor ({self.behind} late updates)"
+            message = (f"the core cannot keep up with the real-time factor ({self.late.recent(now)} of the last "
+                       f"{self.late.updates(now)} updates late)")
         else:
             level, message = LEVEL_OK, "paused" if self.paused else "running"
-        values = {"sim_time": f"{self.sim.t:.6f}", "late_updates": str(self.behind),
+        values = {"sim_time": f"{self.sim.t:.6f}", "late_updates": str(self.late.total),
+                  "late_updates_recent": str(self.late.recent(time.monotonic())),
                   "paused": str(self.paused).lower()}
         values |= {f"dropped_{name}": str(n) for name, n in self.dropped.items() if n}
         if self.pending:
@@ -455,7 +517,8 @@ class CraneSimNode(Node):
     def close_log(self) -> None:
         if self.log is not None:
             self.log.add_metadata(APPLIED_NAME, {"applied_schedule": self.schedule, "resets": self.resets,
-                                                 "t_end": self.sim.t})
+                                                 "t_end": self.sim.t, "complete": True})
+            self.schedule = []
             self.log.close()
             self.log = None
 

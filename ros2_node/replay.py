@@ -107,7 +107,7 @@ def read_recording(path: str | os.PathLike, keep: Callable | None = None) -> Rec
         raise LogError(f"{path}: the log has no messages on {', '.join(PREFIX + n for n in missing[:3])}"
                        f"{' and others' if len(missing) > 3 else ''}; a log of crane-sim has every output")
     rows = min(len(s[0]) for s in series.values())  # a log cut mid-row keeps only whole rows
-    times = np.frombuffer(series[OUTPUT_NAMES[0]][0], dtype=np.int64)[:rows] * 1e-9
+    times = np.frombuffer(series[OUTPUT_NAMES[0]][0], dtype=np.uint64)[:rows] * 1e-9
     outputs = {name: np.frombuffer(s[1], dtype=np.float64)[:rows].copy() for name, s in series.items()}
     changes: dict[float, dict[str, float]] = {}
     for name in INPUT_NAMES:
@@ -184,7 +184,7 @@ def resimulate_log(path: str | os.PathLike, tolerance: float = 1e-6) -> Resimula
     if span > 2 * rows + 10:  # the node's rows come every output step, give or take a late update
         raise LogError(f"{path}: {rows} rows span {t_last - t_first:.6g} s, which at the output step of "
                        f"{step:g} s is {span} rows: the log's times do not fit its output step")
-    history, _ = run_in_slices(sim, t_last, float(step), schedule)
+    history, _ = run_in_slices(sim, t_last, float(step), _on_grid(schedule, sim.t, float(step)))
     n = min(rows, len(history["time"]))
     deviations, within = {}, True
     for name in OUTPUT_NAMES:
@@ -198,6 +198,17 @@ def resimulate_log(path: str | os.PathLike, tolerance: float = 1e-6) -> Resimula
         within &= deviation <= tolerance * scale
     within &= n >= rows - 1
     return Resimulation(deviations, bool(within), n, rec)
+
+
+def _on_grid(schedule: list[tuple[float, Any]], t0: float, step: float) -> list[tuple[float, Any]]:
+    """The node applies a change at its time, a running sum of update steps (after an hour about
+    1e-11 s off the grid of rows); the core rounds a change to the next row beyond 1e-12 s, so a
+    change is put on its row here, or it would apply one row late."""
+    snapped = []
+    for t, values in schedule:
+        row = round((t - t0) / step)
+        snapped.append((t0 + row * step if abs(t - t0 - row * step) < 1e-6 else t, values))
+    return snapped
 
 
 def resimulate(path: str | os.PathLike, tolerance: float = 1e-6) -> tuple[dict[str, float], bool]:

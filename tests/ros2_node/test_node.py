@@ -261,6 +261,7 @@ TRIALS = [  # [name, value (an int goes out as an INTEGER, as `ros2 param set` s
     ("real_time_factor", 2, True),
     ("command_timeout", 2, True),
     ("use_sim_time", True, True),
+    ("no_such", 1, False),  # rclpy refuses an undeclared parameter, naming it
 ]
 
 
@@ -335,6 +336,23 @@ def test_every_parameter_has_a_descriptor(param_session):
     assert d["mcap_path"]["read_only"] and not d["load_mass"]["read_only"]
 
 
+def test_late_updates_count_over_a_recent_window():
+    """/diagnostics stayed at WARN "cannot keep up (1 late updates)" for a whole run after one slow update."""
+    from ros2_node.node import LateUpdates
+
+    late = LateUpdates(window=10.0, share=0.05)
+    late.add(0.0, True)  # one slow update at start
+    for i in range(1, 100):
+        late.add(i * 0.01, False)
+    assert late.recent(1.0) == 1 and not late.behind(1.0)  # 1 of the last 100: a hiccup, not a lag
+    for i in range(100, 1200):
+        late.add(i * 0.01, False)
+    assert not late.behind(12.0) and late.recent(12.0) == 0 and late.total == 1
+    for i in range(1200, 2200):  # now one update in ten comes late
+        late.add(i * 0.01, i % 10 == 0)
+    assert late.behind(22.0) and late.recent(22.0) == 100 and late.updates(22.0) == 1000
+
+
 def test_bad_values_are_refused_when_set_with_the_reason(param_session):
     """discretization:=K9 used to be accepted while running and to fail only at ~/reset."""
     result, _ = param_session
@@ -403,6 +421,11 @@ def test_bad_start_values_end_the_node_with_every_reason_and_status_2():
     (("-p", "load_mass"), "Couldn't parse parameter override rule"),
     (("--params-file", "/nonexistent/params.yaml"), "Couldn't parse params file"),
     (("-p", "discretization:=K10W10J10"), "`internal_step`: too large for RK4 stability of K10W10J10"),
+    # a value for a parameter the node does not have was silently ignored
+    (("-p", "no_such:=1", "-p", "lod_mass:=8000"),
+     "2 bad parameter values:\n  `lod_mass`: not a parameter of crane_sim"),
+    (("-p", "mcap_path:=/proc/no/such/dir/x.mcap"), "`mcap_path`: cannot be written, got '/proc/no/such/dir/x.mcap'"),
+    (("-p", "load_mass:=abc"), "`load_mass`: not a number, got 'abc'"),
 ])
 def test_a_node_that_cannot_start_says_why_with_status_2(ros_args, reason):
     proc = _run_node_briefly(*ros_args)

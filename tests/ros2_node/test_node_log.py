@@ -1,0 +1,87 @@
+"""The node's log outlives a kill, and its memory stays flat while commands change at 100 Hz.
+
+Each node runs with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST and a fixed ROS_DOMAIN_ID, in a private
+network namespace where the machine allows it (``unshare -n``), bounded in time.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fuzz_budget import LONG
+from test_node import CRANE_SIM, ENV, HERE, _namespace_prefix
+
+from crane_model.cli import main
+from ros2_node.mcap_log import read_metadata
+from ros2_node.node import FLUSH_EVERY
+from ros2_node.replay import read_recording
+
+SOAK = 1800.0 if LONG else 75.0  # s of wall time; CRANE_FUZZ=long soaks for half an hour
+
+
+def _node_with_commands(tmp: Path, seconds: float, stop: signal.Signals) -> tuple[dict, str, int]:
+    """The node (at the default 100 Hz) under commands changing at 100 Hz for ``seconds``, then sent ``stop``;
+    the client's JSON, the node's output and its exit status."""
+    mcap = tmp / "node.mcap"
+    script = (
+        "ip link set lo up 2>/dev/null; "
+        f"{CRANE_SIM} node --ros-args -p load_start:=hanging -p base_motion:=none -p hoist_drive:=kinematic "
+        f"-p mcap_path:={mcap} > {tmp / 'node.log'} 2>&1 & NODE=$!; "
+        f"timeout {int(seconds) + 90} {sys.executable} {HERE / 'command_client.py'} $NODE {seconds}; "
+        f"kill -{stop.name.removeprefix('SIG')} $NODE; wait $NODE; echo node_exit=$?"
+    )
+    proc = subprocess.Popen([*_namespace_prefix(), "sh", "-c", script], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, env=ENV, start_new_session=True)
+    try:
+        out, _ = proc.communicate(timeout=seconds + 150)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        out, _ = proc.communicate()
+        pytest.fail(f"the node did not finish in time: {out[-2000:]}")
+    log = (tmp / "node.log").read_text()
+    lines = [line for line in out.splitlines() if line.startswith("{")]
+    assert lines, f"no result from the client:\n{out[-3000:]}\nnode log:\n{log[-3000:]}"
+    status = int(out.rsplit("node_exit=", 1)[1].split()[0])
+    result = json.loads(lines[-1])
+    assert "error" not in result, f"{result}\n{log[-3000:]}"
+    return result, log, status
+
+
+def test_a_killed_node_leaves_a_log_readable_up_to_its_last_flush(tmp_path, capsys):
+    """After SIGKILL the node's log was unreadable by crane-sim replay (no footer)."""
+    result, _, status = _node_with_commands(tmp_path, 8.0, signal.SIGKILL)
+    assert status == 128 + signal.SIGKILL
+    rec = read_recording(tmp_path / "node.mcap")
+    lost = result["last_clock"] - rec.times[-1]
+    print(f"node SIGKILL: the log holds {rec.times[-1]:.2f} s of {result['last_clock']:.2f} s seen on /clock "
+          f"({lost:.2f} s lost)", file=sys.stderr)
+    assert rec.times[-1] > 3.0 and lost < FLUSH_EVERY + 1.0  # a flush every FLUSH_EVERY s of wall time
+    assert not rec.complete and "did not close it" in rec.status
+    meta = read_metadata(tmp_path / "node.mcap")
+    assert meta["complete"] is False and len(meta["applied_schedule"]) > 100  # the commands, flushed with the log
+    assert main(["replay", str(tmp_path / "node.mcap"), "--resimulate"]) == 1
+    err = capsys.readouterr().err
+    assert "incomplete" in err and "matches the re-simulation" in err  # the part there is good
+
+
+def test_node_memory_stays_flat_under_commands_changing_at_100_hz(tmp_path):
+    """The node kept every command change in memory for the log's end: ~1.7 MiB a minute."""
+    result, log, status = _node_with_commands(tmp_path, SOAK, signal.SIGTERM)
+    assert status == 0, log[-3000:]
+    rss = np.array(result["rss"])
+    settled = rss[rss[:, 0] >= 20.0]  # after the start-up allocations
+    slope = np.polyfit(settled[:, 0] / 60.0, settled[:, 1], 1)[0]  # MiB a minute
+    print(f"node RSS over {SOAK:g} s at 100 Hz: {rss[0, 1]:.1f} -> {rss[-1, 1]:.1f} MiB, "
+          f"{slope:.3f} MiB/min after 20 s; samples {result['rss']}", file=sys.stderr)
+    assert slope < 0.15, result["rss"]  # was 1.7 MiB a minute
+    meta = read_metadata(tmp_path / "node.mcap")
+    assert meta["complete"] is True
+    assert len(meta["applied_schedule"]) > 50 * SOAK  # every change is in the log
+    assert main(["replay", str(tmp_path / "node.mcap"), "--resimulate"]) == 0
