@@ -196,7 +196,9 @@ def make_simulator(values: dict[str, Any]) -> cm.Simulator:
 
 class CraneSimNode(Node):
     def __init__(self, **kwargs: Any):
-        super().__init__(NODE_NAME, **kwargs)
+        # undeclared parameters reach _on_set_parameters, which refuses them by name (rclpy's own
+        # refusal reads "Invalid access to undeclared parameter(s): []")
+        super().__init__(NODE_NAME, allow_undeclared_parameters=True, **kwargs)
         self.values = self._declare_parameters()
         self.pending: dict[str, Any] = {}  # accepted changes of core parameters, applied on ~/reset
         self.next_sim: cm.Simulator | None = None  # built from them when they were checked
@@ -262,7 +264,9 @@ class CraneSimNode(Node):
                 problems.append(str(err))
         # rclpy ignores a -p or params-file value for a parameter nobody declares: a typo would go
         # unnoticed, so every value given for this node must name one of its parameters
-        unknown = sorted(name for name in self._parameter_overrides if not self.has_parameter(name))
+        ours = {sig.name for sig in ALL_PARAMETERS}  # a bad value of one of them is reported above
+        unknown = sorted(name for name in self._parameter_overrides
+                         if name not in ours and not self.has_parameter(name))
         for name in unknown:
             problems.append(f"`{name}`: not a parameter of {NODE_NAME}, got {name}:="
                             f"{self._parameter_overrides[name].value!r}; expected one of "
@@ -300,6 +304,10 @@ class CraneSimNode(Node):
         changes = {}
         for p in params:
             if p.name not in self.values:
+                if not self.has_parameter(p.name):  # use_sim_time and rclpy's own are declared
+                    return SetParametersResult(successful=False, reason=(
+                        f"`{p.name}`: not a parameter of {NODE_NAME}; expected one of "
+                        f"{', '.join(sig.name for sig in ALL_PARAMETERS)}"))
                 continue
             try:
                 changes[p.name] = check_node_parameter(p.name, p.value)

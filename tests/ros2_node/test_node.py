@@ -261,7 +261,7 @@ TRIALS = [  # [name, value (an int goes out as an INTEGER, as `ros2 param set` s
     ("real_time_factor", 2, True),
     ("command_timeout", 2, True),
     ("use_sim_time", True, True),
-    ("no_such", 1, False),  # rclpy refuses an undeclared parameter, naming it
+    ("no_such", 1, False),  # rclpy refused it as "undeclared parameter(s): []", not naming it
 ]
 
 
@@ -374,6 +374,7 @@ def test_bad_values_are_refused_when_set_with_the_reason(param_session):
     assert "No such file" in reason[("spec_file", "/nonexistent/crane.toml")]
     assert "TOML syntax error" in reason[("spec_file", "{bad}")]
     assert "read-only" in reason[("mcap_path", "elsewhere.mcap")]
+    assert reason[("no_such", 1)].startswith("`no_such`: not a parameter of crane_sim")
     assert "0.001" in reason[("update_period", 0)]
     # a refused value leaves the parameter as it was
     assert result["after"]["discretization"] == [STRING, "K1W1J1"]
