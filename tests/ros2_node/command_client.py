@@ -1,15 +1,17 @@
 """Client of tests/ros2_node/test_node_log.py: commands that change at 100 Hz, and the node's memory.
 
-Usage: command_client.py NODE_PID SECONDS.  Publishes a hoist speed demand that changes every 10 ms
+Usage: command_client.py NODE_PID SECONDS [SIGNAL].  Publishes a hoist speed demand that changes every 10 ms
 for SECONDS of wall time, reads the node's resident memory (/proc/NODE_PID/status, VmRSS) every
-5 s, and prints one JSON object: ``rss`` as [[wall s, MiB], ...] and ``last_clock``, the last
-simulation time it saw on /clock.
+5 s, sends the node SIGNAL (e.g. KILL) at once if given, and prints one JSON object: ``rss`` as
+[[wall s, MiB], ...] and ``last_clock``, the last simulation time it saw on /clock before the signal.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import os
+import signal
 import sys
 import time
 
@@ -27,7 +29,7 @@ def rss_mib(pid: int) -> float:
     return math.nan
 
 
-def main(pid: int, seconds: float) -> None:
+def main(pid: int, seconds: float, stop: str | None = None) -> None:
     rclpy.init()
     node = rclpy.create_node("crane_command_client")
     seen = {"clock": None}
@@ -51,6 +53,8 @@ def main(pid: int, seconds: float) -> None:
         time.sleep(max(0.0, start + k * 0.01 - time.monotonic()))
     samples.append([round(time.monotonic() - start, 2), rss_mib(pid)])
     rclpy.spin_once(node, timeout_sec=0.05)
+    if stop:  # at once: the node's time at the signal is the clock just seen (within one update)
+        os.kill(pid, getattr(signal, f"SIG{stop}"))
     print(json.dumps({"rss": samples, "last_clock": seen["clock"]}), flush=True)
     node.destroy_node()
     rclpy.shutdown()
@@ -58,7 +62,7 @@ def main(pid: int, seconds: float) -> None:
 
 if __name__ == "__main__":
     try:
-        main(int(sys.argv[1]), float(sys.argv[2]))
+        main(int(sys.argv[1]), float(sys.argv[2]), *sys.argv[3:4])
     except Exception as exc:  # noqa: BLE001 - report to the test, which fails with it
         print(json.dumps({"error": repr(exc)}))
         sys.exit(1)

@@ -34,8 +34,8 @@ def _node_with_commands(tmp: Path, seconds: float, stop: signal.Signals) -> tupl
         "ip link set lo up 2>/dev/null; "
         f"{CRANE_SIM} node --ros-args -p load_start:=hanging -p base_motion:=none -p hoist_drive:=kinematic "
         f"-p mcap_path:={mcap} > {tmp / 'node.log'} 2>&1 & NODE=$!; "
-        f"timeout {int(seconds) + 90} {sys.executable} {HERE / 'command_client.py'} $NODE {seconds}; "
-        f"kill -{stop.name.removeprefix('SIG')} $NODE; wait $NODE; echo node_exit=$?"
+        f"timeout {int(seconds) + 90} {sys.executable} {HERE / 'command_client.py'} $NODE {seconds} "
+        f"{stop.name.removeprefix('SIG')}; kill -TERM $NODE 2>/dev/null; wait $NODE; echo node_exit=$?"
     )
     proc = subprocess.Popen([*_namespace_prefix(), "sh", "-c", script], stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True, env=ENV, start_new_session=True)
@@ -61,7 +61,7 @@ def test_a_killed_node_leaves_a_log_readable_up_to_its_last_flush(tmp_path, caps
     rec = read_recording(tmp_path / "node.mcap")
     lost = result["last_clock"] - rec.times[-1]
     print(f"node SIGKILL: the log holds {rec.times[-1]:.2f} s of {result['last_clock']:.2f} s seen on /clock "
-          f"({lost:.2f} s lost)", file=sys.stderr)
+          f"({lost:.2f} s lost)", file=sys.__stderr__)  # past capsys: the figure for the notes
     assert rec.times[-1] > 3.0 and lost < FLUSH_EVERY + 1.0  # a flush every FLUSH_EVERY s of wall time
     assert not rec.complete and "did not close it" in rec.status
     meta = read_metadata(tmp_path / "node.mcap")

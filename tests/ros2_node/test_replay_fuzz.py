@@ -165,3 +165,31 @@ def test_replay_of_a_directory_or_nothing(tmp_path, capsys):
     assert code == 2 and "Is a directory" in err
     code, err = _replay(tmp_path / "none.mcap", capsys, "--plot")
     assert code == 2 and "No such file" in err and "none.mcap" in err
+
+
+@pytest.mark.parametrize("content, reason", [
+    (b"", "empty"),
+    (b"\x89MCAP0\r\n\x01\x02", "the file is cut short"),  # mcap's indexed reader said "[Errno 22] Invalid argument"
+    (b"PK\x03\x04 a zip file", "not an MCAP file"),
+])
+def test_short_or_foreign_files_say_what_is_wrong(tmp_path, capsys, content, reason):
+    path = tmp_path / "short.mcap"
+    path.write_bytes(content)
+    code, err = _replay(path, capsys)
+    assert code == 2 and reason in err and "Errno" not in err
+    assert main(["replay", str(path), "--republish"]) == 2  # refused before ROS starts
+    assert reason in capsys.readouterr().err
+
+
+def test_a_log_of_other_topics_is_named_as_such(tmp_path, capsys):
+    """A log without the outputs used to end in `replay: '/crane_sim/hoist_rope_force'` (a KeyError)."""
+    path = tmp_path / "other.mcap"
+    with open(path, "wb") as f:
+        writer = Writer(f)
+        writer.start(profile="ros2", library="another tool")
+        sid = writer.register_schema("std_msgs/msg/Float64", "ros2msg", b"float64 data\n")
+        cid = writer.register_channel("/odom_z", "cdr", sid)
+        writer.add_message(cid, 0, b"\x00\x01\x00\x00" + bytes(8), 0)
+        writer.finish()
+    code, err = _replay(path, capsys)
+    assert code == 2 and "no outputs of crane-sim in this log" in err and "/crane_sim/hoist_rope_force" in err

@@ -74,7 +74,7 @@ def test_a_killed_run_leaves_a_log_readable_up_to_its_last_slice(killed, capsys)
     err = capsys.readouterr().err
     assert "incomplete" in err and "Traceback" not in err
     assert main(["replay", str(out / "results.mcap"), "--plot", "--out", str(out / "plots")]) == 0
-    print(f"SIGKILL 1.5 s into a {T_END:g} s run: the log holds {rec.times[-1]:.2f} s", file=sys.stderr)
+    print(f"SIGKILL 1.5 s into a {T_END:g} s run: the log holds {rec.times[-1]:.2f} s", file=sys.__stderr__)
 
 
 @pytest.mark.parametrize("name", ["SIGTERM", "SIGINT"])
