@@ -389,6 +389,7 @@ class Simulator:
             if t_end > self._t:
                 n, h = self._steps(t_end)
                 self._integrate(n, h, 0, np.zeros((1, 1 + S.N_OUT)))
+                self._t = t_end  # exactly: t0 + n h may miss it by an ulp, and a master compares times
             return self.outputs()
         except StepError:
             if rollback:

@@ -172,3 +172,13 @@ def test_an_unstable_static_state_is_reported_at_construction():
 def test_a_hook_hanging_into_the_deck_is_explained(model):
     with pytest.raises(cm.InputError, match=r"^`hanging_rope_length`: the hook would hang in the supply-vessel deck"):
         cm.Simulator(model, load_start="hanging", hanging_rope_length=200.0)
+
+
+def test_advance_ends_exactly_at_the_time_asked_for(model):
+    """Found by the fuzz suite: t0 + n h missed t_end by an ulp (0.6182575153408496 for ...495), and an
+    FMI master compares the crane's time with its own communication point."""
+    sim = cm.Simulator(model, load_start="hanging", base_motion="none")
+    sim.advance(0.2)
+    for t_end in (0.6182575153408495, 0.7 + 1e-13, 1.0 / 3.0 + 0.5):
+        sim.advance(t_end)
+        assert sim.t == t_end
