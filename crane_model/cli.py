@@ -420,6 +420,9 @@ def cmd_replay(args: argparse.Namespace) -> int:
     except (log_error, CraneError) as err:
         return _error(f"replay: {err}")
     deviations = result.deviations
+    if result.recording.missing:
+        print(f"{PROG}: replay: the log has no {', '.join(result.recording.missing)} (written by an older "
+              f"version): not compared", file=sys.stderr)
     width = max(len(name) for name in deviations)
     print(f"largest deviation per output, re-simulated from {args.file} over {result.rows} rows "
           f"(tolerance {args.tolerance:g} relative):")

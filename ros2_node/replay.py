@@ -51,6 +51,7 @@ class Recording:
     times: np.ndarray  # s, the rows at which every output was recorded
     outputs: dict[str, np.ndarray]
     commands: list[tuple[float, dict[str, float]]]  # from the command topics
+    missing: list[str]  # outputs the log does not have (a log of an older version): NaN in ``outputs``
 
     @property
     def complete(self) -> bool:
@@ -103,19 +104,18 @@ def read_recording(path: str | os.PathLike, keep: Callable | None = None) -> Rec
         why = f" ({raw.damage})" if raw.damage else ""
         raise LogError(f"{path}: no outputs of crane-sim in this log{why}; expected std_msgs/Float64 "
                        f"messages on {PREFIX}<output>, e.g. {PREFIX}{OUTPUT_NAMES[0]}")
-    if missing:
-        raise LogError(f"{path}: the log has no messages on {', '.join(PREFIX + n for n in missing[:3])}"
-                       f"{' and others' if len(missing) > 3 else ''}; a log of crane-sim has every output")
-    rows = min(len(s[0]) for s in series.values())  # a log cut mid-row keeps only whole rows
-    times = np.frombuffer(series[OUTPUT_NAMES[0]][0], dtype=np.uint64)[:rows] * 1e-9
-    outputs = {name: np.frombuffer(s[1], dtype=np.float64)[:rows].copy() for name, s in series.items()}
+    present = {name: s for name, s in series.items() if s is not None}  # an older log lacks newer outputs
+    rows = min(len(s[0]) for s in present.values())  # a log cut mid-row keeps only whole rows
+    times = np.frombuffer(next(iter(present.values()))[0], dtype=np.uint64)[:rows] * 1e-9
+    outputs = {name: np.frombuffer(s[1], dtype=np.float64)[:rows].copy() if s is not None else np.full(rows, np.nan)
+               for name, s in series.items()}
     changes: dict[float, dict[str, float]] = {}
     for name in INPUT_NAMES:
         if PREFIX + name in raw.floats:
             stamps, values = raw.floats[PREFIX + name]
             for ns, value in zip(stamps, values, strict=True):
                 changes.setdefault(round(ns * 1e-9, 9), {})[name] = value
-    return Recording(Path(path), raw, meta, times, outputs, sorted(changes.items()))
+    return Recording(Path(path), raw, meta, times, outputs, sorted(changes.items()), missing)
 
 
 def _check_metadata(path: Path, meta: dict[str, Any]) -> list[str]:
@@ -188,6 +188,8 @@ def resimulate_log(path: str | os.PathLike, tolerance: float = 1e-6) -> Resimula
     n = min(rows, len(history["time"]))
     deviations, within = {}, True
     for name in OUTPUT_NAMES:
+        if name in rec.missing:
+            continue
         again = np.asarray(history[name][:n], dtype=float)
         logged = rec.outputs[name][:n]
         with np.errstate(invalid="ignore", over="ignore"):

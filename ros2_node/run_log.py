@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 import crane_model as cm
+from crane_model.simulate import check_time
 
 SLICE = 1.0  # s of simulated time per slice
 MAX_ROWS = 1_000_000  # recorded rows of one run: ~0.3 GB of history in memory, ~1 GB of log
@@ -23,9 +24,9 @@ def plan_rows(t_start: float, t_end: float, output_step: float) -> int:
     """The number of rows after the first that a run from ``t_start`` to ``t_end`` records
     (as ``Simulator.run`` counts them); raises InputError when that is not a number this tool can
     hold (``MAX_ROWS``)."""
-    for name, value in (("t_end", t_end), ("output_step", output_step)):
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise cm.InputError(f"`{name}`: not a finite number, got {value!r}; expected a time in s")
+    t_end = check_time("t_end", t_end)  # the core's own check: finite, within its time range
+    if isinstance(output_step, bool) or not isinstance(output_step, (int, float)) or not math.isfinite(output_step):
+        raise cm.InputError(f"`output_step`: not a finite number, got {output_step!r}; expected a time in s")
     if output_step <= 0:
         raise cm.InputError(f"`output_step`: not positive, got {output_step!r}; expected a time > 0")
     rows = (t_end - t_start) / output_step

@@ -49,7 +49,7 @@ def _replay(path: Path, capsys, mode: str = "--resimulate") -> tuple[int, str]:
 
 
 def _rewrite(data: bytes, path: Path, *, shift_ns: int = 0, metadata: dict[str, str] | None = None,
-             encoding: str | None = None) -> None:
+             encoding: str | None = None, drop: str = "") -> None:
     """The good log written again by mcap's writer, with times shifted, its metadata replaced or its
     channels' message encoding changed."""
     import io
@@ -68,6 +68,8 @@ def _rewrite(data: bytes, path: Path, *, shift_ns: int = 0, metadata: dict[str, 
         else:
             writer.add_metadata("crane_sim", metadata)
         for _, channel, message in reader.iter_messages(log_time_order=False):
+            if channel.topic == drop:
+                continue
             writer.add_message(channels[channel.id], message.log_time + shift_ns, message.data,
                                message.publish_time + shift_ns, message.sequence)
         writer.finish()
@@ -193,3 +195,13 @@ def test_a_log_of_other_topics_is_named_as_such(tmp_path, capsys):
         writer.finish()
     code, err = _replay(path, capsys)
     assert code == 2 and "no outputs of crane-sim in this log" in err and "/crane_sim/hoist_rope_force" in err
+
+
+def test_a_log_of_an_older_version_without_a_newer_output_is_replayed(good, tmp_path, capsys):
+    """An output added since (the crane limits' luff_limit, hoist_limit) is not in older logs: the others
+    are compared and plotted."""
+    path = tmp_path / "older.mcap"
+    _rewrite(good, path, drop="/crane_sim/energy_total")
+    code, err = _replay(path, capsys)
+    assert code == 0 and "the log has no energy_total" in err
+    assert _replay(path, capsys, "--plot")[0] == 0

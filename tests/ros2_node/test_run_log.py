@@ -112,14 +112,14 @@ def test_a_complete_run_log_says_so():
 
 
 @pytest.mark.parametrize("argv, reason", [
-    (["--t-end", "1e12"], "`t_end` / `output_step`"),
-    (["--output-step", "1e-300"], "`t_end` / `output_step`"),
+    (["--t-end", "1e12"], "`t_end`: not a usable time, got 1000000000000.0"),  # the core's check
+    (["--output-step", "1e-300"], "`t_end` / `output_step`: 40 s every 1e-300 s is 4e+301 rows; expected at most"),
 ])
 def test_runs_too_long_to_hold_are_refused_before_they_start(argv, reason, tmp_path, capsys):
     """--t-end 1e12 and --output-step 1e-300 used to end in tracebacks."""
     assert main(["run", "--discretization", "K0W0J0", "--out", str(tmp_path), "--no-progress", *argv]) == 2
     err = capsys.readouterr().err
-    assert err.startswith("crane-sim: error: ") and reason in err and "at most 1000000" in err
+    assert err.startswith("crane-sim: error: ") and reason in err and "Traceback" not in err
     assert not (tmp_path / "results.mcap").exists()
 
 
