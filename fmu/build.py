@@ -6,15 +6,27 @@ digest of the bundled sources: two different builds never share module
 names in one host process, and a host's own ``crane_model`` is never picked
 up by mistake.  ``resources/requirements.txt`` names every runtime
 dependency with the version bounds of ``pyproject.toml``.
+
+pythonfmu writes the model description and the Python side; its linux64
+library is then replaced by ours, ``native/fmi2_python.c``, compiled here with
+the system C compiler (``cc``, or ``$CC``) against the building Python's
+headers.  That library enforces FMI 2.0's state machine and answers
+``fmi2Error`` where pythonfmu 0.7's can only answer ``fmi2Fatal``, and it keeps
+no Python reference twice (README, "The FMU").  The win64 binary stays
+pythonfmu's.
 """
 
 from __future__ import annotations
 
 import hashlib
+import os
 import re
 import shutil
+import subprocess
 import sys
+import sysconfig
 import tempfile
+import zipfile
 from importlib import metadata
 from pathlib import Path
 
@@ -26,6 +38,7 @@ FMU_NAME = f"{offshore_crane.MODEL_NAME}.fmu"
 RUNTIME_DEPENDENCIES = ("numpy", "scipy", "numba")  # what the bundled core imports
 FALLBACK_BOUNDS = {"numpy": "numpy>=1.26,<3", "scipy": "scipy>=1.11,<2", "numba": "numba>=0.59,<1"}
 SCRIPT = Path(offshore_crane.__file__)
+NATIVE_SOURCE = Path(__file__).resolve().parent / "native" / "fmi2_python.c"
 CORE = Path(crane_model.__file__).parent
 
 
@@ -36,7 +49,7 @@ def _core_files() -> list[Path]:
 def build_hash() -> str:
     """Digest of everything bundled: the core's files and the slave script."""
     digest = hashlib.sha256()
-    for path in [*_core_files(), SCRIPT]:
+    for path in [*_core_files(), SCRIPT, NATIVE_SOURCE]:
         digest.update(str(path.relative_to(path.parents[1])).encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()[:12]
@@ -86,7 +99,42 @@ def build_fmu(out_dir: str | Path = ".") -> Path:
                                          canGetAndSetFMUstate=True)
         finally:
             _forget_build_modules(tmp, script.stem, package)
+        _replace_linux_library(Path(built), tmp / "native")
     return Path(built)
+
+
+def compile_native(guid: str, out: Path) -> Path:
+    """Compile our FMI 2.0 library for this FMU's ``guid`` into ``out`` (a shared library)."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    compiler = os.environ.get("CC", "cc")
+    command = [compiler, "-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-Werror", "-Wno-format-truncation",
+               "-fvisibility=hidden",
+               f"-I{sysconfig.get_paths()['include']}", f'-DFMU_GUID="{guid}"', "-o", str(out), str(NATIVE_SOURCE)]
+    try:
+        run = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    except FileNotFoundError as exc:
+        raise RuntimeError(f"building the FMU needs a C compiler: {compiler!r} not found (set CC)") from exc
+    if run.returncode != 0:
+        raise RuntimeError(f"compiling {NATIVE_SOURCE.name} failed:\n{' '.join(command)}\n{run.stderr}")
+    return out
+
+
+def _replace_linux_library(fmu: Path, work: Path) -> None:
+    """Put our library in place of pythonfmu's ``binaries/linux64`` one, and its source in ``sources/``."""
+    with zipfile.ZipFile(fmu) as z:
+        entries = [(info, z.read(info)) for info in z.infolist()]
+    description = next(data for info, data in entries if info.filename == "modelDescription.xml").decode()
+    guid = re.search(r'\bguid="([^"]+)"', description).group(1)
+    identifier = re.search(r'<CoSimulation[^>]*\bmodelIdentifier="([^"]+)"', description).group(1)
+    library = compile_native(guid, work / f"{identifier}.so")
+    replaced = {f"binaries/linux64/{identifier}.so": library.read_bytes(),
+                f"sources/{NATIVE_SOURCE.name}": NATIVE_SOURCE.read_bytes()}
+    with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as z:
+        for info, data in entries:
+            if info.filename not in replaced:
+                z.writestr(info, data)
+        for name, data in replaced.items():
+            z.writestr(name, data)
 
 
 def _forget_build_modules(folder: Path, module: str, package: str) -> None:

@@ -13,14 +13,14 @@ The simulation starts at the master's start time (``fmi2SetupExperiment``).
 Outputs declare the inputs they depend on directly (``Signal.depends_on``)
 and follow them at once, before the next step, as declared.
 
-Failures.  pythonfmu 0.7 turns every exception raised from Python into
-``fmi2Fatal`` and ignores what any callback but ``do_step`` returns, so no
-Python slave can answer ``fmi2Error``: a bad parameter raises from
-``exit_initialization_mode`` (``fmi2Fatal``) with a message naming the
-parameter, its value and what is allowed.  pythonfmu passes log messages to
-the host only when logging is on, so that message also goes to standard
-error.  A bad input or a diverging step is logged as an error and discards
-the step (``do_step`` returns False: ``fmi2Discard``) with the state untouched.
+Failures.  The FMU's linux64 library is ours (``fmu/native/fmi2_python.c``): it
+enforces FMI 2.0's state machine and calls ``Fmi2Bridge`` below, which answers
+every call with a status and messages and never raises.  A bad parameter fails
+``fmi2ExitInitializationMode`` with fmi2Error and a message naming the
+parameter, its value and what is allowed; a bad input or a diverging step is
+logged and discards the step (fmi2Discard) with the state untouched.  Under
+pythonfmu's own library (the win64 binary) the ``OffshoreCrane`` methods are
+called directly: there every exception is fmi2Fatal (``_fail``).
 """
 
 from __future__ import annotations
@@ -40,36 +40,27 @@ HERE = Path(__file__).resolve().parent
 PACKAGE_MARKER = "crane_core_package.txt"
 
 
-def _import_without_numba_cache(name: str):
-    """Import the bundled core with numba's on-disk cache off for its kernels.
-
-    Loading numba's cached machine code inside a call from the pythonfmu
-    wrapper corrupted the heap of an FMPy host (glibc aborted at exit in 4 of
-    6 runs; compiling afresh, 0 of 6).  So the FMU compiles its kernels once
-    per process, when the first instance initializes (about 45 s here);
-    further instances in that process reuse them.
-    """
-    from numba.core.dispatcher import Dispatcher
-
-    enable = Dispatcher.enable_caching
-    Dispatcher.enable_caching = lambda self: None  # leaves the dispatcher's NullCache in place
-    try:
-        return importlib.import_module(name)
-    finally:
-        Dispatcher.enable_caching = enable
-
-
 def _import_core():
     marker = HERE / PACKAGE_MARKER
     if marker.exists():
         tag = marker.read_text(encoding="utf-8").strip()
         if str(HERE) not in sys.path:
             sys.path.insert(0, str(HERE))
-        return _import_without_numba_cache(f"{tag}.crane_model")
+        # numba's on-disk cache is safe here: the heap corruption once blamed on it was pythonfmu's
+        # (the reference below); a host that keeps the FMU unzipped loads the kernels in seconds
+        return importlib.import_module(f"{tag}.crane_model")
     return importlib.import_module("crane_model")
 
 
 cm = _import_core()
+
+# pythonfmu 0.7's own library (the FMU's win64 binary) runs this module's code again at every
+# fmi2Instantiate (findClass in PySlaveInstance.cpp) and then releases the module's dictionary,
+# a borrowed reference (PyModule_GetDict), once each time: this dictionary ends up freed while
+# the module still uses it, and the process aborts at exit on a corrupted heap.  This reference,
+# taken each time the code runs, is the one findClass gives back.  Our linux64 library imports
+# the module once: one reference more on a dictionary that lives until exit anyway.
+ctypes.pythonapi.Py_IncRef(ctypes.py_object(globals()))
 signals = importlib.import_module(cm.__name__ + ".signals")
 simulate = importlib.import_module(cm.__name__ + ".simulate")
 
@@ -105,18 +96,31 @@ STOP_TIME = cm.SCENARIOS["paper_section3"].t_end
 # inputs that some output depends on directly: setting one refreshes the outputs before the next step
 FEEDTHROUGH = frozenset(name for sig in signals.OUTPUTS for name in sig.depends_on)
 
+# a communication step longer than this many RK4 steps is discarded: it would run for hours (1e20 s)
+MAX_SUBSTEPS = 10_000_000
+OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4  # fmi2Status
+
 _MODELS: dict[tuple[str, str, str], Any] = {}  # compiled models, shared by the instances of a process
+# the built-in spec, read now: a host that loads the FMU again (FMPy's simulate_fmu, twice) imports this
+# module's cached copy, whose files FMPy deleted with the first extraction
+_REFERENCE_SPEC = cm.load_spec()
 
 
 def _compiled_model(spec_file: str, discretization: str, pedestal_model: str):
     key = (spec_file, discretization, pedestal_model)
     if key not in _MODELS:
         try:
-            spec = cm.load_spec(spec_file or None)
+            spec = cm.load_spec(spec_file) if spec_file else _REFERENCE_SPEC
         except (cm.SpecError, OSError) as exc:  # the spec's own message names the file, not the parameter
             raise cm.InputError(f"`spec_file`: no usable crane spec, got {spec_file!r}: {exc}") from exc
         _MODELS[key] = cm.compile_model(spec, discretization, pedestal_model=pedestal_model)
     return _MODELS[key]
+
+
+def initialization_failure(exc: Exception) -> str:
+    """The message of a failed initialization: the core's own for its errors, the exception otherwise."""
+    reason = str(exc) if isinstance(exc, cm.CraneError) else repr(exc)
+    return f"{MODEL_NAME} initialization failed: {reason}"
 
 
 def _fmi_number(value: float) -> str:
@@ -261,28 +265,32 @@ class OffshoreCrane(Fmi2Slave):
         self.start_time = start_time  # the crane's static state is computed at this time
 
     def exit_initialization_mode(self) -> None:
-        p = self.params
         try:
-            model = _compiled_model(p["spec_file"], p["discretization"], p["pedestal_model"])
-            sim_params = {name: p[name] for name in simulate.SIM_PARAMETERS}
-            self.sim = cm.Simulator(model, inputs=dict(self.inputs), start_time=self.start_time, **sim_params)
-        except Exception as exc:  # every exception must go through _fail, or the host crashes
-            reason = str(exc) if isinstance(exc, cm.CraneError) else repr(exc)
-            self._fail(f"{MODEL_NAME} initialization failed: {reason}")
+            self._initialize()
+        except Exception as exc:  # every exception must go through _fail, or pythonfmu's library crashes the host
+            self._fail(initialization_failure(exc))
+
+    def _initialize(self) -> None:
+        """Compile the model and compute the static state; raises on a bad parameter, changing nothing."""
+        p = self.params
+        model = _compiled_model(p["spec_file"], p["discretization"], p["pedestal_model"])
+        sim_params = {name: p[name] for name in simulate.SIM_PARAMETERS}
+        sim = cm.Simulator(model, inputs=dict(self.inputs), start_time=self.start_time, **sim_params)
+        outputs = sim.outputs()
+        self.sim = sim  # only now, when nothing more can fail
         self._changed.clear()
-        self.outputs.update(self.sim.outputs())
+        self.outputs.update(outputs)
         self._output_values = None
 
     def _fail(self, message: str):
-        """Log ``message`` as an error, write it to standard error, and raise: the host gets
-        fmi2Fatal (pythonfmu reports any exception so).  pythonfmu hands log messages to the
-        host only with logging on; standard error reaches the user at every logging level.
+        """Under pythonfmu's own library (the FMU's win64 binary) only: log ``message`` as an
+        error, write it to standard error, and raise, which that library reports as fmi2Fatal.
 
-        pythonfmu 0.7 releases its references to the instance, the class and the log
-        queue once when it catches the exception and once more when the host frees the
-        instance; without one extra reference each, that second release frees live
-        objects and crashes the host in fmi2FreeInstance.  The extra references are
-        exactly what the second release takes back.
+        pythonfmu 0.7's ``handle_py_exception`` releases its references to the instance, the
+        class and the log queue (``cleanPyObject``) and leaves the pointers set, so the
+        instance's destructor in fmi2FreeInstance releases them once more and frees live
+        objects.  The extra references are exactly what that second release takes back.  Our
+        own linux64 library (``fmu/native``) never sees an exception and needs none of this.
         """
         self.log(message, Fmi2Status.error)
         print(f"{self.instance_name}: {message}", file=sys.stderr, flush=True)
@@ -291,26 +299,40 @@ class OffshoreCrane(Fmi2Slave):
         raise RuntimeError(message)
 
     def do_step(self, current_time: float, step_size: float) -> bool:
+        return self.step(current_time, step_size) == OK
+
+    def step(self, current_time: float, step_size: float) -> int:
+        """One communication step: OK, DISCARD (state untouched, the master may retry) or ERROR
+        (arguments no master may pass; nothing changed).  The reason is logged."""
         sim = self.sim
         if sim is None:
             self.log("do_step before initialization", Fmi2Status.error)
-            return False
+            return ERROR
+        if not (math.isfinite(current_time) and math.isfinite(step_size) and step_size > 0):
+            self.log(f"step refused: the communication point must be finite and the step size finite and > 0, "
+                     f"got {current_time!r} and {step_size!r}", Fmi2Status.error)
+            return ERROR
         if abs(current_time - sim.t) > 1e-9 * max(1.0, abs(sim.t)):
-            self.log(f"step from t = {current_time!r} discarded: the crane is at t = {sim.t!r}", Fmi2Status.error)
-            return False
+            self.log(f"step from t = {current_time!r} refused: the crane is at t = {sim.t!r}", Fmi2Status.error)
+            return ERROR
+        if step_size > MAX_SUBSTEPS * sim.internal_step:
+            self.log(f"step of {step_size!r} s discarded, state unchanged: more than {MAX_SUBSTEPS} RK4 steps of "
+                     f"{sim.internal_step!r} s; take communication steps of at most "
+                     f"{MAX_SUBSTEPS * sim.internal_step!r} s", Fmi2Status.error)
+            return DISCARD
         try:
             self._take_inputs()
         except cm.InputError as exc:
             self.log(f"step at t = {current_time!r} discarded, state unchanged: {exc}", Fmi2Status.error)
-            return False
+            return DISCARD
         try:
             values = sim.advance(sim.t + step_size, rollback=True)
         except cm.CraneError as exc:
             self.log(f"step at t = {current_time!r} discarded, state unchanged: {exc}", Fmi2Status.error)
-            return False
+            return DISCARD
         self.outputs.update(values)
         self._output_values = None
-        return True
+        return OK
 
     # --- FMU state: the simulator's state plus every variable, restored exactly
     def _get_fmu_state(self) -> dict[str, Any]:
@@ -320,6 +342,7 @@ class OffshoreCrane(Fmi2Slave):
             "inputs": dict(self.inputs),
             "outputs": dict(self.outputs),
             "changed": set(self._changed),  # inputs set but not yet handed to the simulator
+            "start_time": self.start_time,
         }
 
     def _set_fmu_state(self, state: dict[str, Any]) -> None:
@@ -332,4 +355,186 @@ class OffshoreCrane(Fmi2Slave):
         self.inputs.update(state["inputs"])
         self.outputs.update(state["outputs"])
         self._changed = set(state["changed"])  # the rest of the inputs came back with the simulator's state
+        self.start_time = state["start_time"]
         self._output_values = None
+
+
+# --- our linux64 library's side (fmu/native/fmi2_python.c): answers, never exceptions
+
+
+class Refused(Exception):
+    """A call the FMU refuses: fmi2Error with this message, and nothing changed."""
+
+
+KIND_OF = {Real: "Real", Boolean: "Boolean", String: "String"}
+
+
+def _answers(method):
+    """Turn a bridge method's (status, payload) or Refused into (status, payload, messages).
+
+    An unexpected exception is a bug, not a lost instance: every method changes the slave only
+    after its last check, and ``do_step`` restores the state it started from, so it is fmi2Error.
+    """
+    def answer(self, *args):
+        try:
+            status, payload = method(self, *args)
+        except Refused as exc:
+            self.slave.log(str(exc), Fmi2Status.error)
+            status, payload = ERROR, None
+        except Exception as exc:  # noqa: BLE001 - the C side must get an answer, never an exception
+            self.slave.log(f"{method.__name__} failed, nothing changed: {exc!r}", Fmi2Status.error)
+            status, payload = ERROR, None
+        queue = self.slave.log_queue
+        if not queue:
+            return status, payload, ()
+        messages = [(int(m.status), m.category, m.msg) for m in queue]
+        queue.clear()
+        return status, payload, messages
+
+    answer.__name__ = method.__name__
+    return answer
+
+
+class Fmi2Bridge:
+    """One FMU instance as our C library calls it: each method answers (status, payload, messages).
+
+    The C side enforces FMI 2.0's state machine; this side checks what only Python knows (value
+    references, causalities, values) before anything changes.
+    """
+
+    def __init__(self, instance_name: str, resources: str, visible: bool):
+        self._kwargs = {"instance_name": instance_name, "resources": resources, "visible": bool(visible)}
+        self.slave = OffshoreCrane(**self._kwargs)
+        self._kind = {vr: KIND_OF[type(v)] for vr, v in self.slave.vars.items()}
+        self._variable = dict(self.slave.vars)
+
+    def _check(self, vrs: list[int], kind: str, setting: bool = False) -> None:
+        for vr in vrs:
+            var = self._variable.get(vr)
+            if var is None:
+                raise Refused(f"unknown value reference {vr}")
+            if self._kind[vr] != kind:
+                raise Refused(f"value reference {vr} is `{var.name}`, a {self._kind[vr]}, not a {kind}")
+            if not setting:
+                continue
+            if var.causality == Fmi2Causality.output:
+                raise Refused(f"`{var.name}` is an output: it cannot be set")
+            if var.causality == Fmi2Causality.parameter and self.slave.sim is not None:
+                raise Refused(f"`{var.name}` is a fixed parameter: it can be set only before "
+                              "fmi2ExitInitializationMode (fmi2Reset returns to then)")
+
+    @_answers
+    def setup_experiment(self, tolerance_defined: int, tolerance: float, start: float, stop_defined: int,
+                         stop: float):
+        if not math.isfinite(start):
+            raise Refused(f"fmi2SetupExperiment: the start time must be finite, got {start!r}")
+        if stop_defined and not stop >= start:
+            raise Refused(f"fmi2SetupExperiment: the stop time must not be before the start time, got {stop!r}")
+        self.slave.setup_experiment(start, stop if stop_defined else None, tolerance if tolerance_defined else None)
+        return OK, None
+
+    @_answers
+    def enter_initialization_mode(self):
+        return OK, None
+
+    @_answers
+    def exit_initialization_mode(self):
+        try:
+            self.slave._initialize()
+        except Exception as exc:  # noqa: BLE001 - a spec the core cannot handle is still a bad parameter
+            message = initialization_failure(exc)
+            print(f"{self.slave.instance_name}: {message}", file=sys.stderr, flush=True)
+            raise Refused(message) from exc
+        return OK, None
+
+    @_answers
+    def terminate(self):
+        return OK, None
+
+    @_answers
+    def reset(self):
+        self.slave = OffshoreCrane(**self._kwargs)
+        return OK, None
+
+    @_answers
+    def get_real(self, vrs: list[int]):
+        if vrs != self.slave._output_vrs:  # the master's every-step read of all outputs needs no check
+            self._check(vrs, "Real")
+        return OK, self.slave.get_real(vrs)
+
+    @_answers
+    def get_boolean(self, vrs: list[int]):
+        self._check(vrs, "Boolean")
+        return OK, self.slave.get_boolean(vrs)
+
+    @_answers
+    def get_string(self, vrs: list[int]):
+        self._check(vrs, "String")
+        return OK, self.slave.get_string(vrs)
+
+    @_answers
+    def get_integer(self, vrs: list[int]):
+        self._check(vrs, "Integer")
+        return OK, []
+
+    @_answers
+    def set_real(self, vrs: list[int], values: list[float]):
+        self._check(vrs, "Real", setting=True)
+        self.slave.set_real(vrs, values)
+        return OK, None
+
+    @_answers
+    def set_boolean(self, vrs: list[int], values: list[bool]):
+        self._check(vrs, "Boolean", setting=True)
+        self.slave.set_boolean(vrs, values)
+        return OK, None
+
+    @_answers
+    def set_string(self, vrs: list[int], values: list[str]):
+        self._check(vrs, "String", setting=True)
+        for value in values:
+            try:
+                value.encode("utf-8")
+            except UnicodeEncodeError as exc:
+                raise Refused(f"fmi2SetString: not UTF-8, got {value!r}") from exc
+        self.slave.set_string(vrs, values)
+        return OK, None
+
+    @_answers
+    def set_integer(self, vrs: list[int], values: list[int]):
+        self._check(vrs, "Integer", setting=True)
+        return OK, None
+
+    @_answers
+    def do_step(self, current_time: float, step_size: float):
+        slave = self.slave
+        sim = slave.sim
+        # what a step changes before it can fail: the simulator's state and the inputs it was handed
+        saved = None if sim is None else (sim.get_state(), set(slave._changed))
+        try:
+            return slave.step(current_time, step_size), None
+        except Exception:
+            if saved is not None:
+                sim.set_state(saved[0])
+                slave._changed = saved[1]
+            raise
+
+    @_answers
+    def get_state(self):
+        return OK, self.slave._get_fmu_state()
+
+    @_answers
+    def set_state(self, state: dict[str, Any]):
+        slave = self.slave
+        if (state["sim"] is None) != (slave.sim is None):
+            raise Refused("fmi2SetFMUstate: the state and the instance differ in being initialized")
+        if slave.sim is not None and state["params"] != slave.params:
+            differ = sorted(k for k in slave.params if state["params"].get(k) != slave.params[k])
+            raise Refused(f"fmi2SetFMUstate: the state is of an instance with other parameters ({', '.join(differ)})")
+        slave._set_fmu_state(state)
+        return OK, None
+
+
+def fmi2_instantiate(instance_name: str, resources: str, visible: int, logging_on: int) -> Fmi2Bridge:
+    """The C library's fmi2Instantiate: a new instance of the crane."""
+    return Fmi2Bridge(instance_name, resources, bool(visible))

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from fmpy import extract
 from fmu_driver import Driver
 
 from fmu.build import build_fmu
@@ -13,6 +14,13 @@ from fmu.build import build_fmu
 @pytest.fixture(scope="session")
 def fmu_path(tmp_path_factory) -> Path:
     return build_fmu(tmp_path_factory.mktemp("fmu"))
+
+
+@pytest.fixture(scope="session")
+def unzipped_fmu(fmu_path, tmp_path_factory) -> str:
+    """One extraction shared by the host processes of the tests: numba's cache next to the bundled
+    core then serves them all, so only the first process compiles the kernels."""
+    return extract(str(fmu_path), unzipdir=str(tmp_path_factory.mktemp("unzipped")))
 
 
 @pytest.fixture

@@ -38,6 +38,7 @@ class Driver:
         self.t = 0.0
         self.start = start
         self.fatal = False
+        self.initialized = False  # fmi2Terminate is allowed only after initialization
         self.closed = False
 
     def initialize(self, start_time: float = 0.0) -> None:
@@ -48,8 +49,9 @@ class Driver:
         try:
             self.fmu.exitInitializationMode()
         except Exception:
-            self.fatal = True  # FMI 2.0: after fmi2Fatal only fmi2FreeInstance may be called
+            self.fatal = True  # the host frees an instance whose initialization failed
             raise
+        self.initialized = True
 
     def set(self, **values: object) -> None:
         for name, value in values.items():
@@ -71,11 +73,11 @@ class Driver:
         return values
 
     def close(self) -> None:
-        """Terminate (unless the instance failed fatally) and free; once only, however often called."""
+        """Terminate (if initialized and not failed) and free; once only, however often called."""
         if self.closed:
             return
         self.closed = True
-        if not self.fatal:
+        if self.initialized and not self.fatal:
             self.fmu.terminate()
         self.fmu.freeInstance()
         shutil.rmtree(self.dir, ignore_errors=True)

@@ -243,15 +243,11 @@ def test_bad_parameter_fails_initialization_with_a_message(driver, capfd, loggin
     d = driver(logging_on=logging_on, **{name: value})
     with pytest.raises(FMICallException) as info:
         d.initialize()
-    # pythonfmu 0.7 reports every exception raised in Python as fmi2Fatal: fmi2Error is out of reach
-    assert info.value.status == FMI2_FATAL
-    # with logging on the host's logger gets the reason; pythonfmu drops every message with logging
-    # off, so the reason also goes to standard error, which reaches the user either way
+    assert info.value.status == FMI2_ERROR  # a bad parameter is an error, the instance is not lost
+    # the host's logger gets the reason whatever the logging level (errors are not debug logging),
+    # and so does standard error
     logged = [m for status, m in d.messages if status == FMI2_ERROR]
-    if logging_on:
-        assert len(logged) == 1 and all(part in logged[0] for part in expected), d.messages
-    else:
-        assert d.messages == []
+    assert len(logged) == 1 and all(part in logged[0] for part in expected), d.messages
     stderr = capfd.readouterr().err
     assert "crane: OffshoreCrane initialization failed" in stderr
     assert all(part in stderr for part in expected), stderr
