@@ -411,3 +411,21 @@ def test_readme_fmu_table_is_generated_from_the_signal_table():
 
     readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
     assert variable_table_markdown() in readme
+
+
+def test_reaching_the_upper_hoist_limit_stops_the_hook_and_warns_the_master_once(driver):
+    """Full speed up from 6 m below the boom head: the limit output goes to +1, the hook stops short
+    of the sheave, and the master's log gets one warning (fmi2Warning) naming the limit."""
+    d = driver(load_start="hanging", base_motion="none", hoist_drive="kinematic", hanging_rope_length=6.0)
+    d.initialize()
+    d.set(hoist_speed_cmd=2.0)
+    rows = []
+    for _ in range(400):
+        d.step(0.01)
+        rows.append(d.read())
+    assert rows[0]["hoist_limit"] == 0.0 and rows[-1]["hoist_limit"] == 1.0
+    gap = [((r["boom_head_x"] - r["load_x"]) ** 2 + (r["boom_head_y"] - r["load_y"]) ** 2
+            + (r["boom_head_z"] - r["load_z"]) ** 2) ** 0.5 for r in rows]
+    assert min(gap) > cm.load_spec().hoist.two_block_clearance - 0.01
+    warnings = [m for status, m in d.messages if status == 1 and "upper hoist limit" in m]
+    assert len(warnings) == 1
