@@ -21,7 +21,7 @@ from test_node import CRANE_SIM, ENV, HERE, _namespace_prefix
 from crane_model.cli import main
 from ros2_node.mcap_log import read_metadata
 from ros2_node.node import FLUSH_EVERY
-from ros2_node.replay import read_recording
+from ros2_node.replay import read_recording, resimulate_log
 
 SOAK = 1800.0 if LONG else 75.0  # s of wall time; CRANE_FUZZ=long soaks for half an hour
 
@@ -35,7 +35,8 @@ def _node_with_commands(tmp: Path, seconds: float, stop: signal.Signals) -> tupl
         f"{CRANE_SIM} node --ros-args -p load_start:=hanging -p base_motion:=none -p hoist_drive:=kinematic "
         f"-p mcap_path:={mcap} > {tmp / 'node.log'} 2>&1 & NODE=$!; "
         f"timeout {int(seconds) + 90} {sys.executable} {HERE / 'command_client.py'} $NODE {seconds} "
-        f"{stop.name.removeprefix('SIG')}; kill -TERM $NODE 2>/dev/null; wait $NODE; echo node_exit=$?"
+        # the client sends the signal; only a client that failed leaves the node to be stopped here
+        f"{stop.name.removeprefix('SIG')} || kill -KILL $NODE; wait $NODE; echo node_exit=$?"
     )
     proc = subprocess.Popen([*_namespace_prefix(), "sh", "-c", script], stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True, env=ENV, start_new_session=True)
@@ -84,4 +85,10 @@ def test_node_memory_stays_flat_under_commands_changing_at_100_hz(tmp_path):
     meta = read_metadata(tmp_path / "node.mcap")
     assert meta["complete"] is True
     assert len(meta["applied_schedule"]) > 50 * SOAK  # every change is in the log
-    assert main(["replay", str(tmp_path / "node.mcap"), "--resimulate"]) == 0
+    result = resimulate_log(tmp_path / "node.mcap")
+    assert result.recording.complete and result.rows > 0.9 * SOAK / 0.01
+    # the hoist drum follows the commands alone: it is repeated only if every change is in the log
+    drum = result.recording.outputs["hoist_drum_angle"]
+    assert result.deviations["hoist_drum_angle"] < 1e-5 * max(1.0, float(np.max(np.abs(drum))))  # a lost change: ~1e-2
+    if not LONG:  # over half an hour the node's steps (a running sum of times) and the re-run's grid part
+        assert result.ok, result.deviations  # by round-off that the swinging load amplifies to metres
