@@ -24,7 +24,7 @@ from . import bench as B
 from .compile import compile_model
 from .errors import CraneError, StepError
 from .paper.metrics import lift_off_time
-from .report import plot_history, write_csv
+from .report import limit_events, plot_history, write_csv
 from .scenarios import SCENARIOS, scenario_simulator
 from .signals import DEFAULT_DISCRETIZATION, INPUT_NAMES
 from .simulate import MODEL_PARAMETERS, warm_up
@@ -184,6 +184,7 @@ def _summary(history: dict[str, np.ndarray], label: str, scenario: str, walls: d
         f"  integration: {wall:.4g} s wall time, real-time factor {rtf:.1f}",
         f"  before it: model code {walls['code']:.2f} s (compiled, or loaded from numba's cache), "
         f"static state and stability check {walls['statics']:.3f} s",
+        *(f"  warning: at t = {at:.3f} s {message}" for at, message in limit_events(history)),
     ])
 
 

@@ -128,6 +128,15 @@ PARAMETERS: tuple[Signal, ...] = (
     Signal("internal_step", "s", "RK4 step; 0 = chosen from the stability limit", default=0.001, minimum=0.0, maximum=0.1),
 )
 
+# what a drive reaching a limit means, by (limit output, its value): the FMU, the node and the CLI say it
+LIMIT_MESSAGES: dict[tuple[str, float], str] = {
+    ("luff_limit", -1.0): "the boom reached its lower luffing end stop: the winch stops lowering it",
+    ("luff_limit", 1.0): "the boom reached its upper luffing end stop: the winch stops raising it",
+    ("hoist_limit", -1.0): "the hoist reached its lower limit (the last wraps on the drum): it stops lowering",
+    ("hoist_limit", 1.0): "the hook reached the upper hoist limit (the two-block clearance below the boom "
+                          "head): it stops hoisting",
+}
+
 INPUT_NAMES = tuple(s.name for s in INPUTS)
 OUTPUT_NAMES = tuple(s.name for s in OUTPUTS)
 PARAMETER_NAMES = tuple(s.name for s in PARAMETERS)

@@ -97,10 +97,6 @@ STOP_TIME = cm.SCENARIOS["paper_section3"].t_end
 FEEDTHROUGH = frozenset(name for sig in signals.OUTPUTS for name in sig.depends_on)
 
 # a communication step longer than this many RK4 steps is discarded: it would run for hours (1e20 s)
-LUFF_LIMITS = ("the boom reached its lower luffing end stop: the winch stops lowering it",
-               "the boom reached its upper luffing end stop: the winch stops raising it")
-HOIST_LIMITS = ("the hoist reached its lower limit (the last wraps on the drum): it stops lowering",
-                "the hook reached the upper hoist limit (two-block clearance below the boom head): it stops hoisting")
 MAX_SUBSTEPS = 10_000_000
 OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4  # fmi2Status
 
@@ -341,10 +337,9 @@ class OffshoreCrane(Fmi2Slave):
 
     def _warn_of_limits(self, values: dict[str, Any]) -> None:
         """A drive that has just reached one of its limits stops there: the master hears of it once."""
-        for name, what in (("luff_limit", LUFF_LIMITS), ("hoist_limit", HOIST_LIMITS)):
-            now = values[name]
-            if now != 0.0 and now != self.outputs[name]:
-                self.log(f"t = {self.sim.t:.6g} s: {what[now > 0]}", Fmi2Status.warning)
+        for (name, value), message in signals.LIMIT_MESSAGES.items():
+            if values[name] == value != self.outputs[name]:
+                self.log(f"t = {self.sim.t:.6g} s: {message}", Fmi2Status.warning)
 
     # --- FMU state: the simulator's state plus every variable, restored exactly
     def _get_fmu_state(self) -> dict[str, Any]:

@@ -46,7 +46,7 @@ from visualization_msgs.msg import MarkerArray
 
 import crane_model as cm
 from crane_model.discretization import MAX_SDES
-from crane_model.signals import INPUTS, OUTPUT_NAMES, PARAMETERS, Signal
+from crane_model.signals import INPUTS, LIMIT_MESSAGES, OUTPUT_NAMES, PARAMETERS, Signal
 from crane_model.simulate import SIM_PARAMETERS, check_value
 from crane_model.spec import spec_to_dict
 
@@ -437,6 +437,10 @@ class CraneSimNode(Node):
         self.log.flush()
 
     def _publish(self, out: dict[str, Any]) -> None:
+        previous = getattr(self, "last_outputs", None)
+        for (name, value), message in LIMIT_MESSAGES.items():  # a drive that has just reached a limit
+            if out[name] == value and (previous is None or previous[name] != value):
+                self.get_logger().warning(f"t = {self.sim.t:.3f} s: {message}")
         self.last_outputs = out
         t = self.sim.t
         log = self.log

@@ -234,3 +234,15 @@ def test_one_default_discretization_everywhere():
     assert inspect.signature(cm.compile_model).parameters["discretization"].default == DEFAULT_DISCRETIZATION
     assert BY_NAME["discretization"].default == DEFAULT_DISCRETIZATION
     assert cm.compile_model(cm.load_spec()).name == DEFAULT_DISCRETIZATION
+
+
+def test_run_summary_warns_when_a_drive_reaches_a_limit(tmp_path, capsys):
+    """The section-3 hoist (toward 0.7 m/s) started with the hook hanging 6 m below the boom head
+    reaches the upper hoist limit within a few seconds: the summary says when."""
+    assert cli.main(["run", "--discretization", "K0W0J0", "--t-end", "10", "--set", "load_start=hanging",
+                     "--set", "hanging_rope_length=6", "--out", str(tmp_path), "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    warnings = [line for line in out.splitlines() if line.startswith("  warning: at t = ")]
+    assert len(warnings) == 1 and "upper hoist limit" in warnings[0]
+    at = float(warnings[0].split("t = ")[1].split(" s")[0])
+    assert 2.0 < at < 10.0

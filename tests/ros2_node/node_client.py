@@ -67,6 +67,13 @@ def main() -> None:
     until(lambda: seen["z"] is not None and seen["clock"] is not None)
     z0, c0 = seen["z"], seen["clock"]
     result["z0"] = z0
+    if sys.argv[1:] == ["limit"]:  # full speed up into the upper hoist limit
+        until(lambda: seen["clock"] >= c0 + 5.0, publish=lambda: hoist.publish(Float64(data=2.0)))
+        result["rise"] = seen["z"] - z0
+        print(json.dumps(result))
+        node.destroy_node()
+        rclpy.shutdown()
+        return
     if sys.argv[1:] == ["short"]:  # a run without resets, for replay --resimulate
         until(lambda: seen["clock"] >= c0 + 1.0, publish=lambda: hoist.publish(Float64(data=0.5)))
         c1 = seen["clock"]

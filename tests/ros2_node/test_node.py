@@ -433,3 +433,13 @@ def test_a_node_that_cannot_start_says_why_with_status_2(ros_args, reason):
     err = proc.stdout + proc.stderr
     assert proc.returncode == 2 and "Traceback" not in err, err
     assert reason in err
+
+
+def test_a_drive_reaching_a_limit_is_logged_once(tmp_path):
+    """Hoisting at 2 m/s from 5 m below the boom head: the hook stops at the two-block clearance and
+    the node's log says so once."""
+    result, log = run_node_with_client(tmp_path, "-p", "load_start:=hanging", "-p", "hanging_rope_length:=5.0",
+                                       "-p", "base_motion:=none", "-p", "hoist_drive:=kinematic",
+                                       timeout=120.0, client="limit")
+    assert 2.5 < result["rise"] < 3.05  # 5 m below the sheave, stopped 2 m short of it
+    assert log.count("the hook reached the upper hoist limit") == 1
