@@ -15,7 +15,6 @@ from .equivalent_pedestal import PAPER_TABLE1, equivalent_law, equivalent_pedest
 from .errors import CraneError, InputError, SpecError, StaticsError, StepError
 from .modal import Mode, natural_modes, structural_modes
 from .model import CraneModel
-from .paper import reproduce_paper
 from .scenarios import SCENARIOS, run_scenario
 from .signals import INPUTS, OUTPUTS, PARAMETERS
 from .simulate import SimState, Simulator
@@ -29,3 +28,13 @@ __all__ = [
     "reproduce_paper", "run_scenario", "structural_modes",
 ]
 __version__ = "0.1.0"
+
+
+def __getattr__(name: str):
+    # the paper reproduction is an application of the core, not part of it: `import crane_model`
+    # does not load it (nor matplotlib); `crane_model.reproduce_paper` still finds it on first use
+    if name == "reproduce_paper":
+        from .paper import reproduce_paper
+
+        return reproduce_paper
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

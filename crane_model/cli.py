@@ -23,8 +23,8 @@ from . import __version__
 from . import bench as B
 from .compile import compile_model
 from .errors import CraneError, StepError
-from .paper.metrics import lift_off_time
-from .report import limit_events, plot_history, write_csv
+from .metrics import lift_off_time, limit_events
+from .report import plot_history, write_csv
 from .scenarios import SCENARIOS, scenario_simulator
 from .signals import DEFAULT_DISCRETIZATION, INPUT_NAMES
 from .simulate import MODEL_PARAMETERS, warm_up

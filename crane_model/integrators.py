@@ -1,5 +1,5 @@
 """Integrators over any ``f(t, y)``: RK4's Butcher tableau as data, a generic
-explicit Runge-Kutta step, RK4's stability limit, and an adaptive scipy option.
+explicit Runge-Kutta step and RK4's stability limit.
 
 The compiled crane loop (``stepping.rk4_step``) is the fused form of
 ``rk_step`` with ``RK4``; ``tests`` check the two agree.
@@ -65,15 +65,3 @@ def rk4_stability_limit(eigenvalues: np.ndarray, *, ignore_below: float = 1e-6) 
                 hi = mid
         limit = min(limit, lo)
     return float(limit)
-
-
-def solve_adaptive(f: Callable[[float, np.ndarray], np.ndarray], t0: float, y0: np.ndarray, t_end: float,
-                   *, rtol: float = 1e-8, atol: float = 1e-10, method: str = "DOP853",
-                   max_step: float = np.inf) -> np.ndarray:
-    """Adaptive scipy integration (for accuracy studies); returns y(t_end)."""
-    from scipy.integrate import solve_ivp
-
-    sol = solve_ivp(f, (t0, t_end), y0, method=method, rtol=rtol, atol=atol, max_step=max_step)
-    if not sol.success:
-        raise RuntimeError(f"solve_ivp failed: {sol.message}")
-    return sol.y[:, -1]

@@ -16,10 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .signals import BY_NAME, LIMIT_MESSAGES, OUTPUT_NAMES, Signal
+from .signals import BY_NAME, OUTPUT_NAMES, Signal
 from .spec import RULES
 
-__all__ = ["CSV_COLUMNS", "PLOTS", "csv_metadata_path", "limit_events", "plot_history", "signal_table_markdown",
+__all__ = ["CSV_COLUMNS", "PLOTS", "csv_metadata_path", "plot_history", "signal_table_markdown",
            "spec_keys_markdown", "write_csv", "write_csv_metadata"]
 
 CSV_COLUMNS: tuple[str, ...] = ("time", *OUTPUT_NAMES)
@@ -147,19 +147,6 @@ def plot_history(
     plt.close(fig)
     written.append(path)
     return written
-
-
-def limit_events(history: Mapping[str, np.ndarray]) -> list[tuple[float, str]]:
-    """``(time, message)`` for each time a drive reached one of its limits in ``history``
-    (``signals.LIMIT_MESSAGES``)."""
-    events = []
-    for (name, value), message in LIMIT_MESSAGES.items():
-        if name not in history:
-            continue  # a history of an older version, without the limit outputs
-        at = np.asarray(history[name]) == value
-        starts = np.flatnonzero(at & ~np.concatenate([[False], at[:-1]]))
-        events += [(float(history["time"][i]), message) for i in starts]
-    return sorted(events)
 
 
 def _cell(text: str) -> str:

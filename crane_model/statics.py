@@ -78,10 +78,10 @@ def static_state(model: CraneModel, W, run, t0: float, *, load_start: str, psi0:
     # initial guess: geometry of the rigid crane, rope stretch from the load
     _derivative(model, W, run, t0, y)
     head = W.pt_pos[POINT_HEAD].copy()
-    g = k.par[0]
+    g = k.par[M.P_GRAVITY]
     mL = run.sim[D.S_LOAD_MASS]
-    n = k.par[1]
-    ef = k.par[4]
+    n = k.par[M.P_REEVING]
+    ef = k.par[M.P_HOIST_EF]
     deck_under_head = _on_deck_under(W, head, mL * g / k.par[M.P_DECK_STIFFNESS])
     if hanging and head[2] - hanging_length <= deck_under_head[2]:
         raise InputError(
@@ -95,7 +95,7 @@ def static_state(model: CraneModel, W, run, t0: float, *, load_start: str, psi0:
     _derivative(model, W, run, t0, y)
     luff_geometric = W.scal[D.C_LUFF_ELONGATION] + 1e9
     hoist_geometric = W.scal[D.C_HOIST_ELONGATION] + 1e9
-    run.sim[D.S_LUFF_L0] = luff_geometric - 1e6 / k.par[6]
+    run.sim[D.S_LUFF_L0] = luff_geometric - 1e6 / k.par[M.P_LUFF_STIFFNESS]
     run.sim[D.S_HOIST_L0] = hoist_geometric / (1 + mL * g / n / ef) if hanging else hoist_geometric + rope_slack
 
     def unpack(x):

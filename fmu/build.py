@@ -35,8 +35,8 @@ import crane_model
 from . import offshore_crane
 
 FMU_NAME = f"{offshore_crane.MODEL_NAME}.fmu"
-RUNTIME_DEPENDENCIES = ("numpy", "scipy", "numba")  # what the bundled core imports
-FALLBACK_BOUNDS = {"numpy": "numpy>=1.26,<3", "scipy": "scipy>=1.11,<2", "numba": "numba>=0.59,<1"}
+RUNTIME_DEPENDENCIES = ("numpy", "numba")  # what the bundled core imports
+FALLBACK_BOUNDS = {"numpy": "numpy>=1.26,<3", "numba": "numba>=0.59,<1"}
 SCRIPT = Path(offshore_crane.__file__)
 NATIVE_SOURCE = Path(__file__).resolve().parent / "native" / "fmi2_python.c"
 CORE = Path(crane_model.__file__).parent

@@ -7,9 +7,10 @@ Every function takes a history as :func:`crane_model.run_scenario` returns it
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 
 import numpy as np
+
+from ..metrics import History, lift_off_time, rope_taut_time
 
 __all__ = [
     "HOOK_SPEED_DELAY",
@@ -24,20 +25,6 @@ __all__ = [
 # motor's recovery from it are over by then (about 1.5 s in every case).
 HOOK_SPEED_DELAY = 3.0  # s
 
-History = Mapping[str, np.ndarray]
-
-
-def rope_taut_time(history: History) -> float:
-    """Time of the first row with a hoist rope force above 0 (NaN if the rope never tightens)."""
-    taut = np.nonzero(np.asarray(history["hoist_rope_force"]) > 0.0)[0]
-    return float(history["time"][taut[0]]) if taut.size else math.nan
-
-
-def lift_off_time(history: History) -> float:
-    """Time of the first row where ``load_on_deck`` goes from 1 to 0 (NaN if it never does)."""
-    on = np.asarray(history["load_on_deck"]) >= 0.5
-    leaves = np.nonzero(on[:-1] & ~on[1:])[0]
-    return float(history["time"][leaves[0] + 1]) if leaves.size else math.nan
 
 
 def hook_speed(history: History, after: float) -> float:

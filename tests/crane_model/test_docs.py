@@ -49,3 +49,15 @@ def test_readme_points_to_the_documents():
     text = (ROOT / "README.md").read_text()
     for doc in ("docs/interfaces.md", "docs/spec-format.md", "docs/reference-crane.md"):
         assert f"]({doc})" in text, doc
+
+
+def test_import_crane_model_loads_no_application_or_adapter():
+    """The core alone: no paper package, no plotting, no FMI or ROS (issue 12, layering; numba itself loads scipy when it is installed)."""
+    import subprocess
+    import sys
+
+    code = ("import sys, crane_model\n"
+            "print(sorted(m for m in sys.modules if m.startswith(('crane_model.paper', 'matplotlib', 'fmu', "
+            "'ros2_node', 'rclpy', 'pythonfmu', 'mcap'))))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=ROOT)
+    assert done.stdout.strip() == "[]", done.stdout + done.stderr

@@ -383,7 +383,7 @@ def test_libcosim_runs_from_a_start_time_of_five_seconds(fmu_path, tmp_path):
 def test_requirements_install_and_import_in_a_clean_venv(fmu_path, tmp_path):
     reqs = zipfile.ZipFile(fmu_path).read("resources/requirements.txt").decode().split()
     names = [re.split(r"[<>=!~]", r, maxsplit=1)[0] for r in reqs]
-    assert set(names) == {"numpy", "scipy", "numba"}
+    assert set(names) == {"numpy", "numba"}  # all the bundled core imports
     assert all(">=" in r and "<" in r for r in reqs)  # every one with version bounds
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=300)
