@@ -52,7 +52,8 @@ def test_readme_points_to_the_documents():
 
 
 def test_import_crane_model_loads_no_application_or_adapter():
-    """The core alone: no paper package, no plotting, no FMI or ROS (issue 12, layering; numba itself loads scipy when it is installed)."""
+    """The core alone: no paper package, no plotting, no FMI or ROS (issue 12, layering). numba itself
+    loads scipy when scipy is installed, so scipy is not in the list."""
     import subprocess
     import sys
 
