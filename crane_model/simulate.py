@@ -27,7 +27,7 @@ from .kinematics import BASE_IN_SIZE, PAPER_EQ33, PAPER_EQ38, harmonics_array
 from .model import POINT_APEX, POINT_DRUM, POINT_HEAD, CraneModel
 from .signals import BY_NAME, INPUT_NAMES, INPUTS, OUTPUT_NAMES, PARAMETERS
 from .spec import load_spec
-from .statics import static_state
+from .statics import central_jacobian, static_state
 
 MODEL_PARAMETERS = ("discretization", "pedestal_model", "spec_file")  # fixed by compile_model
 SIM_PARAMETERS = tuple(p.name for p in PARAMETERS if p.name not in MODEL_PARAMETERS)
@@ -254,22 +254,14 @@ class Simulator:
 
     def linearize(self, eps: float = 1e-7) -> np.ndarray:
         """Jacobian d(y')/dy of the state equations at the current state, drives held."""
-        y0 = self._y
-        n = len(y0)
-        jac = np.empty((n, n))
         drv = np.zeros(D.N_DRV)
-        f0 = np.empty(n)
-        f1 = np.empty(n)
-        for j in range(n):
-            step = eps * max(1.0, abs(y0[j]))
-            yp = y0.copy()
-            yp[j] += step
-            D.evaluate(self.model.kernel, self.workspace, self.run_data, self._t, yp, drv, f1)
-            ym = y0.copy()
-            ym[j] -= step
-            D.evaluate(self.model.kernel, self.workspace, self.run_data, self._t, ym, drv, f0)
-            jac[:, j] = (f1 - f0) / (2 * step)
-        return jac
+
+        def rate(y: np.ndarray) -> np.ndarray:
+            ydot = np.empty_like(y)
+            D.evaluate(self.model.kernel, self.workspace, self.run_data, self._t, y, drv, ydot)
+            return ydot
+
+        return central_jacobian(rate, self._y, eps, size=len(self._y))
 
     def _stability_limit(self) -> float:
         """The largest stable RK4 step at the static state, which must itself be stable."""

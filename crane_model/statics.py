@@ -143,17 +143,26 @@ def _structure_only(model, W, run, t0, y, tol, max_iter):
     return y
 
 
+def central_jacobian(f, x: np.ndarray, rel_step: float = 1e-7, size: int | None = None) -> np.ndarray:
+    """d f / d x by central differences, a step of ``rel_step * max(1, |x_j|)`` per column; ``f`` is
+    called at x + step then x - step for each column in turn.  The statics' Newton method and
+    ``Simulator.linearize`` share it."""
+    jac = np.empty((len(f(x)) if size is None else size, len(x)))
+    for j in range(len(x)):
+        step = rel_step * max(1.0, abs(x[j]))
+        xp = x.copy()
+        xp[j] += step
+        fp = f(xp)
+        xm = x.copy()
+        xm[j] -= step
+        jac[:, j] = (fp - f(xm)) / (2 * step)
+    return jac
+
+
 def _newton(residual, x, tol, max_iter, what):
     r = residual(x)
     for _ in range(max_iter):
-        jac = np.empty((len(r), len(x)))
-        for j in range(len(x)):
-            step = 1e-7 * max(1.0, abs(x[j]))
-            xp = x.copy()
-            xp[j] += step
-            xm = x.copy()
-            xm[j] -= step
-            jac[:, j] = (residual(xp) - residual(xm)) / (2 * step)
+        jac = central_jacobian(residual, x, size=len(r))
         try:
             dx = np.linalg.solve(jac, -r)
         except np.linalg.LinAlgError as exc:

@@ -69,13 +69,18 @@ from .signals import OUTPUT_NAMES
 LUFF_SLOWDOWN = 0.1  # rad before a luffing end stop where the winch slows down
 LUFF_CREEP = 0.05  # the fraction of the demand left at the end stop
 
+# divergence: a step whose new state passes either limit is not committed
+MAX_SDE_ROTATION = 0.5  # rad: far past any elastic deflection of an sde
+MAX_LOAD_DISTANCE = 1.0e4  # m (and m/s for the load's speed): 10 km from the crane
+
 # --- step status
 OK, NOT_FINITE, BLOWN_UP, SINGULAR, OUTPUT_NOT_FINITE = 0, 1, 2, 3, 4
 STATUS_TEXT = {
     NOT_FINITE: "the state became non-finite (NaN or inf)",
     OUTPUT_NOT_FINITE: "an output became non-finite (NaN or inf) from a finite state: a value out of any "
                        "physical range overflowed (see the spec's bounds)",
-    BLOWN_UP: "the state blew up (an sde rotation beyond 0.5 rad or the load beyond 10 km)",
+    BLOWN_UP: f"the state blew up (an sde rotation beyond {MAX_SDE_ROTATION:g} rad or the load beyond "
+              f"{MAX_LOAD_DISTANCE / 1e3:g} km)",
     SINGULAR: "the mass matrix lost positive definiteness",
 }
 
@@ -205,10 +210,10 @@ def state_status(K, y, cfg):
             return NOT_FINITE
     i_psi = int(cfg[G_I_PSI])
     for c in range(ns):
-        if c != i_psi and abs(y[c]) > 0.5:
+        if c != i_psi and abs(y[c]) > MAX_SDE_ROTATION:
             return BLOWN_UP
     for k in range(3):
-        if abs(y[ns + k]) > 1.0e4 or abs(y[nq + ns + k]) > 1.0e4:
+        if abs(y[ns + k]) > MAX_LOAD_DISTANCE or abs(y[nq + ns + k]) > MAX_LOAD_DISTANCE:
             return BLOWN_UP
     return OK
 
