@@ -240,11 +240,11 @@ class Simulator:
         clearance = float(np.linalg.norm(self.workspace.pt_pos[POINT_HEAD] - hook))
         paid_out = self.run_data.sim[D.S_HOIST_L0]
         if paid_out > self.cfg[S.G_ROPE_MAX]:
+            name = "hanging_rope_length" if p["load_start"] == "hanging" else "rope_slack"
             raise InputError(
-                f"`{'hanging_rope_length' if p['load_start'] == 'hanging' else 'load_start'}`: the start needs "
-                f"{paid_out:.4g} m of hoist rope paid out, got {p['load_start']} with "
-                f"{p['hanging_rope_length'] if p['load_start'] == 'hanging' else p['rope_slack']!r} m; expected at "
-                f"most {self.cfg[S.G_ROPE_MAX]:.4g} m (hoist.rope_length less hoist.minimum_wraps on the drum)")
+                f"`{name}`: the start needs {paid_out:.4g} m of hoist rope paid out, got {p[name]!r} "
+                f"(load_start = {p['load_start']}); expected at most {self.cfg[S.G_ROPE_MAX]:.4g} m "
+                f"(hoist.rope_length less hoist.minimum_wraps on the drum)")
         if clearance <= hoist.two_block_clearance:
             raise InputError(
                 f"`hanging_rope_length`: the hook would start within the two-block clearance, got "

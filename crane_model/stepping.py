@@ -118,15 +118,20 @@ def luff_limit(y, cfg):
 
 
 @njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+def paid_out(K, run, y):
+    """Unstretched hoist rope between drum and hook (m): the statics' rest length less what the drum hauled in."""
+    return run.sim[S_HOIST_L0] - y[K.sde_stiffness.shape[0] + 3] * K.par[M.P_DRUM_RADIUS]
+
+
+@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 def hoist_limit(K, run, y, cfg):
     """-1 with the rope paid out to its last wraps on the drum, +1 with the hook within the two-block
     clearance of the boom-head sheave (as the limit switch last measured it), else 0."""
     if cfg[G_I_PSI] < 0.0:
         return 0.0
-    ns = K.sde_stiffness.shape[0]
     if run.sim[S_HOOK_CLEARANCE] <= cfg[G_TWO_BLOCK]:
         return 1.0
-    if run.sim[S_HOIST_L0] - y[ns + 3] * K.par[M.P_DRUM_RADIUS] >= cfg[G_ROPE_MAX]:
+    if paid_out(K, run, y) >= cfg[G_ROPE_MAX]:
         return -1.0
     return 0.0
 
@@ -171,7 +176,7 @@ def drive_step(K, run, y, cmds, cfg, h, drv):
             room = run.sim[S_HOOK_CLEARANCE] - cfg[G_TWO_BLOCK]
             hook_demand = min(hook_demand, math.sqrt(2.0 * acc * max(room, 0.0)))
         elif hook_demand < 0.0 and cfg[G_I_PSI] >= 0.0:
-            room = (cfg[G_ROPE_MAX] - run.sim[S_HOIST_L0] + y[ns + 3] * r) / n  # the hook moves 1/n of the rope
+            room = (cfg[G_ROPE_MAX] - paid_out(K, run, y)) / n  # the hook moves 1/n of the rope
             hook_demand = max(hook_demand, -math.sqrt(2.0 * acc * max(room, 0.0)))
         drv[D_ACC_DRUM] = _limited(w, hook_demand * n / r, cfg[G_HOOK_SPEED] * n / r, acc * n / r, h)
         return False
@@ -344,7 +349,7 @@ def outputs_into(K, W, run, t, y, cmds, cfg, h, ydot, drv, out):
     out[O_BOOM] = y[i_psi] if i_psi >= 0 else 0.0
     out[O_DRUM] = y[ns + 3]
     out[O_DRUM_SPEED] = y[nq + ns + 3]
-    out[O_ROPE_LEN] = run.sim[S_HOIST_L0] - y[ns + 3] * par[M.P_DRUM_RADIUS]
+    out[O_ROPE_LEN] = paid_out(K, run, y)
     for k in range(3):
         out[O_HEAD_X + k] = W.pt_pos[M.POINT_HEAD, k]
     # tilt of the pedestal's upper plane relative to the base

@@ -76,6 +76,11 @@ def test_a_start_beyond_a_limit_is_refused(model, spec):
         cm.Simulator(model, initial_boom_angle=spec.luffing_winch.maximum_boom_angle + 0.02)
     with pytest.raises(cm.InputError, match=r"^`hanging_rope_length`: the hook would start within the two-block"):
         cm.Simulator(model, load_start="hanging", hanging_rope_length=1.5)
+    short = cm.compile_model(cm.load_spec(overrides={"hoist": {"rope_length": 160.0}}), "K1W1J1")
+    with pytest.raises(cm.InputError, match=r"^`hanging_rope_length`: the start needs \d+\.?\d* m of hoist rope"):
+        cm.Simulator(short, load_start="hanging", hanging_rope_length=80.0)
+    with pytest.raises(cm.InputError, match=r"^`rope_slack`: the start needs"):
+        cm.Simulator(short, load_start="deck")
 
 
 def test_a_state_restored_at_a_limit_repeats_exactly(model):
