@@ -37,6 +37,7 @@ import numpy as np
 from numba import njit
 
 from .forces import contact_force, hoist_rope_stiffness, motor_torque, norm3, rope_tension
+from .jit import KERNEL
 from .kinematics import BASE_IN_SIZE, axis_rotation, euler_frame, harmonic_motion, harmonic_rows, input_motion
 from .layout import N_DRIVE, N_POINTS, N_SCAL, N_SIM, N_TAIL, BaseMotion, Coord, Drive, Par, Point, Scal, Sim
 from .model import KernelData
@@ -152,7 +153,7 @@ def make_data(kernel: KernelData) -> SimData:
 SEA_RESYNC = 64  # phase advances by rotation (32 RK4 steps) before an exact sine and cosine again
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def sea_motion(model, data, t):
     """The sea's part of the base's and the deck's motion at time t into ``data.sea_eta`` (frame,
     value/rate/acceleration, dof): one sine and cosine per wave component serve both frames."""
@@ -207,14 +208,14 @@ def sea_motion(model, data, t):
             se[f, 2, d] = a
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def _add_sea(data, f):
     for k in range(3):
         for d in range(6):
             data.eta[k, d] += data.sea_eta[f, k, d]
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def moving_frames(model, data, t):
     """Crane base {A} (frame 0) and supply-vessel deck (frame 1) at time t: the base motion of the
     simulation's mode and the deck's harmonics, each plus its part of the sea's waves (if any)."""
@@ -238,7 +239,7 @@ def moving_frames(model, data, t):
                 data.frames, 1)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def chain_kinematics(model, data, y, nq, ns):
     """Positions, velocities, Jacobians and q''=0 accelerations of every element.
 
@@ -349,7 +350,7 @@ def chain_kinematics(model, data, y, nq, ns):
         data.al[b, 2] = az_
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def body_mass_geometry(data, b):
     """Centre-of-mass offset in {0} (from the element origin) and the world
     central inertia R I R^T (six entries, symmetric) of element b."""
@@ -377,7 +378,7 @@ def body_mass_geometry(data, b):
     return cx, cy, cz, Iw00, Iw01, Iw02, Iw11, Iw12, Iw22
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def com_motion(data, b, cx, cy, cz):
     """w x c and the centre-of-mass acceleration at q'' = 0, a + alpha x c + w x (w x c),
     of element b with centre-of-mass offset c (in {0})."""
@@ -392,7 +393,7 @@ def com_motion(data, b, cx, cy, cz):
     return ux, uy, uz, acx, acy, acz
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def assemble_inertia(model, data, g, ns):
     """Mass matrix A and the inertial + gravity part of F (eqs. 9 and 11), structure rows.
 
@@ -504,7 +505,7 @@ def assemble_inertia(model, data, g, ns):
                 A[cj, ci] = a
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def attachment_points(model, data, ns):
     """Position, velocity and Jacobian of the rope attachment points."""
     for k in range(N_POINTS):
@@ -529,7 +530,7 @@ def attachment_points(model, data, ns):
             data.pt_J[k, 2, c] = data.Jo[b, 2, c] + jx * ry - jy * rx
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def _segment(data, a, b):
     """Unit vector, length and length rate of the segment from point a to point b."""
     dx = data.pt_pos[b, 0] - data.pt_pos[a, 0]
@@ -545,7 +546,7 @@ def _segment(data, a, b):
     return ux, uy, uz, length, rate
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def _add_segment_row(data, a, b, ux, uy, uz, factor, ns):
     for c in range(ns):
         data.row[c] += factor * (
@@ -555,7 +556,7 @@ def _add_segment_row(data, a, b, ux, uy, uz, factor, ns):
         )
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def rope_and_contact_forces(model, data, y, nq, ns):
     """Hoist and luffing ropes (eqs. 25-27), the load's weight and deck contact,
     and the hoist drum torque, added to F."""
@@ -655,7 +656,7 @@ def rope_and_contact_forces(model, data, y, nq, ns):
 
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def cholesky_solve(A, L, b, n):
     """Solve A x = b in place (b becomes x) for the symmetric positive-definite A."""
     for j in range(n):
@@ -684,7 +685,7 @@ def cholesky_solve(A, L, b, n):
     return True
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def mass_and_rhs(model, data, t, y):
     """Evaluate A (data.A, structure block) and F (data.F, all coordinates) of eq. (32)."""
     ns = model.sde_stiffness.shape[0]
@@ -702,7 +703,7 @@ def mass_and_rhs(model, data, t, y):
         rope_and_contact_forces(model, data, y, nq, ns)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(**KERNEL)
 def evaluate(model, data, t, y, ydot):
     """State derivative ``ydot = [q', q'']`` at (t, y) with the drive values ``data.drv``; False if
     the mass matrix is not positive definite."""
@@ -734,7 +735,7 @@ def evaluate(model, data, t, y, ydot):
     return ok
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def update_equivalent_pedestal(model, data, y):
     """Section 4: set l(1,0) and the sde stiffness from the current pedestal-top
     bending angle through Table 1 (held over the coming step)."""

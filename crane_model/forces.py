@@ -9,8 +9,10 @@ import math
 
 from numba import njit
 
+from .jit import KERNEL
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+
+@njit(**KERNEL, inline="always")
 def unilateral_spring(extension, extension_rate, stiffness, damping):
     """A spring-damper that only pulls (a rope) or only pushes (a contact): c x + b x' while the
     extension x is positive and the force too, else 0."""
@@ -20,25 +22,25 @@ def unilateral_spring(extension, extension_rate, stiffness, damping):
     return s if s > 0.0 else 0.0
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def rope_tension(elongation, elongation_rate, stiffness, damping):
     """Unilateral rope (eqs. 25-26): c D + b D' while stretched, never pushing, 0 when slack."""
     return unilateral_spring(elongation, elongation_rate, stiffness, damping)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def hoist_rope_stiffness(ef, unstretched_length):
     """Eq. (27): c = E_6 F_6 / (L_6,0 - alpha r_6), with the paid-out length as argument."""
     return ef / unstretched_length
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def contact_force(penetration, penetration_rate, stiffness, damping):
     """Unilateral deck contact: k p + c p' while touching, never pulling."""
     return unilateral_spring(penetration, penetration_rate, stiffness, damping)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def motor_torque(drum_speed, zero_torque_speed, slope, lower, upper):
     """Hoist motor characteristic (Fig. 5, reference-crane.md): a falling line
     M = slope (w_0 - w), zero at the no-load speed w_0, clipped to [lower, upper]."""
@@ -50,6 +52,6 @@ def motor_torque(drum_speed, zero_torque_speed, slope, lower, upper):
     return m
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def norm3(x, y, z):
     return math.sqrt(x * x + y * y + z * z)

@@ -17,13 +17,15 @@ import math
 import numpy as np
 from numba import njit
 
+from .jit import KERNEL
+
 DOF_INDEX = {"x": 0, "y": 1, "z": 2, "roll": 3, "pitch": 4, "yaw": 5}
 
 # base_in layout (base_motion = "input"): t_ref, 6 positions, 6 rates, 6 accelerations
 BASE_IN_SIZE = 19
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def axis_rotation(x, y, z, angle, out):
     """Rodrigues' formula: rotation by ``angle`` about the unit axis (x, y, z) (3x3 into out)."""
     c = math.cos(angle)
@@ -40,7 +42,7 @@ def axis_rotation(x, y, z, angle, out):
     out[2, 2] = c + k * z * z
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def harmonic_rows(harmonics, first, last, t, eta):
     """Sum of harmonics ``amplitude sin(omega t + phase)`` per degree of freedom over the rows
     ``first:last`` of ``harmonics``.
@@ -64,13 +66,13 @@ def harmonic_rows(harmonics, first, last, t, eta):
         eta[2, d] -= a * w * w * s
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def harmonic_motion(harmonics, t, eta):
     """:func:`harmonic_rows` over every row of ``harmonics``."""
     harmonic_rows(harmonics, 0, harmonics.shape[0], t, eta)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def input_motion(base_in, t, eta):
     """Base motion given from outside, held over a communication step.
 
@@ -87,7 +89,7 @@ def input_motion(base_in, t, eta):
         eta[2, i] = a
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def euler_frame(eta, ox, oy, oz, R, f, k):
     """Pose, angular velocity/acceleration and origin velocity/acceleration of a
     frame moved by 6-DOF motion ``eta`` (rows: values, rates, accelerations of

@@ -15,6 +15,7 @@ import math
 from numba import njit
 
 from .dynamics import body_mass_geometry, com_motion, evaluate, update_equivalent_pedestal
+from .jit import KERNEL
 from .layout import N_TAIL, Coord, Drive, Par, Point, Scal, Sim
 from .signals import INPUT_NAMES, OUTPUT_NAMES
 
@@ -66,7 +67,7 @@ assert (I_SLEW_CMD, I_LUFF_CMD, I_HOIST_CMD) == (0, 1, 2) and N_COMMANDS == 3
 assert INPUT_NAMES[N_COMMANDS] == "base_x"  # the base inputs follow, as (pos, rate, acc) per dof
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def _limited(speed, demand, speed_limit, acc_limit, h):
     """Acceleration that moves ``speed`` toward the clipped ``demand`` within one step."""
     d = min(max(demand, -speed_limit), speed_limit)
@@ -74,7 +75,7 @@ def _limited(speed, demand, speed_limit, acc_limit, h):
     return min(max(a, -acc_limit), acc_limit)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def luff_limit(model, y):
     """-1 at or past the lower luffing end stop, +1 at or past the upper one, else 0."""
     i_psi = int(model.par[Par.I_PSI])
@@ -87,13 +88,13 @@ def luff_limit(model, y):
     return 0.0
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def paid_out(model, data, y):
     """Unstretched hoist rope between drum and hook (m): the statics' rest length less what the drum hauled in."""
     return data.sim[Sim.HOIST_L0] - y[model.sde_stiffness.shape[0] + Coord.DRUM] * model.par[Par.DRUM_RADIUS]
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def hoist_limit(model, data, y):
     """-1 with the rope paid out to its last wraps on the drum, +1 with the hook within the two-block
     clearance of the boom-head sheave (as the limit switch last measured it), else 0."""
@@ -106,7 +107,7 @@ def hoist_limit(model, data, y):
     return 0.0
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def drive_step(model, data, y, h):
     """Drive values held over the coming step (eq. 31 and the hoist drive of section 2.3) into
     ``data.drv``, from the held commands ``data.inputs``.
@@ -180,7 +181,7 @@ def drive_step(model, data, y, h):
     return False
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def state_status(model, y):
     """OK, or why the state ``y`` may not be committed (NOT_FINITE, BLOWN_UP)."""
     ns = model.sde_stiffness.shape[0]
@@ -198,7 +199,7 @@ def state_status(model, y):
     return OK
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def rk4_step(model, data, t, t_next, y, h, stage, tmp, out):
     """Classical RK4 with the drive values ``data.drv`` held; ``out`` = y(t + h).
 
@@ -225,7 +226,7 @@ def rk4_step(model, data, t, t_next, y, h, stage, tmp, out):
     return ok
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def _hook_clearance(data, y, ns):
     dx = data.pt_pos[Point.HEAD, 0] - y[ns + Coord.LOAD_X]
     dy = data.pt_pos[Point.HEAD, 1] - y[ns + Coord.LOAD_Y]
@@ -233,7 +234,7 @@ def _hook_clearance(data, y, ns):
     return math.sqrt(dx * dx + dy * dy + dz * dz)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def load_base_inputs(data, t_ref):
     """The held base inputs (signal order: position, rate, acceleration per dof) as ``input_motion``
     reads them (t_ref, all positions, all rates, all accelerations), extrapolated from ``t_ref``."""
@@ -243,14 +244,14 @@ def load_base_inputs(data, t_ref):
             data.base_in[1 + 6 * k + dof] = data.inputs[N_COMMANDS + 3 * dof + k]
 
 
-@njit(cache=True, error_model="numpy", _nrt=False, inline="always")
+@njit(**KERNEL, inline="always")
 def interval_steps(a, b, internal_step):
     """RK4 steps of an interval [a, b]: as few as keep each within ``internal_step``, all equal."""
     n = max(1, math.ceil((b - a) / internal_step * (1.0 - 1e-12)))
     return n, (b - a) / n
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(**KERNEL)
 def rollout(model, data, grid, internal_step, change_row, change_inputs, rec):
     """Run the simulation ``data`` from its state ``data.y`` at ``grid[0]`` over the time grid.
 
@@ -319,14 +320,14 @@ def rollout(model, data, grid, internal_step, change_row, change_inputs, rec):
     return OK, grid.shape[0] - 1, grid[grid.shape[0] - 1]
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(**KERNEL)
 def outputs(model, data, t, out):
     """All outputs of the signal table at (t, data.y), in OUTPUT_NAMES order, with the drive values
     of a step as long as the last one taken."""
     outputs_into(model, data, t, data.y, data.sim[Sim.LAST_STEP], data.stage[0], out)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(**KERNEL)
 def outputs_into(model, data, t, y, h, ydot, out):
     """:func:`outputs` at the state ``y``, with the caller's scratch ``ydot`` (2 nq); leaves the
     drive values of a step of length ``h`` in ``data.drv``."""
