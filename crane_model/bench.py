@@ -14,9 +14,10 @@ running), without recording, per RK4 step.
 
 from __future__ import annotations
 
+import contextlib
 import statistics
 import time
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from typing import Any
 
 from .build import model_for
@@ -133,7 +134,8 @@ def format_table(rows: Iterable[dict[str, Any]]) -> str:
 # --------------------------------------------------------------------------- crane-sim bench --sweep
 
 SWEEP_CASES = ("K1W1J1", "K3W3J3")
-SWEEP_LIFTS = 8  # timed lifts per configuration
+SWEEP_LIFTS = 16  # timed lifts per configuration (8 let the sweep's start and its last lift weigh in)
+SWEEP_REPEATS = 5  # timed sweeps per row, the best reported: this machine's neighbours slow single runs
 SWEEP_DURATION = 60.0  # s simulated per lift (the issue's target: 1600 lifts of 60 s at K3W3J3)
 SWEEP_OUTPUT_STEP = 0.02  # s: the lift's history at 50 Hz (a snatch rises over some 0.2 s)
 # the benchmark's sea state: a lift from the built-in supply vessel alongside the built-in crane vessel
@@ -153,46 +155,60 @@ def _bench_cases(discretization: str, count: int, first_seed: int) -> list[Any]:
     return expand_cases(parse_sweep(data))
 
 
+@contextlib.contextmanager
+def _tcp_cluster(tmp: Any, workers: int) -> Iterator[str]:
+    """A ``dask scheduler`` and ``workers`` ``dask worker`` processes on 127.0.0.1 (one thread each), as
+    a user starts them by hand; yields the scheduler's address and kills them all on leaving."""
+    import json
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    dask = Path(sys.executable).with_name("dask")
+    file = Path(tmp) / "scheduler.json"
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(Path(__file__).resolve().parents[1]),
+                                                                      os.environ.get("PYTHONPATH")])))
+    procs: list[subprocess.Popen] = []
+    try:
+        procs.append(subprocess.Popen([str(dask), "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+                                       "--scheduler-file", str(file)], env=env, cwd=tmp,
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        deadline = time.monotonic() + 60
+        while not file.exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        for i in range(workers):
+            procs.append(subprocess.Popen([str(dask), "worker", "--scheduler-file", str(file), "--nworkers", "1",
+                                           "--nthreads", "1", "--host", "127.0.0.1", "--no-dashboard",
+                                           "--local-directory", str(Path(tmp) / f"w{i}")], env=env, cwd=tmp,
+                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        yield json.loads(file.read_text())["address"]
+    finally:
+        for proc in procs:
+            proc.kill()
+            proc.wait(timeout=30)
+
+
 def run_sweep_bench(log: Callable[[str], None] = print) -> int:
     """Lifts per second and simulated s per wall s, per discretization, on 1 and 2 local workers and on
     a scheduler with 2 worker processes over TCP (all on 127.0.0.1); prints a table.  Each configuration
-    runs a warm-up sweep (numba kernels compiled or loaded in every worker) before the timed one."""
-    import json
-    import os
+    runs a warm-up sweep (numba kernels compiled or loaded in every worker) before the timed ones."""
     import shutil
-    import subprocess
-    import sys
     import tempfile
     from pathlib import Path
 
     from .sea.case import run_case
     from .sea.sweep import dask_client, run_sweep
 
-    dask = Path(sys.executable).with_name("dask")
     rows = []
     seed = 0
     tmp = Path(tempfile.mkdtemp(prefix="crane-bench-sweep-"))
-    procs: list[subprocess.Popen] = []
     try:
-        file = tmp / "scheduler.json"
-        env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(Path(__file__).resolve().parents[1]),
-                                                                          os.environ.get("PYTHONPATH")])))
-        procs.append(subprocess.Popen([str(dask), "scheduler", "--host", "127.0.0.1", "--port", "0",
-                                       "--no-dashboard", "--scheduler-file", str(file)], env=env, cwd=tmp,
-                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
-        deadline = time.monotonic() + 60
-        while not file.exists() and time.monotonic() < deadline:
-            time.sleep(0.1)
-        address = json.loads(file.read_text())["address"]
-        for i in range(2):
-            procs.append(subprocess.Popen([str(dask), "worker", "--scheduler-file", str(file), "--nworkers", "1",
-                                           "--nthreads", "1", "--host", "127.0.0.1", "--no-dashboard",
-                                           "--local-directory", str(tmp / f"w{i}")], env=env, cwd=tmp,
-                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
-        configs = [("local, 1 worker", None, 1), ("local, 2 workers", None, 2), ("TCP scheduler, 2 workers",
-                                                                                  address, 2)]
-        for label, scheduler, workers in configs:
-            with dask_client(scheduler, workers) as client:
+        for label, workers, tcp in (("local, 1 worker", 1, False), ("local, 2 workers", 2, False),
+                                    ("TCP scheduler, 2 workers", 2, True)):
+            # the TCP cluster starts only now: booting processes beside a timed sweep would slow it
+            with _tcp_cluster(tmp, workers) if tcp else contextlib.nullcontext(None) as address, \
+                    dask_client(address, workers) as client:
                 client.wait_for_workers(workers, timeout=120)
                 there = client.scheduler.address
                 for disc in SWEEP_CASES:
@@ -200,22 +216,24 @@ def run_sweep_bench(log: Callable[[str], None] = print) -> int:
                     warm = _bench_cases(disc, 2 * workers, seed)
                     seed += len(warm)
                     run_sweep(warm, tmp / f"warm{seed}", run_case=run_case, scheduler=there)
-                    cases = _bench_cases(disc, SWEEP_LIFTS, seed)
-                    seed += len(cases)
-                    result = run_sweep(cases, tmp / f"run{seed}", run_case=run_case, scheduler=there)
-                    rows.append({"configuration": label, "case": disc, "lifts": len(cases),
-                                 "lifts/s": len(cases) / result["wall"],
-                                 "sim s / wall s": len(cases) * SWEEP_DURATION / result["wall"]})
+                    walls = []
+                    for _ in range(SWEEP_REPEATS):
+                        cases = _bench_cases(disc, SWEEP_LIFTS, seed)
+                        seed += len(cases)
+                        walls.append(run_sweep(cases, tmp / f"run{seed}", run_case=run_case, scheduler=there)["wall"])
+                    best = min(walls)
+                    rows.append({"configuration": label, "case": disc, "lifts": SWEEP_LIFTS,
+                                 "lifts/s": SWEEP_LIFTS / best, "sim s / wall s": SWEEP_LIFTS * SWEEP_DURATION / best,
+                                 "spread": max(walls) / best - 1.0})
     finally:
-        for proc in procs:
-            proc.kill()
-            proc.wait(timeout=30)
         shutil.rmtree(tmp, ignore_errors=True)
     print(f"lifts of {SWEEP_DURATION:g} s from the built-in supply vessel alongside the built-in crane vessel in "
           f"JONSWAP Hs 2.5 m, Tp 8 s (crane_model.sea.case.run_case, 64 wave components, internal_step = 0, "
           f"output every {SWEEP_OUTPUT_STEP:g} s); "
-          f"{SWEEP_LIFTS} timed lifts per row after a warm-up sweep")
-    print(f"{'configuration':28} {'case':8} {'lifts':>5} {'lifts/s':>9} {'sim s / wall s':>15}")
+          f"{SWEEP_LIFTS} timed lifts per sweep after a warm-up sweep; the best of {SWEEP_REPEATS} sweeps "
+          f"(spread: the slowest against the best)")
+    print(f"{'configuration':28} {'case':8} {'lifts':>5} {'lifts/s':>9} {'sim s / wall s':>15} {'spread':>7}")
     for r in rows:
-        print(f"{r['configuration']:28} {r['case']:8} {r['lifts']:5d} {r['lifts/s']:9.3f} {r['sim s / wall s']:15.1f}")
+        print(f"{r['configuration']:28} {r['case']:8} {r['lifts']:5d} {r['lifts/s']:9.3f} {r['sim s / wall s']:15.1f} "
+              f"{100 * r['spread']:6.0f}%")
     return 0
