@@ -6,8 +6,8 @@ benchmark in :mod:`crane_model.bench`.  Errors the core raises on purpose
 (:class:`crane_model.CraneError`) are printed as ``crane-sim: error: <message>``
 and end the command with exit status 2.
 
-The core's commands are ``run``, ``bench`` and ``paper``.  The adapters add theirs (``build-fmu``,
-``node``, ``replay``), the MCAP log of ``run`` and the FMU part of ``bench`` as plug-ins: entry
+The core's commands are ``run``, ``bench``, ``sweep``, ``paper`` and ``verify``.  The adapters add
+theirs (``build-fmu``, ``node``, ``replay``), the MCAP log of ``run`` and the FMU part of ``bench`` as plug-ins: entry
 points of the groups in :data:`GROUPS` (docs/adapters.md), loaded when the parser is built or the
 part is used, never when this module is imported; the core imports no adapter.  A command that
 needs an extra that is not installed says which one and exits with status 2.
@@ -594,6 +594,40 @@ def cmd_paper(args: argparse.Namespace) -> int:
     return EXIT_ERROR if failed else 0
 
 
+def cmd_verify(args: argparse.Namespace) -> int:
+    """``crane-sim verify``: every physics check (or those of ``--check``), DIR/report.md and its plots;
+    status 0 when all pass, 1 when one fails (each failing check named on stderr)."""
+    from .verification import check_names, run_checks
+    from .verification.report import write_report
+
+    try:
+        names = check_names(args.check)
+    except CraneError as err:
+        return error(str(err))
+    print(f"{PROG}: verify: {len(names)} checks into {args.out} (the first run on a machine also compiles the "
+          f"model code, a few minutes)", file=sys.stderr)
+    start = time.perf_counter()
+
+    def progress(done: int, total: int, result: Any) -> None:
+        if not args.no_progress:
+            print(f"{PROG}: verify: [{done}/{total}] {result.name}: {result.verdict} ({result.wall:.1f} s)",
+                  file=sys.stderr)
+
+    results = run_checks(names, progress)
+    wall = time.perf_counter() - start
+    try:
+        paths, drawn = write_report(results, args.out, wall, plots=not args.no_plots)
+    except OSError as err:
+        return error(f"cannot write the report into {args.out!r}: {err}")
+    if not drawn and not args.no_plots and any(r.figures for r in results):
+        note(f"verify: no PNG plots: they need the `plot` extra: {install_hint('plot')}")
+    failed = [r for r in results if not r.passed]
+    print(f"{len(results) - len(failed)}/{len(results)} checks passed in {wall:.1f} s; report: {paths[0]}")
+    for r in failed:
+        print(f"{PROG}: verify: {r.name} failed: measured {r.measured}; tolerance {r.tolerance}", file=sys.stderr)
+    return 1 if failed else 0
+
+
 # --------------------------------------------------------------------------- parser
 
 
@@ -684,6 +718,21 @@ def _build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argumen
                        help="crane spec TOML merged over the built-in reference crane (default: the reference crane)")
     paper.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     paper.set_defaults(func=cmd_paper)
+
+    verify = sub.add_parser("verify", help="run every physics check against its independent reference; "
+                                           "write report.md",
+                            description="Run the physics checks (beam theory, spring-mass, pendulum, modes, energy "
+                                        "and momentum balance, the second formulation, Table 1, the RK4 order) and "
+                                        "write DIR/report.md with each check's reference, tolerance, measured "
+                                        "figures and verdict, and PNG plots (the `plot` extra). Exit status 0 when "
+                                        "every check passes, 1 otherwise.")
+    verify.add_argument("--out", default="verification", metavar="DIR",
+                        help="output directory (default: %(default)s)")
+    verify.add_argument("--check", action="append", metavar="NAME",
+                        help="only this check (repeatable; default: all; the names are in report.md)")
+    verify.add_argument("--no-plots", action="store_true", help="no PNG plots, even with matplotlib installed")
+    verify.add_argument("--no-progress", action="store_true", help="no line per check on stderr")
+    verify.set_defaults(func=cmd_verify)
     return parser, sub.choices
 
 

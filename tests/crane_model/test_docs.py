@@ -59,6 +59,6 @@ def test_import_crane_model_loads_no_application_or_adapter():
 
     code = ("import sys, crane_model\n"
             "print(sorted(m for m in sys.modules if m.startswith(('crane_model.paper', 'matplotlib', 'fmu', "
-            "'ros2_node', 'rclpy', 'pythonfmu', 'mcap'))))")
+            "'ros2_node', 'rclpy', 'pythonfmu', 'mcap', 'crane_model.verification'))))")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=ROOT)
     assert done.stdout.strip() == "[]", done.stdout + done.stderr

@@ -507,3 +507,15 @@ def test_law_validates_itself() -> None:
         EquivalentPedestalLaw(phi_knots=(0.001, 0.002), moment_knots=(1.0,), l10_knots=(20.0, 21.0))
     with pytest.raises(InputError, match=r"^`phi_knots`: no knots"):
         EquivalentPedestalLaw(phi_knots=(), moment_knots=(), l10_knots=())
+
+
+def test_table1_check_of_crane_sim_verify() -> None:
+    """The report's Table 1 check (crane_model/verification/table1.py) passes every row the tests above
+    check one by one."""
+    from crane_model.verification import result
+
+    check = result("table1_reproduced")
+    assert check.passed, check.failure()
+    v = check.values
+    assert (v["phi_rows"], v["c_rows"], v["l10_rows"], v["rounding_rows"]) == (20, 20, 16, 4)
+    assert v["worst_l10"] <= 0.5e-2 and abs(v["beam_error"]) <= 1.5e-2

@@ -1,4 +1,5 @@
-"""RK4: order of convergence, stability limit, and the step check."""
+"""RK4: order of convergence (the check of `crane-sim verify`, crane_model/verification/energy.py),
+stability limit, and the step check."""
 
 import math
 
@@ -7,25 +8,13 @@ import pytest
 
 import crane_model as cm
 from crane_model.integrators import RK4, rk4_stability_limit, rk_step
-
-
-def _final_state(step, t_end=1.0):
-    model = cm.compile_model(cm.load_spec(), "K1W1J1")
-    sim = cm.Simulator(model, load_start="hanging", base_motion="paper_eq33", hoist_drive="kinematic",
-                       internal_step=step)
-    state = sim.get_state()
-    y = state.y.copy()
-    y[model.i_load] += 0.2  # a smooth free response: rope stays taut, no events
-    y[model.nq : model.nq + model.n_struct] += 1e-3
-    sim.set_state(cm.SimState(0.0, y, state.inputs, state.base_in))
-    sim.advance(t_end)
-    return sim.y
+from crane_model.verification import result
 
 
 def test_rk4_error_falls_sixteen_fold_when_the_step_is_halved():
-    reference = _final_state(1e-3 / 16)
-    e1 = np.abs(_final_state(2e-3) - reference).max()
-    e2 = np.abs(_final_state(1e-3) - reference).max()
+    check = result("rk4_order")
+    assert check.passed, check.failure()
+    e1, e2 = check.values["error_0.002"], check.values["error_0.001"]
     assert 12.0 < e1 / e2 < 20.0
 
 
