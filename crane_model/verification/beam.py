@@ -48,7 +48,7 @@ def pedestal_bending_frequency() -> CheckResult:
         title="Pedestal bending frequency (Euler-Bernoulli)",
         checked="lowest bending frequency of the linearised pedestal-only model (gravity off), K2, K5, K10",
         reference=f"Euler-Bernoulli cantilever, omega_1 = 1.8751^2 sqrt(EI/(rho A L^4)) = {exact:.4f} rad/s",
-        tolerance="|error| < 1 % at K10 and falling as n grows (a lumped division converges from one side)",
+        tolerance="|error| < 1 % at K10 (the lumped division's error at ten sdes), and |error| falling as n grows",
         measured=f"error {errors[finest]:+.3%} at K{finest} ({', '.join(f'K{n} {errors[n]:+.2%}' for n in omega)})",
         passed=abs(errors[finest]) < 0.01 and converges,
         values={"exact": exact, **{f"error_{n}": errors[n] for n in PEDESTAL_DIVISIONS}, "converges": float(converges)},

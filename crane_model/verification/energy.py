@@ -44,8 +44,9 @@ def energy_conserved_without_damping() -> CheckResult:
                 "released from a swing, a stretched rope and random sde rates; every damping off; RK4 at 0.25 ms, 20 s",
         reference="energy balance: with no damping and the drives held nothing does work, the energy stays "
                   "at its initial value",
-        tolerance="drift < 1e-3 of the disturbance energy (and < 1e-6 of the total): RK4's own dissipation at "
-                  "this step is far below it, a missing or wrong term is not",
+        tolerance="drift < 1e-3 of the disturbance energy (and < 1e-6 of the total): a missing or wrong term of "
+                  "the energy or of the equations shows at the size of the disturbance, RK4's error at this step "
+                  "stays far below it",
         measured=f"max drift {drift:.3e} J = {drift / disturbance:.2e} of the disturbance ({disturbance:.4g} J)",
         passed=bool(ok),
         values={"drift": drift, "disturbance": disturbance, "total": float(energy[0])},

@@ -165,6 +165,7 @@ def _momenta(sim: Simulator, states: list[tuple[float, np.ndarray]], h: float, f
 
 MOMENTUM_STEPS = (4e-3, 2e-3, 1e-3)  # s between the sampled states; RK4 itself at 0.1 ms
 MOMENTUM_SPAN = 2.0  # s of motion
+SLEW_SPEED = 0.05  # rad/s: centripetal and Coriolis terms in every element's momentum
 
 
 def _momentum_residual(h: float) -> tuple[float, float, float, float, np.ndarray, np.ndarray]:
@@ -179,7 +180,9 @@ def _momentum_residual(h: float) -> tuple[float, float, float, float, np.ndarray
     y[model.i_load] += 0.3
     y[model.i_load + 1] += 0.2
     y[model.nq : model.nq + model.n_struct] += 2e-3 * rng.standard_normal(model.n_struct)
+    y[model.nq + model.i_slew] = SLEW_SPEED  # slewing at the demanded speed: the drive holds it, no ramp
     sim.set_state(SimState(0.0, y, state.inputs, state.base_in))
+    sim.set_inputs(slew_speed_cmd=SLEW_SPEED)
     g = spec.environment.gravity
     n = int(round(MOMENTUM_SPAN / h))
     states, wrench = [(0.0, sim.y.copy())], []
@@ -204,7 +207,7 @@ def _momentum_residual(h: float) -> tuple[float, float, float, float, np.ndarray
 
 
 def momentum_balance() -> CheckResult:
-    """The base wrench against the rate of the whole crane's momentum (K1W1J1, free motion, 2 s)."""
+    """The base wrench against the rate of the whole crane's momentum (K1W1J1 in motion, slewing, 2 s)."""
     runs = {h: _momentum_residual(h) for h in MOMENTUM_STEPS}
     finest = MOMENTUM_STEPS[-1]
     res_f, res_t, dyn_f, dyn_t, _, _ = runs[finest]
@@ -216,8 +219,9 @@ def momentum_balance() -> CheckResult:
              f"{runs[h][1] / runs[h][3]:.2e}") for h in MOMENTUM_STEPS]
     return CheckResult(
         title="Momentum balance of the base wrench",
-        checked="base force and moment about the pedestal foot (outputs base_force_*, base_torque_*) of a freely "
-                "moving K1W1J1 (swinging load, stretched rope, random sde rates; fixed base; 2 s, RK4 at 0.1 ms)",
+        checked="base force and moment about the pedestal foot (outputs base_force_*, base_torque_*) of K1W1J1 in "
+                "motion (the load swinging in both directions, random sde rates, slewing at 0.05 rad/s; fixed base; "
+                "2 s, RK4 at 0.1 ms)",
         reference="Newton-Euler for crane + load as one system: wrench on the base = weights - d/dt(momentum), the "
                   "momenta from the elements' positions and orientations alone, differentiated by central "
                   "differences over h = 4, 2, 1 ms",

@@ -109,8 +109,8 @@ def write_report(results: Sequence[CheckResult], out_dir: str | os.PathLike, wal
         "Each check compares a figure of the model with a result obtained without it: beam theory, a formula, "
         "a balance law, or a second formulation of the same equations. Rerun it with `crane-sim verify --out DIR` "
         "(exit status 0 when every check passes, 1 otherwise); the tests assert the same checks "
-        "(`crane_model/verification/`). Showing that a simulation model is credible for its use, as DNV-RP-0513 "
-        "asks of simulation models, starts here: each verdict below is computed, with its tolerance and why.",
+        "(`crane_model/verification/`). Showing that a simulation model is credible for its use (DNV-RP-0513, "
+        "*Assurance of simulation models*) starts here: each verdict below is computed, with its tolerance and why.",
         "",
     ]
     if failed:

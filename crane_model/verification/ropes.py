@@ -71,7 +71,7 @@ def hoist_spring_mass() -> CheckResult:
         checked="vertical frequency of a 10 t load on 30 m of hanging rope, luffing rope 1e11 N/m: the "
                 "linearised model's mode and the nonlinear model's free vibration (zero crossings over 3 s)",
         reference=f"spring-mass, omega = sqrt(n^2 EA / (L m)) over the whole rope length L = {expected:.4f} rad/s",
-        tolerance="2 % (the boom's and the king frame's own compliance and inertia, left out of the formula)",
+        tolerance="2 % (the boom's rotation on the stiff luffing rope, left out of the formula)",
         measured=f"linearised {linear:.4f} rad/s ({e_lin:+.2%}), free vibration {timed:.4f} rad/s ({e_time:+.2%})",
         passed=abs(e_lin) <= 0.02 and abs(e_time) <= 0.02,
         values={"expected": expected, "linearised": linear, "free_vibration": timed},
@@ -144,7 +144,8 @@ def pendulum_period() -> CheckResult:
         checked=f"period of a 5 cm swing of the load out of the boom plane, {length:.2f} m below the boom head "
                 "(zero crossings over 40 s)",
         reference=f"small-swing pendulum, T = 2 pi sqrt(L / g) = {expected:.4f} s",
-        tolerance="2 % (the zero crossings are read at the 0.01 s output step; the boom head is elastic)",
+        tolerance="2 % (the zero crossings are read at the 0.01 s output step; the boom head moves a little on "
+                  "the luffing rope)",
         measured=f"T = {period:.4f} s ({error:+.3%})",
         passed=abs(error) <= 0.02,
         values={"period": period, "expected": expected},

@@ -156,7 +156,7 @@ def test_set_values_parse_as_float_else_string():
 def test_help_lists_every_command(capsys):
     assert cli.main(["--help"]) == 0
     out = capsys.readouterr().out
-    for command in ("run", "bench", "paper", "build-fmu", "node", "replay"):
+    for command in ("run", "bench", "paper", "verify", "build-fmu", "node", "replay"):
         assert command in out
 
 

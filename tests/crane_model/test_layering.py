@@ -117,9 +117,24 @@ def test_a_command_that_needs_a_missing_extra_names_it(argv, extra, bare_env, tm
 def test_help_lists_every_command_without_the_extras(bare_env, tmp_path):
     done = _run(["--help"], bare_env, tmp_path)
     assert done.returncode == 0, done.stderr
-    for command in ("run", "bench", "paper", "build-fmu", "node", "replay"):
+    for command in ("run", "bench", "paper", "verify", "build-fmu", "node", "replay"):
         assert re.search(rf"^\s+{command}\b", done.stdout, re.M), command
     assert "needs the `fmu` extra" in done.stdout and "needs the `ros` extra" in done.stdout
+
+
+def test_verify_writes_its_report_without_the_plot_extra(bare_env, tmp_path):
+    """``crane-sim verify`` needs no extra: the report is written, the plots are left out (said in the
+    report and in one line on stderr naming the extra)."""
+    out = tmp_path / "verification"
+    done = _run(["verify", "--out", str(out), "--check", "rk4_order", "--check", "table1_reproduced"], bare_env,
+                tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert "Traceback" not in done.stderr
+    text = (out / "report.md").read_text()
+    assert "Plots left out: they need the `plot` extra" in text and not list(out.glob("*.png"))
+    notes = [line for line in done.stderr.splitlines() if "extra" in line]
+    assert len(notes) == 1 and "PNG plots" in notes[0] and "offshore-crane-sim[plot]" in notes[0], done.stderr
+    assert "2/2 checks passed" in done.stdout
 
 
 def test_bench_runs_the_core_part_without_the_extras(bare_env, tmp_path):
