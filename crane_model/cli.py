@@ -604,6 +604,10 @@ def cmd_verify(args: argparse.Namespace) -> int:
         names = check_names(args.check)
     except CraneError as err:
         return error(str(err))
+    try:  # before the checks run, not after
+        Path(args.out).mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        return error(f"cannot write the report into {args.out!r}: {err}")
     print(f"{PROG}: verify: {len(names)} checks into {args.out} (the first run on a machine also compiles the "
           f"model code, a few minutes)", file=sys.stderr)
     start = time.perf_counter()

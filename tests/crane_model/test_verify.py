@@ -74,6 +74,14 @@ def test_an_unknown_check_is_refused_naming_the_known_ones(tmp_path, capsys):
     assert "momentum_balance" in err and not list(tmp_path.iterdir())
 
 
+def test_an_output_directory_that_cannot_be_made_is_refused_before_any_check_runs(tmp_path, capsys, monkeypatch):
+    monkeypatch.setitem(BY_NAME, "_raising", _raising)
+    (tmp_path / "file.txt").write_text("a file where a directory is expected\n")
+    assert cli.main(["verify", "--out", str(tmp_path / "file.txt"), "--check", "_raising"]) == 2
+    captured = capsys.readouterr()
+    assert captured.err.startswith("crane-sim: error: cannot write the report into ") and "_raising" not in captured.err
+
+
 def test_without_matplotlib_the_report_says_the_plots_were_left_out(tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "matplotlib", None)  # import matplotlib fails as a missing module
     figure = Figure("line", "a line", "x", "y", (Series("s", [1.0, 2.0], [1.0, 2.0]),))
