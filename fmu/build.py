@@ -7,6 +7,16 @@ names in one host process, and a host's own ``crane_model`` is never picked
 up by mistake.  ``resources/requirements.txt`` names every runtime
 dependency with the version bounds of ``pyproject.toml``.
 
+The bundled core carries its numba cache: the build runs the slave once in a
+process of its own (``_warm_kernels``), which compiles the kernels into
+``__pycache__`` next to the bundled sources.  numba checks a cache against the
+sources' modification times, which unzipping does not keep, so the build sets
+every source's time to one stamp (``resources/crane_core_stamp.txt``) and the
+slave sets them back before it imports the core.  A host that unzips the FMU
+anew for every run (FMPy's ``simulate_fmu`` does) then loads the kernels in
+seconds instead of compiling them for half a minute; on another CPU or numba
+version numba finds the cache stale and compiles as before.
+
 pythonfmu writes the model description and the Python side; its linux64
 library is then replaced by ours, ``native/fmi2_python.c``, compiled here with
 the system C compiler (``cc``, or ``$CC``) against the building Python's
@@ -40,6 +50,7 @@ FALLBACK_BOUNDS = {"numpy": "numpy>=1.26,<3", "numba": "numba>=0.59,<1"}
 SCRIPT = Path(offshore_crane.__file__)
 NATIVE_SOURCE = Path(__file__).resolve().parent / "native" / "fmi2_python.c"
 CORE = Path(crane_model.__file__).parent
+SOURCE_STAMP = 1_700_000_000  # s since 1970: the bundled sources' modification time, which numba's cache checks
 
 
 def _core_files() -> list[Path]:
@@ -89,18 +100,51 @@ def build_fmu(out_dir: str | Path = ".") -> Path:
         shutil.copytree(CORE, bundle / "crane_model", ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc"))
         marker = tmp / offshore_crane.PACKAGE_MARKER
         marker.write_text(package + "\n", encoding="utf-8")
+        stamp = tmp / offshore_crane.STAMP_MARKER
+        stamp.write_text(f"{SOURCE_STAMP}\n", encoding="utf-8")
+        _warm_kernels(tmp, script.stem, bundle)
         reqs = tmp / "requirements.txt"
         reqs.write_text("\n".join(requirements()) + "\n", encoding="utf-8")
         target = out_dir / FMU_NAME
         if target.exists():
             target.unlink()
         try:
-            built = FmuBuilder.build_FMU(script, dest=target, project_files=[bundle, marker, reqs],
+            built = FmuBuilder.build_FMU(script, dest=target, project_files=[bundle, marker, stamp, reqs],
                                          canGetAndSetFMUstate=True)
         finally:
             _forget_build_modules(tmp, script.stem, package)
-        _replace_linux_library(Path(built), tmp / "native")
+        # pythonfmu leaves every __pycache__ out: numba's cache goes in with our library
+        cache = {f"resources/{path.relative_to(tmp).as_posix()}": path.read_bytes()
+                 for path in sorted(bundle.rglob("__pycache__/*.nb[ic]"))}
+        _replace_linux_library(Path(built), tmp / "native", cache)
     return Path(built)
+
+
+# run in a process of its own, from the build folder: what an FMU instance does first
+_WARM_UP = """
+import sys
+sys.path.insert(0, sys.argv[1])
+slave = __import__(sys.argv[2]).OffshoreCrane(instance_name="warm-up", resources=sys.argv[1], visible=False)
+slave.setup_experiment(0.0, None, None)
+slave._initialize()
+for k in range(3):
+    slave.step(0.01 * k, 0.01)
+slave.get_real(slave._output_vrs)
+slave._set_fmu_state(slave._get_fmu_state())
+"""
+
+
+def _warm_kernels(folder: Path, module: str, bundle: Path) -> None:
+    """Compile the bundled core's kernels into its numba cache, with every source at ``SOURCE_STAMP``."""
+    for path in bundle.rglob("*.py"):
+        os.utime(path, (SOURCE_STAMP, SOURCE_STAMP))
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "NUMBA_DISABLE_JIT")}
+    run = subprocess.run([sys.executable, "-c", _WARM_UP, str(folder), module], cwd=folder, env=env,
+                         capture_output=True, text=True, timeout=900)
+    if run.returncode != 0:
+        raise RuntimeError(f"compiling the FMU's kernels failed:\n{run.stderr[-3000:]}")
+    for path in bundle.rglob("*.pyc"):  # the host's Python writes its own
+        path.unlink()
 
 
 def compile_native(guid: str, out: Path) -> Path:
@@ -119,8 +163,9 @@ def compile_native(guid: str, out: Path) -> Path:
     return out
 
 
-def _replace_linux_library(fmu: Path, work: Path) -> None:
-    """Put our library in place of pythonfmu's ``binaries/linux64`` one, and its source in ``sources/``."""
+def _replace_linux_library(fmu: Path, work: Path, extra: dict[str, bytes]) -> None:
+    """Put our library in place of pythonfmu's ``binaries/linux64`` one, its source in ``sources/`` and
+    the ``extra`` files (name in the FMU -> content) in."""
     with zipfile.ZipFile(fmu) as z:
         entries = [(info, z.read(info)) for info in z.infolist()]
     description = next(data for info, data in entries if info.filename == "modelDescription.xml").decode()
@@ -128,7 +173,7 @@ def _replace_linux_library(fmu: Path, work: Path) -> None:
     identifier = re.search(r'<CoSimulation[^>]*\bmodelIdentifier="([^"]+)"', description).group(1)
     library = compile_native(guid, work / f"{identifier}.so")
     replaced = {f"binaries/linux64/{identifier}.so": library.read_bytes(),
-                f"sources/{NATIVE_SOURCE.name}": NATIVE_SOURCE.read_bytes()}
+                f"sources/{NATIVE_SOURCE.name}": NATIVE_SOURCE.read_bytes(), **extra}
     with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as z:
         for info, data in entries:
             if info.filename not in replaced:

@@ -28,6 +28,7 @@ from __future__ import annotations
 import ctypes
 import importlib
 import math
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -38,6 +39,19 @@ from pythonfmu.enums import Fmi2Status
 
 HERE = Path(__file__).resolve().parent
 PACKAGE_MARKER = "crane_core_package.txt"
+STAMP_MARKER = "crane_core_stamp.txt"  # the bundled sources' modification time, for numba's cache (build.py)
+
+
+def _restore_source_times(bundle: Path) -> None:
+    """Give the bundled sources back the time the build compiled their numba cache at (unzipping set
+    them to now), so the cache shipped in the FMU is used; where they cannot be set numba compiles."""
+    try:
+        stamp = int((HERE / STAMP_MARKER).read_text(encoding="utf-8").strip())
+        for path in bundle.rglob("*.py"):
+            if path.stat().st_mtime != stamp:
+                os.utime(path, (stamp, stamp))
+    except (OSError, ValueError):
+        pass
 
 
 def _import_core():
@@ -46,6 +60,7 @@ def _import_core():
         tag = marker.read_text(encoding="utf-8").strip()
         if str(HERE) not in sys.path:
             sys.path.insert(0, str(HERE))
+        _restore_source_times(HERE / tag)
         # numba's on-disk cache is safe here: the heap corruption once blamed on it was pythonfmu's
         # (the reference below); a host that keeps the FMU unzipped loads the kernels in seconds
         return importlib.import_module(f"{tag}.crane_model")

@@ -398,6 +398,25 @@ def test_requirements_install_and_import_in_a_clean_venv(fmu_path, tmp_path):
     assert check.returncode == 0, check.stderr
 
 
+def test_a_fresh_extraction_loads_the_kernels_from_the_cache_the_fmu_carries(fmu_path, tmp_path):
+    """Every host that unzips the FMU anew (FMPy's simulate_fmu does, for every run) would compile the
+    kernels for half a minute; the FMU carries their numba cache, which a fresh extraction must hit."""
+    script = f"""
+import sys
+sys.modules["crane_model"] = None  # a host without the project installed
+from fmpy import extract, simulate_fmu
+where = extract({str(fmu_path)!r}, unzipdir={str(tmp_path / "x")!r})
+simulate_fmu(where, stop_time=0.1, step_size=0.01, output=["load_z"])
+package = open(str(where) + "/resources/crane_core_package.txt").read().strip()
+rollout = sys.modules[package + ".crane_model.stepping"].rollout
+print(sum(rollout.stats.cache_hits.values()), sum(rollout.stats.cache_misses.values()))
+"""
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-3000:]
+    hits, misses = map(int, run.stdout.split()[-2:])
+    assert (hits, misses) == (1, 0)
+
+
 def test_build_fmu_command_writes_the_fmu(tmp_path, capsys):
     from crane_model.cli import main
 
