@@ -92,7 +92,9 @@ OUTPUTS: tuple[Signal, ...] = (
     Signal("load_on_deck", "1", "the load touches the supply-vessel deck", kind="bool", default=False),
     Signal("luff_rope_force", "N", "luffing rope force"),
     Signal("slew_angle", "rad", "slew angle"),
-    Signal("boom_angle", "rad", "boom luffing angle psi above horizontal"),
+    Signal("boom_angle", "rad", "angle of the boom above the horizontal plane of {0}: of its root element "
+                                "rfe(4,0)'s axis, so the base's roll and pitch and the pedestal's and frame's "
+                                "deflections count"),
     Signal("hoist_drum_angle", "rad", "hoist drum angle, positive hauling in"),
     Signal("hoist_drum_speed", "rad/s", "hoist drum speed"),
     Signal("hoist_rope_length", "m", "unstretched hoist rope length between drum and hook"),
@@ -111,6 +113,12 @@ OUTPUTS: tuple[Signal, ...] = (
     Signal("base_heave_rate", "m/s", "vertical velocity of the crane base (the pedestal foot)"),
     Signal("luff_limit", "1", "luffing end stop reached: -1 the lower, +1 the upper (the winch stops that way), 0 none"),
     Signal("hoist_limit", "1", "hoist limit reached: -1 the lower (last wraps on the drum), +1 the upper (two-block clearance), 0 none"),
+    # added after the others (issue 14), so the FMU's value references and the CSV columns before them stay
+    Signal("boom_luff_angle", "rad", "luffing coordinate psi: the boom's angle relative to the king frame (eq. 23)"),
+    *(Signal(f"base_force_local_{a}", "N", f"base_force_* in the base's own axes {{A}} (moving with it), {a}",
+             depends_on=_SLEW) for a in "xyz"),
+    *(Signal(f"base_torque_local_{a}", "N.m", f"base_torque_* in the base's own axes {{A}} (moving with it), {a}",
+             depends_on=_SLEW) for a in "xyz"),
 )
 
 PARAMETERS: tuple[Signal, ...] = (
@@ -119,7 +127,7 @@ PARAMETERS: tuple[Signal, ...] = (
     Signal("spec_file", "", "a crane spec TOML; empty = the built-in reference crane", kind="string", default="", allowed="a readable crane spec TOML file, or empty"),
     Signal("load_mass", "kg", "load and hook block", default=10000.0, minimum=1.0, maximum=1.0e6),
     Signal("initial_slew_angle", "rad", "slew angle at the start", default=0.0, minimum=-2 * math.pi, maximum=2 * math.pi),
-    Signal("initial_boom_angle", "rad", "boom angle psi at the start", default=0.5236, minimum=-0.2, maximum=1.45),
+    Signal("initial_boom_angle", "rad", "luffing angle psi (boom_luff_angle) at the start", default=0.5236, minimum=-0.2, maximum=1.45),
     Signal("load_start", "", "deck (resting on the deck, rope slack by rope_slack) or hanging", kind="string", default="deck", choices=("deck", "hanging")),
     Signal("rope_slack", "m", "initial slack of the hoist rope for load_start = deck", default=0.75, minimum=0.0, maximum=20.0),
     Signal("hanging_rope_length", "m", "distance boom head to hook for load_start = hanging", default=30.0, minimum=1.0, maximum=200.0),

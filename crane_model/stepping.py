@@ -50,6 +50,8 @@ O_HEAD_X, O_TILT, O_FORCE_X = OUT["boom_head_x"], OUT["pedestal_top_tilt"], OUT[
 O_TORQUE_X, O_ENERGY = OUT["base_torque_x"], OUT["energy_total"]
 O_HEAVE, O_HEAVE_RATE = OUT["base_heave"], OUT["base_heave_rate"]
 O_LUFF_LIMIT, O_HOIST_LIMIT = OUT["luff_limit"], OUT["hoist_limit"]
+O_BOOM_LUFF, O_FORCE_LOCAL_X, O_TORQUE_LOCAL_X = OUT["boom_luff_angle"], OUT["base_force_local_x"], \
+    OUT["base_torque_local_x"]
 
 
 def _contiguous(first: str, *rest: str) -> None:
@@ -63,6 +65,8 @@ _contiguous("load_vx", "load_vy", "load_vz")
 _contiguous("boom_head_x", "boom_head_y", "boom_head_z")
 _contiguous("base_force_x", "base_force_y", "base_force_z")
 _contiguous("base_torque_x", "base_torque_y", "base_torque_z")
+_contiguous("base_force_local_x", "base_force_local_y", "base_force_local_z")
+_contiguous("base_torque_local_x", "base_torque_local_y", "base_torque_local_z")
 assert (I_SLEW_CMD, I_LUFF_CMD, I_HOIST_CMD) == (0, 1, 2) and N_COMMANDS == 3
 assert INPUT_NAMES[N_COMMANDS] == "base_x"  # the base inputs follow, as (pos, rate, acc) per dof
 
@@ -179,6 +183,17 @@ def drive_step(model, data, y, h):
     drv[Drive.MOTOR_HI] = top
     drv[Drive.MOTOR_LO] = 0.0 if sign > 0.0 else -top
     return False
+
+
+@njit(**KERNEL, inline="always")
+def boom_root(model):
+    """The boom's root element rfe(4,0), the one the luffing pin psi turns (eq. 23); -1 without a crane."""
+    i_psi = int(model.par[Par.I_PSI])
+    if i_psi >= 0:
+        for b in range(model.body_parent.shape[0]):
+            if model.body_nrot[b] > 0 and model.body_coord[b, 0] == i_psi:
+                return b
+    return -1
 
 
 @njit(**KERNEL, inline="always")
@@ -353,7 +368,16 @@ def outputs_into(model, data, t, y, h, ydot, out):
     out[O_LUFF_FORCE] = data.scal[Scal.LUFF_TENSION] if has_crane else 0.0
     out[O_SLEW] = y[ns + Coord.SLEW]
     i_psi = int(par[Par.I_PSI])
-    out[O_BOOM] = y[i_psi] if i_psi >= 0 else 0.0
+    out[O_BOOM_LUFF] = y[i_psi] if i_psi >= 0 else 0.0
+    # the boom's angle above the horizontal of {0}: its root element's axis x (the boom's axis, eq. 23)
+    # in {0}, so the base's roll and pitch and the deflections below the luffing pin count; an
+    # inclinometer at the boom heel reads it (the chord to the head would add the boom's own sag)
+    root = boom_root(model)
+    if root >= 0:
+        Rb = data.R
+        out[O_BOOM] = math.atan2(Rb[root, 2, 0], math.sqrt(Rb[root, 0, 0] ** 2 + Rb[root, 1, 0] ** 2))
+    else:
+        out[O_BOOM] = 0.0
     out[O_DRUM] = y[ns + Coord.DRUM]
     out[O_DRUM_SPEED] = y[nq + ns + Coord.DRUM]
     out[O_ROPE_LEN] = paid_out(model, data, y)
@@ -450,6 +474,11 @@ def outputs_into(model, data, t, y, h, ydot, out):
     out[O_TORQUE_X] = mx
     out[O_TORQUE_X + 1] = my
     out[O_TORQUE_X + 2] = mz
+    # the same wrench in the base's own axes {A}: R_A^T times the {0} components (R_A = 0T's rotation,
+    # kinematics.euler_frame), about the same point, the pedestal foot ({A}'s origin)
+    for k in range(3):
+        out[O_FORCE_LOCAL_X + k] = FR[0, 0, k] * fx + FR[0, 1, k] * fy + FR[0, 2, k] * fz
+        out[O_TORQUE_LOCAL_X + k] = FR[0, 0, k] * mx + FR[0, 1, k] * my + FR[0, 2, k] * mz
     out[O_ENERGY] = kinetic + potential
     out[O_HEAVE] = f[0, 0, 2]  # the base frame's origin (the pedestal foot) and its velocity
     out[O_HEAVE_RATE] = f[0, 1, 2]

@@ -33,12 +33,12 @@ def test_luffing_stops_at_both_end_stops_and_backs_off_again(model, spec):
     stops = spec.luffing_winch
     sim = cm.Simulator(model, load_start="hanging", base_motion="none", hoist_drive="kinematic")
     up = sim.run(90.0, output_step=0.1, schedule=[(0.0, {"luff_speed_cmd": 0.5})])
-    assert stops.maximum_boom_angle <= up["boom_angle"][-1] < stops.maximum_boom_angle + 0.005
-    assert up["boom_angle"].max() < stops.maximum_boom_angle + 0.005  # no overshoot past the stop
+    assert stops.maximum_boom_angle <= up["boom_luff_angle"][-1] < stops.maximum_boom_angle + 0.005
+    assert up["boom_luff_angle"].max() < stops.maximum_boom_angle + 0.005  # no overshoot past the stop
     assert up["luff_limit"][-1] == 1.0 and up["luff_limit"][0] == 0.0
     down = sim.run(260.0, output_step=0.1, schedule=[(90.0, {"luff_speed_cmd": -0.5})])
     assert down["luff_limit"][5] == 0.0  # backing away from a stop is allowed at once
-    assert stops.minimum_boom_angle - 0.01 < down["boom_angle"].min() <= stops.minimum_boom_angle
+    assert stops.minimum_boom_angle - 0.01 < down["boom_luff_angle"].min() <= stops.minimum_boom_angle
     assert down["luff_limit"][-1] == -1.0
 
 

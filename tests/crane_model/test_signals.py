@@ -26,13 +26,18 @@ def test_dependencies_name_inputs_and_only_outputs_have_them():
     assert all(not sig.depends_on for sig in (*INPUTS, *PARAMETERS))
 
 
-@pytest.fixture(scope="module")
-def model():
-    return cm.compile_model(cm.load_spec(), "K1W1J1")
+# declared, but carried by a spring in a flexible pedestal: about the base's own z axis (the pedestal's
+# axis, along which the first sde sits above the foot) the moment at the foot is the torsion sde's,
+# whatever the slewing acceleration; on a rigid pedestal (K0) the slew drive's reaction reaches the
+# base at once, so the declaration holds for the product (the FMU declares one set for every model)
+SPRING_CARRIED = {("base_torque_local_z", "slew_speed_cmd")}
 
 
-@pytest.mark.parametrize("hoist_drive, load_start", [("torque", "hanging"), ("kinematic", "deck")])
-def test_exactly_the_declared_outputs_follow_each_input_at_once(model, hoist_drive, load_start):
+@pytest.mark.parametrize("discretization, hoist_drive, load_start", [("K1W1J1", "torque", "hanging"),
+                                                           ("K1W1J1", "kinematic", "deck"),
+                                                           ("K0W1J1", "torque", "hanging")])
+def test_exactly_the_declared_outputs_follow_each_input_at_once(discretization, hoist_drive, load_start):
+    model = cm.compile_model(cm.load_spec(), discretization)
     sim = cm.Simulator(model, inputs=MOVING, base_motion="input", hoist_drive=hoist_drive,
                        load_start=load_start, rope_slack=0.05)
     sim.advance(0.3)  # slewing (still accelerating), luffing, hoisting, the base moving
@@ -48,7 +53,9 @@ def test_exactly_the_declared_outputs_follow_each_input_at_once(model, hoist_dri
         after = sim.outputs()
         assert sim.t == state.t
         for name in OUTPUT_NAMES:
-            if (name, sig.name) in declared:
+            if (name, sig.name) in SPRING_CARRIED and model.discretization.pedestal > 0:
+                assert abs(after[name] - before[name]) < 1e-12 * abs(before[name]), (name, sig.name)
+            elif (name, sig.name) in declared:
                 assert abs(after[name] - before[name]) > 1e-9 * max(1.0, abs(before[name])), (name, sig.name)
             elif after[name] != before[name]:
                 found.add((name, sig.name))

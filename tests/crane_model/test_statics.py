@@ -15,7 +15,7 @@ def test_released_static_state_stays_still(name, load_start):
     hist = sim.run(2.0, output_step=0.01)
     speed = np.sqrt(hist["load_vx"] ** 2 + hist["load_vy"] ** 2 + hist["load_vz"] ** 2)
     assert speed.max() < 1e-5
-    assert abs(hist["boom_angle"][-1] - start["boom_angle"]) < 1e-9
+    assert abs(hist["boom_luff_angle"][-1] - start["boom_luff_angle"]) < 1e-9
     assert np.abs(sim.y[model.nq :]).max() < 1e-5
 
 
@@ -27,7 +27,7 @@ def test_static_state_meets_its_targets():
     head = np.array([out["boom_head_x"], out["boom_head_y"], out["boom_head_z"]])
     hook = np.array([out["load_x"], out["load_y"], out["load_z"]])
     assert np.linalg.norm(head - hook) == pytest.approx(25.0, abs=1e-9)
-    assert out["boom_angle"] == pytest.approx(0.6, abs=1e-12)
+    assert out["boom_luff_angle"] == pytest.approx(0.6, abs=1e-12)
 
 
 def test_deck_start_has_the_requested_slack():

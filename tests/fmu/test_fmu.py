@@ -76,8 +76,9 @@ def test_outputs_follow_the_inputs_they_depend_on_before_the_step(driver):
     after = d.read()  # same communication point, no step
     changed = {n for n in before if not math.isclose(after[n], before[n], rel_tol=1e-12, abs_tol=1e-9)}
     # the pedestal's torsion sde carries the slew drive's reaction: at an instant the torque about z at the
-    # foot is that spring's, whatever the slew acceleration (the king frame turns against the pedestal top)
-    assert changed == {s.name for s in OUTPUTS if s.depends_on} - {"base_torque_z"}
+    # foot is that spring's, whatever the slew acceleration (the king frame turns against the pedestal top);
+    # the base has not rolled or pitched (its inputs act from the next step), so its own z is {0}'s
+    assert changed == {s.name for s in OUTPUTS if s.depends_on} - {"base_torque_z", "base_torque_local_z"}
     d.set(slew_speed_cmd=0.02, hoist_speed_cmd=0.0, luff_speed_cmd=0.0, base_z=0.0, base_roll_ddot=0.0)
     assert d.read() == before  # back to the inputs the outputs were computed with
 
