@@ -25,6 +25,8 @@ from .spec import CraneSpec
 
 EX, EY, EZ = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)
 MINUS_EY = (0.0, -1.0, 0.0)
+# what compile_model builds: the crane, or one component alone as a cantilever (verification)
+STRUCTURES = ("crane", "pedestal", "frame", "boom")
 
 
 def _diag(a: float, b: float, c: float) -> tuple[float, ...]:
@@ -70,19 +72,29 @@ def compile_model(
     (section 4: two elements whose first length and sde stiffness follow the
     pedestal-top moment through Table 1; the K count is then ignored).
     ``structure = "pedestal"`` builds the pedestal alone as a cantilever on the
-    base (no king frame, ropes or load), for verification against beam theory.
+    base (no king frame, ropes or load), for verification against beam theory;
+    ``"frame"`` and ``"boom"`` build the frame (W count) or the boom (J count)
+    alone, clamped at its foot or heel on top of a rigid pedestal fixed to the
+    base (no king frame, no luffing pin psi, no ropes or load): the frame stands
+    vertical, the boom lies horizontal along x.
     """
     disc = parse_discretization(discretization)
     if pedestal_model not in ("rfem", "equivalent"):
         raise InputError(
             f"`pedestal_model`: unknown pedestal model, got {pedestal_model!r}; expected one of: rfem, equivalent"
         )
-    if structure not in ("crane", "pedestal"):
-        raise InputError(f"`structure`: unknown structure, got {structure!r}; expected one of: crane, pedestal")
+    if structure not in STRUCTURES:
+        raise InputError(f"`structure`: unknown structure, got {structure!r}; expected one of: "
+                         f"{', '.join(STRUCTURES)}")
     if pedestal_model == "equivalent":
         disc = Discretization(1, disc.frame, disc.boom)
     if structure == "pedestal":
         disc = Discretization(disc.pedestal, 0, 0)
+    elif structure in ("frame", "boom"):  # the component alone, on a rigid pedestal (K0)
+        if pedestal_model != "rfem":
+            raise InputError(f"`pedestal_model`: the {structure} alone stands on a rigid pedestal, got "
+                             f"{pedestal_model!r}; expected rfem")
+        disc = Discretization(0, disc.frame if structure == "frame" else 0, disc.boom if structure == "boom" else 0)
 
     bodies: list[RigidBody] = []
     names: list[str] = []
@@ -129,31 +141,36 @@ def compile_model(
 
     n_frame = disc.frame
     n_boom = disc.boom
-    n_struct = 3 * n_ped + (n_frame + 1 + 3 * n_boom if structure == "crane" else 0)
+    n_struct = 3 * n_ped + {"crane": n_frame + 1 + 3 * n_boom, "frame": n_frame, "boom": 3 * n_boom}.get(structure, 0)
     i_slew = n_struct + 4
     king = apex_body = head_body = top_body
     apex_local = head_local = drum_local = top_local
+    kf = spec.king_frame
+    # where the frame's foot and the boom's heel sit: on the king frame, or (a component alone) on the
+    # pedestal top, clamped
+    frame_foot, boom_heel = tuple(kf.frame_foot), tuple(kf.boom_heel)
+    coord = 3 * n_ped
     if structure == "crane":
         # --- king frame (component 2), turned by the prescribed slew angle
-        kf = spec.king_frame
         bodies.append(
             RigidBody("king_frame", top_body, top_local, ((EZ, i_slew),), kf.mass, tuple(kf.center_of_mass),
                       _diag(*kf.inertia), 2)
         )
         king = len(bodies) - 1
         drum_local = tuple(kf.hoist_drum)
-
+    else:
+        frame_foot = boom_heel = top_local
+    if structure in ("crane", "frame"):
         # --- frame (component 3): bending in the boom plane only (eq. 21)
         fr = spec.frame
         elements, _ = divide_beam(fr.height, n_frame)
-        coord = 3 * n_ped
         parent = king
         for i, e in enumerate(elements):
             mass, inertia = _beam_element(
                 fr.mass_per_length, fr.radius_of_gyration_transverse, fr.radius_of_gyration_polar, e.length, 2
             )
             if i == 0:
-                offset, rotations = tuple(kf.frame_foot), ()
+                offset, rotations = frame_foot, ()
             else:
                 offset = (0.0, 0.0, e.start - elements[i - 1].start)
                 rotations = ((EY, coord),)
@@ -164,21 +181,26 @@ def compile_model(
                                     inertia, 3))
             parent = len(bodies) - 1
         apex_body, apex_local = parent, (0.0, 0.0, elements[-1].length)
-
-        # --- boom (component 4): luffing pin psi, then three rotations per sde (eqs. 23-24)
+    i_psi = -1
+    if structure in ("crane", "boom"):
+        # --- boom (component 4): luffing pin psi (not in the boom alone: clamped), then three rotations
+        # per sde (eqs. 23-24)
         bm = spec.boom
         elements, _ = divide_beam(bm.length, n_boom)
-        i_psi = coord
-        names.append("psi")
-        stiffness.append(0.0)
-        coord += 1
+        heel_rotations: tuple = ()
+        if structure == "crane":
+            i_psi = coord
+            names.append("psi")
+            stiffness.append(0.0)
+            coord += 1
+            heel_rotations = ((MINUS_EY, i_psi),)
         parent = king
         for i, e in enumerate(elements):
             mass, inertia = _beam_element(
                 bm.mass_per_length, bm.radius_of_gyration_transverse, bm.radius_of_gyration_polar, e.length, 0
             )
             if i == 0:
-                offset, rotations = tuple(kf.boom_heel), ((MINUS_EY, i_psi),)
+                offset, rotations = boom_heel, heel_rotations
             else:
                 offset = (e.start - elements[i - 1].start, 0.0, 0.0)
                 rotations = ((EX, coord), (EY, coord + 1), (EZ, coord + 2))
@@ -193,7 +215,7 @@ def compile_model(
                                     inertia, 4))
             parent = len(bodies) - 1
         head_body, head_local = parent, (elements[-1].length, 0.0, 0.0)
-        assert coord == n_struct
+    assert coord == n_struct
     names += ["load_x", "load_y", "load_z", "hoist_drum", "slew", "luffing_winch"]
     assert len(stiffness) == n_struct
 
@@ -201,7 +223,7 @@ def compile_model(
         spec, bodies, n_struct, stiffness,
         points=((king, drum_local), (apex_body, apex_local), (head_body, head_local), (top_body, top_local)),
         has_crane=structure == "crane", eq_law=eq_law, king=king, top_body=top_body, gj_ped=gj_ped,
-        i_psi=i_psi if structure == "crane" else -1,
+        i_psi=i_psi,
     )
     return CraneModel(spec, disc, pedestal_model, structure, tuple(bodies), tuple(names), n_struct, kernel)
 

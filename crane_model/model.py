@@ -91,7 +91,7 @@ class CraneModel:
     spec: CraneSpec
     discretization: Discretization
     pedestal_model: str
-    structure: str  # "crane" or "pedestal" (a bare cantilever, for verification)
+    structure: str  # "crane", or "pedestal", "frame", "boom": that component alone, a cantilever (verification)
     bodies: tuple[RigidBody, ...]
     coordinate_names: tuple[str, ...]
     n_struct: int

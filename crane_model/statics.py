@@ -89,7 +89,7 @@ def static_state(model: CraneModel, data: D.SimData, t0: float, *, load_start: s
     y = np.zeros(2 * nq)
     y[model.i_slew] = slew0
     il = model.i_load
-    if model.structure == "pedestal":
+    if model.structure != "crane":  # a component alone: no ropes, no load
         return _structure_only(model, data, t0, y, tol, max_iter)
     ip = model.i_psi
     hanging = load_start == "hanging"

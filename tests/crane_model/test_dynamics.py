@@ -7,8 +7,10 @@ import pytest
 
 import crane_model as cm
 from crane_model import dynamics as D
-from crane_model.dynamics_reference import reference_mass_and_rhs
-from crane_model.layout import BaseMotion, Drive, Sim
+from crane_model import stepping as S
+from crane_model.dynamics_reference import euler_transform, reference_mass_and_rhs
+from crane_model.kinematics import harmonic_motion
+from crane_model.layout import BaseMotion, Drive, Par, Scal, Sim
 
 
 def _with_base_harmonics(model, harmonics):
@@ -19,7 +21,15 @@ def _with_base_harmonics(model, harmonics):
     table = np.concatenate([k.base_harmonics[:first], harmonics, k.base_harmonics[last:]])
     bounds = start.copy()
     bounds[BaseMotion.HARMONIC + 1 :] += len(harmonics) - (last - first)
-    return replace(model, kernel=k._replace(base_harmonics=table, base_harmonic_start=bounds))
+    return replace(model, kernel=k._replace(base_harmonics=_read_only(table), base_harmonic_start=_read_only(bounds)))
+
+
+def _read_only(array):
+    """As compile_model leaves a model's arrays: the kernels are compiled for read-only arrays, and a
+    writable one would compile them all once more for that type."""
+    array = np.ascontiguousarray(array)
+    array.setflags(write=False)
+    return array
 
 
 def _random_case(model, rng, motor_on):
@@ -56,6 +66,79 @@ def test_fast_equals_reference_on_random_states(name):
         A_ref, F_ref = reference_mass_and_rhs(case, data, t, y)
         np.testing.assert_allclose(data.A[:ns, :ns], A_ref, rtol=1e-9, atol=1e-9 * np.abs(A_ref).max())
         np.testing.assert_allclose(data.F, F_ref, rtol=1e-9, atol=1e-9 * np.abs(F_ref).max())
+
+
+def _agree(case, data, t, y):
+    """The fast A and F against the trace formulas' at (t, y) with the drive values ``data.drv``;
+    both in eq. (32)'s units, so 1e-9 of the largest entry is round-off of sums of that size."""
+    ns = case.n_struct
+    D.mass_and_rhs(case.kernel, data, t, y)
+    A_ref, F_ref = reference_mass_and_rhs(case, data, t, y)
+    np.testing.assert_allclose(data.A[:ns, :ns], A_ref, rtol=1e-9, atol=1e-9 * np.abs(A_ref).max())
+    np.testing.assert_allclose(data.F, F_ref, rtol=1e-9, atol=1e-9 * np.abs(F_ref).max())
+    return data.F.copy()
+
+
+def _contact_case(model, rng, base_input):
+    """A load pressed into a moving deck (both frames turning in all six dofs), with its drum braking
+    (torque drive, no demand, the drum still turning) and the base either given from outside
+    (base_motion = input: positions, rates and accelerations held from a reference time) or moving
+    harmonically."""
+    deck = np.array([[i, 0.3 if i < 3 else 0.03, 0.5 + 0.2 * i, 0.3 * i] for i in range(6)])
+    case = _with_base_harmonics(model, np.array([[i, 0.3 if i < 3 else 0.03, 0.3 + 0.25 * i, 0.1 * i]
+                                                 for i in range(6)]))
+    case = replace(case, kernel=case.kernel._replace(deck_harmonics=_read_only(deck)))
+    sim = cm.Simulator(case, load_start="deck", base_motion="none", hoist_drive="torque", internal_step=0.0)
+    data = sim.data
+    t = rng.uniform(0, 40)
+    if base_input:
+        data.sim[Sim.BASE_MODE] = BaseMotion.INPUT
+        data.base_in[0] = t - rng.uniform(0.0, 0.01)  # the inputs' reference time: a step ago at most
+        data.base_in[1:] = rng.uniform(-1, 1, 18) * np.repeat([[0.3] * 3 + [0.03] * 3], 3, axis=0).ravel()
+    else:
+        data.sim[Sim.BASE_MODE] = BaseMotion.HARMONIC
+    y = sim.y
+    ns, nq = case.n_struct, case.nq
+    y[:ns] += 5e-3 * rng.standard_normal(ns)
+    y[nq:] += 0.2 * rng.standard_normal(nq)
+    y[case.i_slew] = rng.uniform(-3, 3)
+    y[nq + case.i_drum] = rng.choice([-1.0, 1.0]) * rng.uniform(1.0, 3.0)  # turning: the brake slows it
+    # the load 5 cm into the deck where the deck is at t, sliding over it
+    eta = np.zeros((3, 6))
+    harmonic_motion(deck, t, eta)
+    T_deck = euler_transform(*eta)[0]
+    origin = T_deck[:3, 3] + [data.sim[Sim.DECK_X], data.sim[Sim.DECK_Y], case.kernel.par[Par.DECK_HEIGHT]]
+    y[case.i_load : case.i_load + 3] = origin + T_deck[:3, :3] @ np.array([*rng.uniform(-1, 1, 2), -0.05])
+    # no demands: the hoist's holding brake is applied; the drive logic sets the drive values (as the
+    # outputs do, for a step as long as the last one)
+    data.inputs[:] = 0.0
+    data.y[:] = y
+    S.outputs(case.kernel, data, t, np.zeros(len(cm.OUTPUTS)))
+    return case, data, y, t
+
+
+@pytest.mark.parametrize("name", ["K1W1J1", "K2W3J2"])
+@pytest.mark.parametrize("base_input", [True, False])
+def test_fast_equals_reference_with_deck_contact_brake_and_base_input(name, base_input):
+    """What the random states above do not reach: deck contact on a moving deck, the hoist brake and
+    base_motion = input."""
+    model = cm.compile_model(cm.load_spec(), name)
+    rng = np.random.default_rng(abs(hash((name, base_input))) % 2**32)
+    case, data, y, t = _contact_case(model, rng, base_input)
+    F = _agree(case, data, t, y)
+    assert data.scal[Scal.PENETRATION] > 0.0 and data.scal[Scal.DECK_FORCE] > 0.0  # in contact
+    assert data.drv[Drive.DRUM_DYNAMIC] > 0.0  # the brake drives the drum, not a prescribed motion
+    braked = data.drv.copy()
+    data.drv[:] = 0.0
+    D.mass_and_rhs(case.kernel, data, t, y)
+    assert F[case.i_drum] != data.F[case.i_drum]  # the brake's torque is in F
+    data.drv[:] = braked
+    # the deck's and the base's motion are in F: the same state on still frames gives another F
+    still = replace(case, kernel=case.kernel._replace(deck_harmonics=_read_only(np.zeros((0, 4)))))
+    data.sim[Sim.BASE_MODE] = BaseMotion.NONE
+    D.mass_and_rhs(still.kernel, data, t, y)
+    assert np.abs(data.F[: case.n_struct] - F[: case.n_struct]).max() > 1e-6 * np.abs(F).max()
+    assert np.abs(data.F[case.i_load : case.i_load + 3] - F[case.i_load : case.i_load + 3]).max() > 1.0
 
 
 def test_equivalent_pedestal_fast_equals_reference():
