@@ -120,6 +120,20 @@ def message_definition(type_name: str) -> str:
     return "\n".join(parts) + "\n"
 
 
+BASE_FRAME = "crane_base"  # the crane base's own axes {A}, origin at the pedestal foot, moving with the base
+WRENCH = "geometry_msgs/msg/WrenchStamped"
+WRENCH_OUTPUTS = tuple(f"base_{kind}_local_{a}" for kind in ("force", "torque") for a in "xyz")
+
+
+def base_wrench(t: float, values: dict[str, Any]) -> dict[str, Any]:
+    """``~/base_wrench``: the wrench the crane exerts on its base about the pedestal foot, in the base's
+    own axes (frame ``crane_base``), from the outputs ``base_force_local_*`` and ``base_torque_local_*``:
+    what a vessel model applies at the crane's foundation as it is."""
+    return {"header": {"stamp": stamp(t), "frame_id": BASE_FRAME},
+            "wrench": {kind: {a: float(values[f"base_{kind}_local_{a}"]) for a in "xyz"}
+                       for kind in ("force", "torque")}}
+
+
 def stamp(t: float) -> dict[str, int]:
     """builtin_interfaces/Time of a simulation time in s."""
     ns = int(round(t * 1e9))
@@ -336,7 +350,7 @@ def diagnostics(t: float, model_name: str, level: int, message: str, values: dic
 
 class RunLog:
     """The log of a run (``crane-sim run``), written as the run goes, with the node's topics:
-    ``/clock``, every output on ``~/<output>``, ``~/load_position`` at every recorded row, every
+    ``/clock``, every output on ``~/<output>``, ``~/load_position`` and ``~/base_wrench`` at every recorded row, every
     command on ``~/<input>`` at the time it applied, and, given the run's simulator and rows with
     ``"state"``, ``~/joint_states`` at every row, ``~/markers`` every ``marker_every`` rows and
     ``/diagnostics`` at the start and the end.
@@ -380,6 +394,7 @@ class RunLog:
             log.write_float64(((name, history[name][row]) for name in OUTPUT_NAMES), t)
             log.write_load_position(t, float(history["load_x"][row]), float(history["load_y"][row]),
                                     float(history["load_z"][row]))
+            log.write(topic("base_wrench"), WRENCH, base_wrench(t, {n: history[n][row] for n in WRENCH_OUTPUTS}), t)
             if states is not None:
                 self._write_state(states[row], t)
             self.rows += 1

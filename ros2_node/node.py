@@ -11,8 +11,8 @@ when set.  Commands are the per-input ``std_msgs/Float64`` topics
 ``command_timeout`` counts as 0, and a non-finite or out-of-range value is
 dropped with a throttled warning and counted on ``/diagnostics``.  Every
 output goes out on ``~/<output>``, with ``~/joint_states``,
-``~/load_position``, ``~/markers``, ``/clock`` and ``/diagnostics``; header
-stamps are simulation time.  Nothing here computes physics.
+``~/load_position``, ``~/base_wrench`` (in the base's own axes), ``~/markers``,
+``/clock`` and ``/diagnostics``; header stamps are simulation time.  Nothing here computes physics.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ from typing import Any
 import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import Point, PointStamped
+from geometry_msgs.msg import Point, PointStamped, WrenchStamped
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.clock import Clock as RosClock
 from rclpy.clock import ClockType
@@ -61,7 +61,17 @@ from crane_model.signals import (
 )
 from crane_model.simulate import check_value
 
-from .mcap_log import APPLIED_NAME, McapLog, diagnostics, encode, joint_state, marker_array, stamp
+from .mcap_log import (
+    APPLIED_NAME,
+    WRENCH,
+    McapLog,
+    base_wrench,
+    diagnostics,
+    encode,
+    joint_state,
+    marker_array,
+    stamp,
+)
 
 NODE_NAME = "crane_sim"
 
@@ -261,6 +271,7 @@ class CraneSimNode(Node):
         self.pub = {name: self.create_publisher(Float64, f"~/{name}", 10) for name in OUTPUT_NAMES}
         self.joint_pub = self.create_publisher(JointState, "~/joint_states", 10)
         self.load_pub = self.create_publisher(PointStamped, "~/load_position", 10)
+        self.wrench_pub = self.create_publisher(WrenchStamped, "~/base_wrench", 10)
         self.marker_pub = self.create_publisher(MarkerArray, "~/markers", 10)
         self.clock_pub = self.create_publisher(Clock, "/clock", QoSProfile(depth=10,
                                                                           reliability=ReliabilityPolicy.BEST_EFFORT))
@@ -478,6 +489,7 @@ class CraneSimNode(Node):
         self.load_pub.publish(point)
         if log is not None:
             log.write_load_position(t, point.point.x, point.point.y, point.point.z)
+        self._publish_built(self.wrench_pub, f"/{NODE_NAME}/base_wrench", WRENCH, base_wrench(t, out))
         self._publish_joints(t)
         if self.updates % 10 == 0:
             self._publish_markers()

@@ -32,13 +32,13 @@ from crane_model.slices import plan_rows, run_in_slices
 from crane_model.spec import spec_from_dict
 
 from .log_reader import FLOAT64, LogError, LogRead, read_log
-from .mcap_log import NODE, decode_metadata, log_record
+from .mcap_log import NODE, WRENCH, decode_metadata, log_record
 
 PREFIX = f"/{NODE}/"
 MAX_GAP = 60.0  # s of simulated time between two messages that republish waits through
 # the message types the node publishes (and a log of it or of crane-sim run holds): republish makes
 # only these, never a type named by a file
-KNOWN_TYPES = frozenset({FLOAT64, "rosgraph_msgs/msg/Clock", "geometry_msgs/msg/PointStamped",
+KNOWN_TYPES = frozenset({FLOAT64, "rosgraph_msgs/msg/Clock", "geometry_msgs/msg/PointStamped", WRENCH,
                          "sensor_msgs/msg/JointState", "visualization_msgs/msg/MarkerArray",
                          "diagnostic_msgs/msg/DiagnosticArray"})
 

@@ -16,7 +16,8 @@ from ros2_node.mcap_log import SEPARATOR, message_definition, read_metadata
 
 T_END, STEP = 2.0, 0.01
 TYPES = {"std_msgs/msg/Float64", "rosgraph_msgs/msg/Clock", "geometry_msgs/msg/PointStamped",
-         "sensor_msgs/msg/JointState", "visualization_msgs/msg/MarkerArray", "diagnostic_msgs/msg/DiagnosticArray"}
+         "geometry_msgs/msg/WrenchStamped", "sensor_msgs/msg/JointState", "visualization_msgs/msg/MarkerArray",
+         "diagnostic_msgs/msg/DiagnosticArray"}
 
 
 @pytest.fixture(scope="module")
@@ -50,6 +51,7 @@ def test_run_log_has_the_rosbag2_layout(run_dir):
     rows = round(T_END / STEP) + 1
     per_topic = Counter(topic for topic, *_ in messages)
     assert per_topic["/clock"] == rows and per_topic["/crane_sim/load_position"] == rows
+    assert per_topic["/crane_sim/base_wrench"] == rows
     assert per_topic["/crane_sim/joint_states"] == rows and per_topic["/crane_sim/markers"] == (rows + 9) // 10
     assert per_topic["/diagnostics"] == 2
     for name in OUTPUT_NAMES:
@@ -73,6 +75,11 @@ def test_run_log_values_equal_the_csv(run_dir):
     point = [m for topic, _, _, m in messages if topic == "/crane_sim/load_position"][-1]
     assert point.header.frame_id == "world"
     assert point.point.z == pytest.approx(csv["load_z"][-1], rel=1e-9)
+    wrench = [m for topic, _, _, m in messages if topic == "/crane_sim/base_wrench"][-1]
+    assert wrench.header.frame_id == "crane_base"  # the base's own axes {A}: the *_local outputs
+    for a in "xyz":
+        assert getattr(wrench.wrench.force, a) == pytest.approx(csv[f"base_force_local_{a}"][-1], rel=1e-9)
+        assert getattr(wrench.wrench.torque, a) == pytest.approx(csv[f"base_torque_local_{a}"][-1], rel=1e-9)
 
 
 def test_run_log_decodes_with_rosbags(run_dir):
