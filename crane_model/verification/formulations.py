@@ -29,7 +29,15 @@ def _with_base_harmonics(model, harmonics):
     table_ = np.concatenate([k.base_harmonics[:first], harmonics, k.base_harmonics[last:]])
     bounds = start.copy()
     bounds[BaseMotion.HARMONIC + 1 :] += len(harmonics) - (last - first)
-    return replace(model, kernel=k._replace(base_harmonics=table_, base_harmonic_start=bounds))
+    return replace(model, kernel=k._replace(base_harmonics=_read_only(table_), base_harmonic_start=_read_only(bounds)))
+
+
+def _read_only(array):
+    """As compile_model leaves a model's arrays: the kernels are compiled for read-only arrays, and a
+    writable one would compile them all once more for that type (half a minute and more)."""
+    array = np.ascontiguousarray(array)
+    array.setflags(write=False)
+    return array
 
 
 def _random_case(model, rng, motor_on):
