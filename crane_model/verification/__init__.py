@@ -24,8 +24,9 @@ from .core import Check, CheckResult, Figure, Series, run_check
 # The checks in the report's order: structure, ropes and load, modes, energy and the integrator,
 # the equations and the base wrench, the equivalent pedestal.
 CHECKS: tuple[Check, ...] = (
-    beam.pedestal_bending_frequency,
-    beam.pedestal_tip_rotation,
+    beam.beam_frequencies,
+    beam.beam_tip_deflection,
+    beam.beam_tip_rotation,
     ropes.hoist_spring_mass,
     ropes.hoist_two_dof,
     ropes.pendulum_period,

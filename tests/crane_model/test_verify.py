@@ -34,7 +34,7 @@ def test_every_check_passes_and_the_committed_report_is_up_to_date():
 
 
 def test_verify_writes_the_report_and_exits_0(tmp_path, capsys):
-    names = ["pedestal_tip_rotation", "rk4_order"]
+    names = ["beam_tip_rotation", "rk4_order"]
     argv = ["verify", "--out", str(tmp_path), "--no-progress", *(f"--check={n}" for n in names)]
     assert cli.main(argv) == 0
     text = (tmp_path / "report.md").read_text()
@@ -57,7 +57,7 @@ def test_a_failing_check_is_named_and_exits_1(tmp_path, capsys, monkeypatch):
     for check in (_failing, _raising):
         monkeypatch.setitem(BY_NAME, check.__name__, check)
     argv = ["verify", "--out", str(tmp_path), "--check", "_failing", "--check", "_raising", "--check",
-            "pedestal_tip_rotation"]
+            "beam_tip_rotation"]
     assert cli.main(argv) == 1
     err = capsys.readouterr().err
     assert "verify: _failing failed: measured 2; tolerance 0" in err
