@@ -132,7 +132,7 @@ def compile_model(
     n_struct = 3 * n_ped + (n_frame + 1 + 3 * n_boom if structure == "crane" else 0)
     i_slew = n_struct + 4
     king = apex_body = head_body = top_body
-    apex_local = head_local = drum_local = top_local
+    apex_local = head_local = drum_local = luff_drum_local = top_local
     if structure == "crane":
         # --- king frame (component 2), turned by the prescribed slew angle
         kf = spec.king_frame
@@ -142,6 +142,7 @@ def compile_model(
         )
         king = len(bodies) - 1
         drum_local = tuple(kf.hoist_drum)
+        luff_drum_local = tuple(kf.luffing_drum)
 
         # --- frame (component 3): bending in the boom plane only (eq. 21)
         fr = spec.frame
@@ -199,7 +200,8 @@ def compile_model(
 
     kernel = _kernel_arrays(
         spec, bodies, n_struct, stiffness,
-        points=((king, drum_local), (apex_body, apex_local), (head_body, head_local), (top_body, top_local)),
+        points=((king, drum_local), (apex_body, apex_local), (head_body, head_local), (top_body, top_local),
+                (king, luff_drum_local)),
         has_crane=structure == "crane", eq_law=eq_law, king=king, top_body=top_body, gj_ped=gj_ped,
         i_psi=i_psi if structure == "crane" else -1,
     )
@@ -237,9 +239,14 @@ def _kernel_arrays(spec, bodies, n_struct, stiffness, *, points, has_crane, eq_l
     par[Par.HOIST_DAMPING_TIME] = spec.hoist_rope.damping_time
     par[Par.LUFF_STIFFNESS] = spec.luffing_rope.stiffness
     par[Par.LUFF_DAMPING_TIME] = spec.luffing_rope.damping_time
+    par[Par.LUFF_FALLS] = spec.luffing_rope.falls
+    par[Par.LUFF_EF] = spec.luffing_rope.youngs_modulus * spec.luffing_rope.area
+    par[Par.LUFF_ELASTIC] = 1.0 if spec.luffing_rope.stiffness_law == "elastic" else 0.0
     par[Par.DECK_STIFFNESS] = spec.deck.stiffness
     par[Par.DECK_DAMPING] = spec.deck.damping
     par[Par.DECK_FRICTION] = spec.deck.friction
+    par[Par.DECK_MU] = spec.deck.friction_coefficient
+    par[Par.DECK_STICK_STIFFNESS] = spec.deck.friction_stiffness
     par[Par.DECK_HEIGHT] = spec.deck.height
     par[Par.HAS_CRANE] = 1.0 if has_crane else 0.0
     par[Par.SDE_DAMPING_TIME] = spec.sde.damping_time

@@ -557,9 +557,68 @@ def _add_segment_row(data, a, b, ux, uy, uz, factor, ns):
 
 
 @njit(**KERNEL, inline="always")
+def luff_rope_stiffness(par, unstretched_length):
+    """The luffing rope's stiffness: the paper's constant one, or E F / L of the unstretched rope
+    (both legs) as eq. (27) has it for the hoist rope."""
+    if par[Par.LUFF_ELASTIC] > 0.0:
+        return hoist_rope_stiffness(par[Par.LUFF_EF], unstretched_length)  # like eq. (27)
+    return par[Par.LUFF_STIFFNESS]
+
+
+@njit(**KERNEL, inline="always")
+def deck_contact(model, data, hook_x, hook_y, hook_z, hv_x, hv_y, hv_z):
+    """The load against the deck plane (frames of the last ``moving_frames``): penetration, the deck's
+    normal, the load's velocity relative to the deck point beneath it, its normal part and the
+    unilateral normal force (0 off the deck)."""
+    fr = data.frames
+    ex, ey, ez = hook_x - fr[1, 0, 0], hook_y - fr[1, 0, 1], hook_z - fr[1, 0, 2]
+    nx, ny, nz = data.frame_R[1, 0, 2], data.frame_R[1, 1, 2], data.frame_R[1, 2, 2]
+    pen = -(nx * ex + ny * ey + nz * ez)
+    rvx = hv_x - (fr[1, 1, 0] + fr[1, 2, 1] * ez - fr[1, 2, 2] * ey)
+    rvy = hv_y - (fr[1, 1, 1] + fr[1, 2, 2] * ex - fr[1, 2, 0] * ez)
+    rvz = hv_z - (fr[1, 1, 2] + fr[1, 2, 0] * ey - fr[1, 2, 1] * ex)
+    vn = nx * rvx + ny * rvy + nz * rvz
+    fn = 0.0
+    if pen > 0.0:
+        fn = contact_force(pen, -vn, model.par[Par.DECK_STIFFNESS], model.par[Par.DECK_DAMPING])
+    return pen, nx, ny, nz, rvx, rvy, rvz, vn, fn
+
+
+@njit(**KERNEL, inline="always")
+def deck_stick_offset(data, hook_x, hook_y, hook_z, nx, ny, nz):
+    """The load's tangential offset from the stick spring's anchor (``Sim.DECK_ANCHOR_*``, fixed in the
+    deck's frame), in {0}."""
+    sim = data.sim
+    R = data.frame_R
+    f = data.frames
+    a0, a1, a2 = sim[Sim.DECK_ANCHOR_X], sim[Sim.DECK_ANCHOR_Y], sim[Sim.DECK_ANCHOR_Z]
+    sx = hook_x - (f[1, 0, 0] + R[1, 0, 0] * a0 + R[1, 0, 1] * a1 + R[1, 0, 2] * a2)
+    sy = hook_y - (f[1, 0, 1] + R[1, 1, 0] * a0 + R[1, 1, 1] * a1 + R[1, 1, 2] * a2)
+    sz = hook_z - (f[1, 0, 2] + R[1, 2, 0] * a0 + R[1, 2, 1] * a1 + R[1, 2, 2] * a2)
+    sn = nx * sx + ny * sy + nz * sz
+    return sx - sn * nx, sy - sn * ny, sz - sn * nz
+
+
+@njit(**KERNEL, inline="always")
+def deck_stick_force(model, data, hook_x, hook_y, hook_z, nx, ny, nz, fn):
+    """Coulomb friction, regularised: a stiff tangential spring from the anchor below the load
+    (``deck.friction_stiffness``), its force capped at mu N.  Sticking, the load stays within
+    mu N / k of the anchor; beyond, the force is mu N against the offset and, between steps, the
+    anchor slides along (``stepping.deck_anchor_update``).  0 off the deck or before the anchor is set."""
+    if fn <= 0.0 or data.sim[Sim.DECK_STUCK] <= 0.0:
+        return 0.0, 0.0, 0.0
+    sx, sy, sz = deck_stick_offset(data, hook_x, hook_y, hook_z, nx, ny, nz)
+    k = model.par[Par.DECK_STICK_STIFFNESS]
+    spring = k * norm3(sx, sy, sz)
+    limit = model.par[Par.DECK_MU] * fn
+    scale = k if spring <= limit else limit / norm3(sx, sy, sz)
+    return -scale * sx, -scale * sy, -scale * sz
+
+
+@njit(**KERNEL, inline="always")
 def rope_and_contact_forces(model, data, y, nq, ns):
-    """Hoist and luffing ropes (eqs. 25-27), the load's weight and deck contact,
-    and the hoist drum torque, added to F."""
+    """Hoist and luffing ropes (eqs. 25-27), the load's weight and deck contact (normal spring-damper,
+    Coulomb friction with a stick spring, viscous damping), and the hoist drum torque, added to F."""
     par = model.par
     F = data.F
     g = par[Par.GRAVITY]
@@ -606,43 +665,44 @@ def rope_and_contact_forces(model, data, y, nq, ns):
     F[i_load + 1] = -tension * n * u3y
     F[i_load + 2] = -tension * n * u3z - mL * g  # eq. (30)
     F[i_drum] = -tension * r6
+    data.scal[Scal.ROPE_TORQUE] = -tension * r6
 
-    # luffing rope: frame apex -> boom head, haul-in lambda shortens it
-    u2x, u2y, u2z, l2, r2 = _segment(data, Point.APEX, Point.HEAD)
+    # luffing rope (reference-crane.md): luffing drum on the king frame -> frame apex sheave -> `falls`
+    # parts between apex and boom head (the span u2, l2, r2 of the hoist rope's); the winch's haul-in
+    # lambda shortens the whole unstretched rope, so the apex feels both legs' pull
+    u4x, u4y, u4z, l4, r4 = _segment(data, Point.LUFF_DRUM, Point.APEX)
+    nl = par[Par.LUFF_FALLS]
     luff_len = data.sim[Sim.LUFF_L0] - y[i_luff]
-    kl = par[Par.LUFF_STIFFNESS]
-    luff_elong = l2 - luff_len
-    luff_tension = rope_tension(luff_elong, r2 + y[nq + i_luff], kl, par[Par.LUFF_DAMPING_TIME] * kl)
+    kl = luff_rope_stiffness(par, luff_len)
+    luff_elong = l4 + nl * l2 - luff_len
+    luff_tension = rope_tension(luff_elong, r4 + nl * r2 + y[nq + i_luff], kl, par[Par.LUFF_DAMPING_TIME] * kl)
     data.scal[Scal.LUFF_TENSION] = luff_tension
     data.scal[Scal.LUFF_ELONGATION] = luff_elong
+    data.scal[Scal.LUFF_STIFFNESS] = kl
     if luff_tension > 0.0:
         for c in range(ns):
             data.row[c] = 0.0
-        _add_segment_row(data, Point.APEX, Point.HEAD, u2x, u2y, u2z, 1.0, ns)
+        _add_segment_row(data, Point.LUFF_DRUM, Point.APEX, u4x, u4y, u4z, 1.0, ns)
+        _add_segment_row(data, Point.APEX, Point.HEAD, u2x, u2y, u2z, nl, ns)
         for c in range(ns):
             F[c] -= luff_tension * data.row[c]
 
     # deck contact: the load's depth below the deck plane, in the deck's frame
-    fr = data.frames
-    ex, ey, ez = hook_x - fr[1, 0, 0], hook_y - fr[1, 0, 1], hook_z - fr[1, 0, 2]
-    nx, ny, nz = data.frame_R[1, 0, 2], data.frame_R[1, 1, 2], data.frame_R[1, 2, 2]
-    pen = -(nx * ex + ny * ey + nz * ez)
+    pen, nx, ny, nz, rvx, rvy, rvz, vn, fn = deck_contact(model, data, hook_x, hook_y, hook_z, hv_x, hv_y, hv_z)
     data.scal[Scal.PENETRATION] = pen
-    data.scal[Scal.DECK_FORCE] = 0.0
+    data.scal[Scal.DECK_FORCE] = fn
+    sfx, sfy, sfz = deck_stick_force(model, data, hook_x, hook_y, hook_z, nx, ny, nz, fn)
+    data.scal[Scal.DECK_STICK_X] = sfx
+    data.scal[Scal.DECK_STICK_Y] = sfy
+    data.scal[Scal.DECK_STICK_Z] = sfz
     if pen > 0.0:
-        # velocity of the load relative to the deck point beneath it
-        rvx = hv_x - (fr[1, 1, 0] + fr[1, 2, 1] * ez - fr[1, 2, 2] * ey)
-        rvy = hv_y - (fr[1, 1, 1] + fr[1, 2, 2] * ex - fr[1, 2, 0] * ez)
-        rvz = hv_z - (fr[1, 1, 2] + fr[1, 2, 0] * ey - fr[1, 2, 1] * ex)
-        vn = nx * rvx + ny * rvy + nz * rvz
-        fn = contact_force(pen, -vn, par[Par.DECK_STIFFNESS], par[Par.DECK_DAMPING])
-        mu = par[Par.DECK_FRICTION]
-        data.scal[Scal.DECK_FORCE] = fn
-        F[i_load] += fn * nx - mu * (rvx - vn * nx)
-        F[i_load + 1] += fn * ny - mu * (rvy - vn * ny)
-        F[i_load + 2] += fn * nz - mu * (rvz - vn * nz)
+        # Coulomb friction (the stick spring, capped at mu N) plus the viscous damping of the sliding
+        cv = par[Par.DECK_FRICTION]
+        F[i_load] += fn * nx + sfx - cv * (rvx - vn * nx)
+        F[i_load + 1] += fn * ny + sfy - cv * (rvy - vn * ny)
+        F[i_load + 2] += fn * nz + sfz - cv * (rvz - vn * nz)
 
-    # hoist drum torque: motor characteristic (Fig. 5) or the brake stopping it
+    # hoist drum torque: motor characteristic (Fig. 5) or the slipping brake's (stepping.drive_step)
     torque = 0.0
     drv = data.drv
     if drv[Drive.MOTOR_ON] > 0.0:

@@ -219,11 +219,16 @@ def reference_mass_and_rhs(model: CraneModel, data: D.SimData, t: float,
     F[il + 2] -= data.sim[Sim.LOAD_MASS] * g  # eq. (30)
     F[model.i_drum] -= tension * r6
 
+    # luffing rope: luffing drum -> apex sheave -> `falls` parts to the boom head, one unstretched
+    # length for both legs (the winch's haul-in shortens it)
+    luff_drum = point(Point.LUFF_DRUM)
+    nl = k.par[Par.LUFF_FALLS]
     luff_len = data.sim[Sim.LUFF_L0] - q[model.i_luff]
-    kl = k.par[Par.LUFF_STIFFNESS]
-    ll, rl, jl = segment(apex, head)
-    luff_tension = rope_tension(ll - luff_len, rl + qd[model.i_luff], kl, k.par[Par.LUFF_DAMPING_TIME] * kl)
-    F[:ns] -= luff_tension * jl
+    kl = k.par[Par.LUFF_EF] / luff_len if k.par[Par.LUFF_ELASTIC] > 0 else k.par[Par.LUFF_STIFFNESS]  # cf. eq. (27)
+    l4, r4, j4 = segment(luff_drum, apex)
+    luff_tension = rope_tension(l4 + nl * l2 - luff_len, r4 + nl * r2 + qd[model.i_luff], kl,
+                                k.par[Par.LUFF_DAMPING_TIME] * kl)
+    F[:ns] -= luff_tension * (j4 + nl * j2)
 
     # deck contact: depth of the load below the deck plane
     deck_eta = np.zeros((3, 6))
@@ -240,6 +245,15 @@ def reference_mass_and_rhs(model: CraneModel, data: D.SimData, t: float,
         vn = normal @ rel
         fn = contact_force(pen, -vn, k.par[Par.DECK_STIFFNESS], k.par[Par.DECK_DAMPING])
         F[il : il + 3] += fn * normal - k.par[Par.DECK_FRICTION] * (rel - vn * normal)
+        if fn > 0 and data.sim[Sim.DECK_STUCK] > 0:
+            # Coulomb friction: the stick spring from the anchor (fixed in the deck), capped at mu N
+            anchor = (TD @ np.append(data.sim[Sim.DECK_ANCHOR_X : Sim.DECK_ANCHOR_Z + 1], 1.0))[:3]
+            offset = hook - anchor
+            offset -= (normal @ offset) * normal
+            spring = k.par[Par.DECK_STICK_STIFFNESS] * offset
+            cap = k.par[Par.DECK_MU] * fn
+            size = np.linalg.norm(spring)
+            F[il : il + 3] -= spring if size <= cap else spring * (cap / size)
 
     if drv[Drive.MOTOR_ON] > 0:
         F[model.i_drum] += motor_torque(qd[model.i_drum], drv[Drive.MOTOR_W0], drv[Drive.MOTOR_SLOPE],

@@ -59,6 +59,11 @@ class Par(IntEnum):
     PSI_MAX = 35
     ROPE_MAX = 36  # the longest rope the drum can pay out (m): the lower hoist limit
     TWO_BLOCK = 37  # the hook's least distance below the boom-head sheave (m): the upper hoist limit
+    LUFF_FALLS = 38  # luffing rope parts between frame apex and boom head
+    LUFF_EF = 39  # E F of the luffing rope (N), the elastic law
+    LUFF_ELASTIC = 40  # 1: luffing rope stiffness E F / L (like eq. 27), 0: the constant LUFF_STIFFNESS (paper)
+    DECK_MU = 41  # Coulomb friction coefficient of the deck contact
+    DECK_STICK_STIFFNESS = 42  # N/m, the tangential stick spring of the Coulomb law
 
 
 class Point(IntEnum):
@@ -66,6 +71,7 @@ class Point(IntEnum):
     APEX = 1
     HEAD = 2
     PEDESTAL_TOP = 3
+    LUFF_DRUM = 4  # the luffing rope's drum on the king frame
 
 
 class Coord(IntEnum):
@@ -94,6 +100,13 @@ class Sim(IntEnum):
     SEA_HALF_STEP = 11  # half the RK4 step of the rollout's current row (nan outside): the sea's phase advance
     SEA_ROTATED_BY = 12  # the half step data.sea_rotation turns the phases by
     SEA_ROTATIONS = 13  # phase advances by rotation since the last exact sine and cosine
+    # switched states of the brake and the deck friction, updated between steps (they go with the state)
+    BRAKE_APPLIED = 14  # 1: the hoist's holding brake is applied (zero demand, the drum stopped once)
+    ROPE_TORQUE = 15  # the hoist rope's torque on the drum at the end of the last step (N m): stick or slip
+    DECK_STUCK = 16  # 1: the load touches the deck and the stick spring's anchor below is set
+    DECK_ANCHOR_X = 17  # the stick spring's anchor on the deck, in the deck's frame (m)
+    DECK_ANCHOR_Y = 18
+    DECK_ANCHOR_Z = 19
 
 
 class Drive(IntEnum):
@@ -121,6 +134,11 @@ class Scal(IntEnum):
     FALL_UX = 8  # unit vector of the falls, boom head to hook
     FALL_UY = 9
     FALL_UZ = 10
+    LUFF_STIFFNESS = 11  # the luffing rope's stiffness of the evaluation (N/m)
+    ROPE_TORQUE = 12  # the hoist rope's torque on the drum, -T r_6 (N m)
+    DECK_STICK_X = 13  # the Coulomb (stick spring) part of the deck's tangential force on the load, in {0} (N)
+    DECK_STICK_Y = 14
+    DECK_STICK_Z = 15
 
 
 BaseMotion = IntEnum("BaseMotion", {name.upper(): i for i, name in enumerate(BY_NAME["base_motion"].choices)})

@@ -23,7 +23,7 @@ from . import stepping as S
 from .discretization import parse_discretization
 from .errors import CraneError, InputError, StaticsError, StepError
 from .integrators import rk4_stability_limit
-from .layout import BaseMotion, Par, Point, Sim
+from .layout import BaseMotion, Par, Point, Scal, Sim
 from .model import CraneModel
 from .signals import BY_NAME, INPUT_NAMES, INPUTS, OUTPUT_NAMES, PARAMETERS
 from .spec import load_spec
@@ -127,6 +127,22 @@ class SimState:
     base_in: np.ndarray
     hook_clearance: float = math.inf  # what the upper hoist limit switch last measured (m)
     last_step: float = math.nan  # the length of the last RK4 step (the outputs' drive values); nan: the internal step
+    # the brake's and the deck friction's switched states (Sim.BRAKE_APPLIED .. Sim.DECK_ANCHOR_Z); empty: brake
+    # released, no rope torque measured yet, no stick anchor (each is found again within a step)
+    switches: tuple[float, ...] = ()
+
+
+SWITCHES = slice(Sim.BRAKE_APPLIED, Sim.DECK_ANCHOR_Z + 1)  # the data's switched states a SimState carries
+N_SWITCHES = Sim.DECK_ANCHOR_Z + 1 - Sim.BRAKE_APPLIED
+
+
+def _switches(state: SimState) -> np.ndarray:
+    """The switched states of ``state``, checked: 0 or N_SWITCHES finite numbers."""
+    values = np.asarray(state.switches, dtype=np.float64) if len(state.switches) else np.zeros(N_SWITCHES)
+    if values.shape != (N_SWITCHES,) or not np.all(np.isfinite(values)):
+        raise InputError(f"`state.switches`: not the switched states of get_state, got {state.switches!r}; "
+                         f"expected {N_SWITCHES} finite numbers or none")
+    return values
 
 
 # --- the parts of a simulator's set-up, each a function of (model, data): the constructor calls them in turn
@@ -179,6 +195,10 @@ def check_hoist_limits(model: CraneModel, data: D.SimData, t: float, y: np.ndarr
             f"{params['hanging_rope_length']!r}; expected more than hoist.two_block_clearance = "
             f"{hoist.two_block_clearance:g} m below the boom-head sheave")
     data.sim[Sim.HOOK_CLEARANCE] = clearance
+    # the brake's first reading of the rope's torque and the deck friction's anchor under a load on the deck
+    if model.structure == "crane":
+        data.sim[Sim.ROPE_TORQUE] = data.scal[Scal.ROPE_TORQUE]
+        S.deck_anchor_update(model.kernel, data, y, model.n_struct, model.nq)
 
 
 def linearization(model: CraneModel, data: D.SimData, t: float, y: np.ndarray, eps: float = 1e-7) -> np.ndarray:
@@ -299,7 +319,8 @@ class Simulator:
 
     def get_state(self) -> SimState:
         return SimState(self._t, self.data.y.copy(), self.data.inputs.copy(), self.data.base_in.copy(),
-                        float(self.data.sim[Sim.HOOK_CLEARANCE]), float(self.data.sim[Sim.LAST_STEP]))
+                        float(self.data.sim[Sim.HOOK_CLEARANCE]), float(self.data.sim[Sim.LAST_STEP]),
+                        tuple(float(v) for v in self.data.sim[SWITCHES]))
 
     def set_state(self, state: SimState) -> None:
         """Restore a state of :meth:`get_state`: all of it, or (on InputError) nothing."""
@@ -322,8 +343,10 @@ class Simulator:
         if not _is_number(last_step) or not (math.isnan(last_step) or 0 < last_step <= MAX_TIME):
             raise InputError(f"`state.last_step`: not a step length, got {last_step!r}; expected a time > 0 s "
                              f"(or nan)")
+        switches = _switches(state)
         data.sim[Sim.HOOK_CLEARANCE] = clearance
         data.sim[Sim.LAST_STEP] = self.internal_step if math.isnan(last_step) else last_step
+        data.sim[SWITCHES] = switches
         self._t = t
         data.y[:] = y
         data.inputs[:] = inputs
@@ -600,6 +623,7 @@ def rollout(model: CraneModel, data: D.SimData, state: SimState, grid: np.ndarra
     data.base_in[:] = state.base_in
     data.sim[Sim.HOOK_CLEARANCE] = state.hook_clearance
     data.sim[Sim.LAST_STEP] = internal_step if math.isnan(state.last_step) else state.last_step
+    data.sim[SWITCHES] = _switches(state)
     status, rows, t_good = S.rollout(model.kernel, data, grid, float(internal_step), np.arange(n, dtype=np.int64),
                                      commands, out)
     return RolloutResult(int(status), int(rows), float(t_good))

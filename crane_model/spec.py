@@ -161,6 +161,7 @@ GYRATION = positive(100.0, "m")
 MAX_ROWS = 10000  # harmonics or FEM rows
 WALL_EXPECTED = "a finite number > 0 and < outer_diameter/2"
 DOFS = ("x", "y", "z", "roll", "pitch", "yaw")
+LUFF_LAWS = ("constant", "elastic")  # luffing_rope.stiffness_law
 TRANSLATIONS = ("x", "y", "z")
 MAX_TRANSLATION = 50.0  # m
 MAX_ROTATION = 0.5  # rad
@@ -266,10 +267,17 @@ class HoistRopeSpec:
 
 @dataclass(frozen=True)
 class LuffingRopeSpec:
-    """``[luffing_rope]``."""
+    """``[luffing_rope]``: luffing drum (king frame) -> frame apex sheave -> ``falls`` parts
+    between apex and boom head; ``stiffness_law`` "constant" (the paper: ``stiffness`` of the whole
+    rope) or "elastic" (like eq. 27: E F / L, L the unstretched length of both legs)."""
 
     stiffness: float = checked(positive(1.0e13, "N/m"))  # N/m
     damping_time: float = checked(DAMPING_TIME)  # s
+    falls: int = checked(Rule("integer", lambda v: 1 <= v <= 12, "an integer in 1..12"))
+    stiffness_law: str = checked(Rule("string", lambda v: v in LUFF_LAWS, "one of: " + ", ".join(LUFF_LAWS),
+                                      what="unknown stiffness law"))
+    youngs_modulus: float = checked(MODULUS)  # Pa, the elastic law only
+    area: float = checked(positive(1.0, "m^2"))  # m^2, the elastic law only
 
 
 @dataclass(frozen=True)
@@ -318,7 +326,9 @@ class DeckSpec:
     height: float = checked(within(-MAX_COORDINATE, MAX_COORDINATE, "m"))  # m, in {0}
     stiffness: float = checked(positive(1.0e13, "N/m"))  # N/m
     damping: float = checked(within(0.0, 1.0e12, "N s/m"))  # N s/m
-    friction: float = checked(within(0.0, 1.0e12, "N s/m"))  # N s/m
+    friction: float = checked(within(0.0, 1.0e12, "N s/m"))  # N s/m, viscous damping of the tangential motion
+    friction_coefficient: float = checked(within(0.0, 10.0, ""))  # Coulomb mu
+    friction_stiffness: float = checked(positive(1.0e13, "N/m"))  # N/m, the stick spring of the Coulomb law
 
 
 @dataclass(frozen=True)

@@ -115,7 +115,9 @@ def static_state(model: CraneModel, data: D.SimData, t0: float, *, load_start: s
     state_rate(model, data, t0, y)
     luff_geometric = data.scal[Scal.LUFF_ELONGATION] + 1e9
     hoist_geometric = data.scal[Scal.HOIST_ELONGATION] + 1e9
-    data.sim[Sim.LUFF_L0] = luff_geometric - 1e6 / par[Par.LUFF_STIFFNESS]
+    # both legs of the luffing rope (drum -> apex, falls x apex -> head), stretched by a 1 MN guess
+    luff_stiffness = par[Par.LUFF_EF] / luff_geometric if par[Par.LUFF_ELASTIC] > 0 else par[Par.LUFF_STIFFNESS]
+    data.sim[Sim.LUFF_L0] = luff_geometric - 1e6 / luff_stiffness
     data.sim[Sim.HOIST_L0] = hoist_geometric / (1 + mL * g / n / ef) if hanging else hoist_geometric + rope_slack
 
     def unpack(x):

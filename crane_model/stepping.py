@@ -14,7 +14,14 @@ import math
 
 from numba import njit
 
-from .dynamics import body_mass_geometry, com_motion, evaluate, update_equivalent_pedestal
+from .dynamics import (
+    body_mass_geometry,
+    com_motion,
+    deck_contact,
+    deck_stick_offset,
+    evaluate,
+    update_equivalent_pedestal,
+)
 from .jit import KERNEL
 from .layout import N_TAIL, Coord, Drive, Par, Point, Scal, Sim
 from .signals import INPUT_NAMES, OUTPUT_NAMES
@@ -108,6 +115,66 @@ def hoist_limit(model, data, y):
 
 
 @njit(**KERNEL, inline="always")
+def brake_step(model, data, w, h):
+    """The applied holding brake of finite torque T_b (``hoist.brake_torque_ratio`` M_n) with stick and
+    slip, switched between steps: a still drum sticks (held, w = 0) while the hoist rope's torque on it
+    (``Sim.ROPE_TORQUE``, at the end of the last step) is at most T_b, and slips, the drum dynamic under
+    the rope's torque and T_b against it, when the torque exceeds T_b.  A turning drum gets T_b against
+    its motion; it sticks again (stopped within the step, w = 0 after it) once its speed would cross zero
+    within the step, i.e. when the rope's torque along the motion is below T_b.  Returns True then."""
+    par = model.par
+    drv = data.drv
+    tb = par[Par.BRAKE_TORQUE]
+    rope = data.sim[Sim.ROPE_TORQUE]
+    if w == 0.0:
+        if abs(rope) <= tb:
+            return False  # stuck: the drum is held (prescribed, zero acceleration)
+        drv[Drive.DRUM_DYNAMIC] = 1.0  # breaks away: the kinetic torque opposes the coming motion
+        drv[Drive.BRAKE_TORQUE] = -tb if rope > 0.0 else tb
+        return False
+    sign = 1.0 if w > 0.0 else -1.0
+    decel = (tb - sign * rope) / par[Par.DRUM_INERTIA]  # how fast the drum slows under brake and rope
+    if decel > 0.0 and abs(w) <= decel * h:
+        drv[Drive.ACC_DRUM] = -w / h
+        return True
+    drv[Drive.DRUM_DYNAMIC] = 1.0
+    drv[Drive.BRAKE_TORQUE] = -sign * tb
+    return False
+
+
+@njit(**KERNEL, inline="always")
+def deck_anchor_update(model, data, y, ns, nq):
+    """Between steps, the Coulomb law's stick spring (``dynamics.deck_stick_force``): off the deck no
+    anchor; at first contact the anchor is set under the load; while the spring's force would exceed
+    mu N the anchor slides after the load until it equals mu N (the return map of an elastic-plastic
+    spring).  The frames are those of the step's last stage, at the new state's time."""
+    sim = data.sim
+    i = ns + Coord.LOAD_X
+    hx, hy, hz = y[i], y[i + 1], y[i + 2]
+    pen, nx, ny, nz, _, _, _, _, fn = deck_contact(model, data, hx, hy, hz, y[nq + i], y[nq + i + 1], y[nq + i + 2])
+    if pen <= 0.0 or fn <= 0.0:
+        sim[Sim.DECK_STUCK] = 0.0
+        return
+    R = data.frame_R
+    f = data.frames
+    if sim[Sim.DECK_STUCK] > 0.0:
+        sx, sy, sz = deck_stick_offset(data, hx, hy, hz, nx, ny, nz)
+        s = math.sqrt(sx * sx + sy * sy + sz * sz)
+        slip = s - model.par[Par.DECK_MU] * fn / model.par[Par.DECK_STICK_STIFFNESS]
+        if slip <= 0.0:
+            return  # sticking: the anchor stays
+        # the anchor's new place in {0}: on the line to the load, mu N / k from it
+        ax, ay, az = hx - sx * (1.0 - slip / s), hy - sy * (1.0 - slip / s), hz - sz * (1.0 - slip / s)
+    else:
+        ax, ay, az = hx, hy, hz
+    ex, ey, ez = ax - f[1, 0, 0], ay - f[1, 0, 1], az - f[1, 0, 2]
+    sim[Sim.DECK_ANCHOR_X] = R[1, 0, 0] * ex + R[1, 1, 0] * ey + R[1, 2, 0] * ez  # R^T (a - o)
+    sim[Sim.DECK_ANCHOR_Y] = R[1, 0, 1] * ex + R[1, 1, 1] * ey + R[1, 2, 1] * ez
+    sim[Sim.DECK_ANCHOR_Z] = R[1, 0, 2] * ex + R[1, 1, 2] * ey + R[1, 2, 2] * ez
+    sim[Sim.DECK_STUCK] = 1.0
+
+
+@njit(**KERNEL, inline="always")
 def drive_step(model, data, y, h):
     """Drive values held over the coming step (eq. 31 and the hoist drive of section 2.3) into
     ``data.drv``, from the held commands ``data.inputs``.
@@ -144,7 +211,17 @@ def drive_step(model, data, y, h):
     n = par[Par.REEVING]
     r = par[Par.DRUM_RADIUS]
     w = y[nq + ns + Coord.DRUM]
-    if data.sim[Sim.HOIST_TORQUE_MODE] <= 0.0:  # kinematic hoist: the drum follows the hook demand
+    torque_mode = data.sim[Sim.HOIST_TORQUE_MODE] > 0.0
+    # the holding brake: applied with zero demand once the drum has stopped (the torque drive: at once,
+    # it stops the drum), released by a demand; kept in the data, so a second call at the same state
+    # (outputs_into) finds the same
+    if hook_demand != 0.0:
+        data.sim[Sim.BRAKE_APPLIED] = 0.0
+    elif w == 0.0 or torque_mode:
+        data.sim[Sim.BRAKE_APPLIED] = 1.0
+    if data.sim[Sim.BRAKE_APPLIED] > 0.0:
+        return brake_step(model, data, w, h)
+    if not torque_mode:  # kinematic hoist: the drum follows the hook demand
         # slowing down toward a limit so as to stop at it: v <= sqrt(2 a d) over the hook's room d
         acc = par[Par.HOOK_ACC]
         if hook_demand > 0.0:
@@ -154,18 +231,9 @@ def drive_step(model, data, y, h):
             room = (par[Par.ROPE_MAX] - paid_out(model, data, y)) / n  # the hook moves 1/n of the rope
             hook_demand = max(hook_demand, -math.sqrt(2.0 * acc * max(room, 0.0)))
         drv[Drive.ACC_DRUM] = _limited(w, hook_demand * n / r, par[Par.HOOK_SPEED] * n / r, acc * n / r, h)
-        return False
+        # zero demand: the drive stops the drum exactly (w = 0 after the step), then the brake holds it
+        return hook_demand == 0.0 and abs(w) <= acc * n / r * h
     demand = min(max(hook_demand, -par[Par.HOOK_SPEED]), par[Par.HOOK_SPEED])
-    if demand == 0.0:  # holding brake applied
-        if w == 0.0:
-            return False
-        decel = par[Par.BRAKE_TORQUE] / par[Par.DRUM_INERTIA]
-        if abs(w) <= decel * h:
-            drv[Drive.ACC_DRUM] = -w / h
-            return True
-        drv[Drive.DRUM_DYNAMIC] = 1.0
-        drv[Drive.BRAKE_TORQUE] = -par[Par.BRAKE_TORQUE] if w > 0.0 else par[Par.BRAKE_TORQUE]
-        return False
     # motor characteristic toward the nominal drum speed w_n = n v / r
     wn = n * abs(demand) / r
     mn = par[Par.MOTOR_NOMINAL]
@@ -302,6 +370,9 @@ def rollout(model, data, grid, internal_step, change_row, change_inputs, rec):
             # the upper hoist limit switch reads the geometry of the step's last stage (within one step of
             # the new state); kept in the data, it goes with the state so a restored run repeats exactly
             data.sim[Sim.HOOK_CLEARANCE] = _hook_clearance(data, y, ns)
+            if model.par[Par.HAS_CRANE] > 0.0:  # the brake's and the deck friction's switches, likewise
+                data.sim[Sim.ROPE_TORQUE] = data.scal[Scal.ROPE_TORQUE]
+                deck_anchor_update(model, data, y, ns, nq)
         if rec.shape[0] > 1:
             row = rec[r + 1]
             outputs_into(model, data, b, y, h, stage, row[1:])
@@ -431,6 +502,15 @@ def outputs_into(model, data, t, y, h, ydot, out):
         mx += ry * ez - rz * ey
         my += rz * ex - rx * ez
         mz += rx * ey - ry * ex
+        # the hoist drum's reaction on the king frame about the drum's axis, the king frame's y axis (the
+        # rope leaves the drum on its boom side, so hauling in turns the drum about +y): what the motor or
+        # the brake holds, the rope's torque on the drum less what accelerates the drum (the ropes' pulls
+        # act at the drum's centre in the equations of motion, so this couple reaches the base only here)
+        kb = model.point_body[Point.DRUM]
+        react = data.scal[Scal.ROPE_TORQUE] - par[Par.DRUM_INERTIA] * qdd[ns + Coord.DRUM]
+        mx += react * R[kb, 0, 1]
+        my += react * R[kb, 1, 1]
+        mz += react * R[kb, 2, 1]
         v0, v1, v2 = y[nq + ns + Coord.LOAD_X], y[nq + ns + Coord.LOAD_Y], y[nq + ns + Coord.LOAD_Z]
         kinetic += 0.5 * mL * (v0 * v0 + v1 * v1 + v2 * v2)  # eq. (29)
         potential += mL * g * y[ns + Coord.LOAD_Z]  # eq. (30)
@@ -439,10 +519,13 @@ def outputs_into(model, data, t, y, h, ydot, out):
             potential += 0.5 * data.scal[Scal.HOIST_STIFFNESS] * e6 * e6  # eq. (25)
         el = data.scal[Scal.LUFF_ELONGATION]
         if el > 0.0:
-            potential += 0.5 * par[Par.LUFF_STIFFNESS] * el * el
+            potential += 0.5 * data.scal[Scal.LUFF_STIFFNESS] * el * el  # both legs, eq. (25)
         pen = data.scal[Scal.PENETRATION]
         if pen > 0.0:
             potential += 0.5 * par[Par.DECK_STIFFNESS] * pen * pen
+            # the stick spring's elastic energy f^2 / 2k (capped at mu N while sliding)
+            sfx, sfy, sfz = data.scal[Scal.DECK_STICK_X], data.scal[Scal.DECK_STICK_Y], data.scal[Scal.DECK_STICK_Z]
+            potential += 0.5 * (sfx * sfx + sfy * sfy + sfz * sfz) / par[Par.DECK_STICK_STIFFNESS]
         kinetic += 0.5 * par[Par.DRUM_INERTIA] * y[nq + ns + Coord.DRUM] ** 2
     out[O_FORCE_X] = fx
     out[O_FORCE_X + 1] = fy

@@ -8,6 +8,9 @@ UNDAMPED = {
     "sde": {"damping_time": 0.0},
     "hoist_rope": {"damping_time": 0.0},
     "luffing_rope": {"damping_time": 0.0},
+    # the disturbance snaps the hoist rope taut at up to 105 kN m on the drum, beyond the 2.5 M_n = 81 kN m
+    # brake, which would slip and dissipate (as it should); here the drum is to be held
+    "hoist": {"brake_torque_ratio": 100.0},
 }
 
 

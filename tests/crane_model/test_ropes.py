@@ -129,3 +129,81 @@ def test_load_stays_on_deck_until_the_hook_force_exceeds_its_weight():
     weight = 1e4 * G
     assert lift > 0 and np.all(on_deck[:lift]) and not on_deck[lift:].any()
     assert force[lift - 1] < weight <= force[lift] * (1 + 1e-3)
+
+
+def _luffing_statics(overrides, name="K0W0J0"):
+    spec = cm.load_spec(overrides=overrides)
+    model = cm.compile_model(spec, name)
+    sim = cm.Simulator(model, load_start="deck", base_motion="none", hoist_drive="kinematic")
+    sim.outputs()
+    return spec, model, sim, sim.data
+
+
+def _unit(a, b):
+    return (b - a) / np.linalg.norm(b - a)
+
+
+@pytest.mark.parametrize("falls", [1, 2, 3])
+def test_luffing_rope_tension_balances_the_boom_about_its_heel(falls):
+    """Load on the deck (hoist rope slack): the boom's weight about the heel pin is carried by `falls` parts
+    of the luffing rope pulling the head toward the apex, T = M_weight / (falls (head - heel) x u_span)_y."""
+    from crane_model.layout import Point, Scal
+
+    spec, model, sim, d = _luffing_statics({"luffing_rope": {"falls": falls}})
+    heel = d.pos[next(b for b, body in enumerate(model.bodies) if body.name == "rfe(4,0)")]
+    weight = 0.0
+    for b, body in enumerate(model.bodies):
+        if body.name.startswith("rfe(4,"):
+            r = d.pos[b] + d.R[b] @ d.com[b] - heel
+            weight += r[0] * d.mass[b] * G  # (r x (-m g e_z))_y
+    head = d.pt_pos[Point.HEAD] - heel
+    span = _unit(d.pt_pos[Point.APEX], d.pt_pos[Point.HEAD])
+    arm = head[2] * span[0] - head[0] * span[2]  # ((head - heel) x u_span)_y: the pull -T u_span per part
+    assert d.scal[Scal.HOIST_TENSION] == 0.0
+    # Newton's residual tolerance (1e-6 in the accelerations) leaves ~1e-9 of the tension
+    assert d.scal[Scal.LUFF_TENSION] == pytest.approx(weight / (falls * arm), rel=1e-7)
+
+
+def test_the_frame_apex_carries_both_legs_of_the_luffing_rope():
+    """K0W1J0 (one frame sde): the sde's spring moment balances the upper frame element's weight and the
+    ropes' pull on its apex sheave, the luffing rope's lead (-T u_lead) plus its span (T u_span)."""
+    from crane_model.layout import Point, Scal
+
+    spec, model, sim, d = _luffing_statics({}, "K0W1J0")
+    b = next(i for i, body in enumerate(model.bodies) if body.name == "rfe(3,1)")
+    c = model.coordinate_names.index("frame_1_y")
+    tension = d.scal[Scal.LUFF_TENSION]
+    pull = tension * (_unit(d.pt_pos[Point.APEX], d.pt_pos[Point.HEAD])
+                      - _unit(d.pt_pos[Point.LUFF_DRUM], d.pt_pos[Point.APEX]))
+    origin = d.pos[b]
+    centre = origin + d.R[b] @ d.com[b]
+    moment = np.cross(d.pt_pos[Point.APEX] - origin, pull) + np.cross(centre - origin, [0, 0, -d.mass[b] * G])
+    spring = sim.joint_efforts()[c]  # -c q: balances the moment about the sde's axis
+    assert spring == pytest.approx(-moment @ d.Jw[b, :, c], rel=1e-6)
+    # the lead matters: the span's pull alone would put the moment 10 % off
+    span_only = np.cross(d.pt_pos[Point.APEX] - origin, tension * _unit(d.pt_pos[Point.APEX], d.pt_pos[Point.HEAD]))
+    assert abs((span_only @ d.Jw[b, :, c]) / (moment @ d.Jw[b, :, c]) - 1) > 0.1
+
+
+def test_elastic_luffing_rope_law():
+    """stiffness_law = "elastic": c = E F / L of the unstretched rope (like eq. 27); the static tension is
+    the constant law's (the balance does not depend on the stiffness), the stretch E F / c's."""
+    from crane_model.layout import Scal, Sim
+
+    _, _, _, d0 = _luffing_statics({})
+    spec, model, sim, d = _luffing_statics({"luffing_rope": {"stiffness_law": "elastic"}})
+    rope = spec.luffing_rope
+    unstretched = d.sim[Sim.LUFF_L0] - sim.y[model.i_luff]
+    assert d.scal[Scal.LUFF_STIFFNESS] == pytest.approx(rope.youngs_modulus * rope.area / unstretched, rel=1e-12)
+    assert d.scal[Scal.LUFF_TENSION] == pytest.approx(d0.scal[Scal.LUFF_TENSION], rel=1e-7)
+    assert d.scal[Scal.LUFF_ELONGATION] == pytest.approx(d.scal[Scal.LUFF_TENSION] / d.scal[Scal.LUFF_STIFFNESS],
+                                                         rel=1e-9)
+
+
+def test_luffing_rope_keys_are_checked():
+    with pytest.raises(cm.SpecError, match=r"`luffing_rope.stiffness_law`: unknown stiffness law, got 'linear'"):
+        cm.load_spec(overrides={"luffing_rope": {"stiffness_law": "linear"}})
+    with pytest.raises(cm.SpecError, match=r"`luffing_rope.falls`: out of range, got 0; expected an integer in 1..12"):
+        cm.load_spec(overrides={"luffing_rope": {"falls": 0}})
+    with pytest.raises(cm.SpecError, match=r"`deck.friction_coefficient`: out of range, got -0.1"):
+        cm.load_spec(overrides={"deck": {"friction_coefficient": -0.1}})

@@ -189,7 +189,7 @@ def test_overrides_are_validated(tmp_path):
     assert info.value.problems == [
         "`boom.length`: out of range, got -1.0; expected a finite number > 0 and <= 1000 m",
         ("`luffing_rope.stifness`: unknown key, got 'stifness'; "
-         "expected one of: stiffness, damping_time"),
+         "expected one of: stiffness, damping_time, falls, stiffness_law, youngs_modulus, area"),
     ]
 
 
@@ -215,7 +215,8 @@ def test_unknown_section():
 def test_section_that_is_not_a_table():
     assert only_problem({"deck": 5}) == (
         "`deck`: wrong type, int is not a table, got 5; "
-        "expected a table with keys: height, stiffness, damping, friction"
+        "expected a table with keys: height, stiffness, damping, friction, friction_coefficient, "
+        "friction_stiffness"
     )
 
 
