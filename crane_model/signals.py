@@ -78,6 +78,8 @@ INPUTS: tuple[Signal, ...] = (
 # inputs are taken up when the next step starts (Simulator._load_base_inputs), so they change no output
 # before a step.  tests/crane_model/test_signals.py checks every input against every output.
 _SLEW = ("slew_speed_cmd",)
+# the hoist drum's reaction torque (rope torque less J alpha, the drive's acceleration at once) reaches the base
+_SLEW_HOIST = ("slew_speed_cmd", "hoist_speed_cmd")
 
 OUTPUTS: tuple[Signal, ...] = (
     Signal("hoist_rope_force", "N", "force of the hoist rope system on the hook (all falls), S_L of eq. (34); 0 when slack"),
@@ -103,9 +105,12 @@ OUTPUTS: tuple[Signal, ...] = (
     Signal("base_force_x", "N", "force the crane exerts on its base at the pedestal foot, x", depends_on=_SLEW),
     Signal("base_force_y", "N", "force the crane exerts on its base at the pedestal foot, y", depends_on=_SLEW),
     Signal("base_force_z", "N", "force the crane exerts on its base at the pedestal foot, z", depends_on=_SLEW),
-    Signal("base_torque_x", "N.m", "moment the crane exerts on its base about the pedestal foot, x", depends_on=_SLEW),
-    Signal("base_torque_y", "N.m", "moment the crane exerts on its base about the pedestal foot, y", depends_on=_SLEW),
-    Signal("base_torque_z", "N.m", "moment the crane exerts on its base about the pedestal foot, z", depends_on=_SLEW),
+    Signal("base_torque_x", "N.m", "moment the crane exerts on its base about the pedestal foot, x",
+           depends_on=_SLEW_HOIST),
+    Signal("base_torque_y", "N.m", "moment the crane exerts on its base about the pedestal foot, y",
+           depends_on=_SLEW_HOIST),
+    Signal("base_torque_z", "N.m", "moment the crane exerts on its base about the pedestal foot, z",
+           depends_on=_SLEW_HOIST),
     Signal("energy_total", "J", "kinetic + potential (gravity, sdes, ropes, deck) energy of the crane and load"),
     Signal("base_heave", "m", "vertical position of the crane base (the pedestal foot), as a motion reference unit measures it"),
     Signal("base_heave_rate", "m/s", "vertical velocity of the crane base (the pedestal foot)"),

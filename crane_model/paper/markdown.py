@@ -40,6 +40,13 @@ CONVERGED = 0.01  # a convergence point is "within 1 %" of the finest discretiza
 # --------------------------------------------------------------------------- formatting
 
 
+def _luffing_rope(rope) -> str:
+    """The luffing rope as the assumptions list states it: its path and its stiffness law."""
+    law = (f"{_g(rope.stiffness)} N/m (constant, as the paper)" if rope.stiffness_law == "constant"
+           else f"E F / L with E F = {_g(rope.youngs_modulus * rope.area)} N (like eq. 27)")
+    falls = "1 fall" if rope.falls == 1 else f"{rope.falls} falls"
+    return f"from its drum on the king frame over the frame apex to the boom head ({falls}), stiffness {law}"
+
 def _f(value: float, digits: int = 3) -> str:
     if value is None or (isinstance(value, float) and math.isnan(value)):
         return "-"
@@ -154,7 +161,7 @@ def _assumptions(spec: CraneSpec) -> list[str]:
         f"{_g(spec.king_frame.mass / 1e3)} t, rigid; frame {_g(f.height)} m, EI {_g(f.bending_stiffness)} N m²; "
         f"boom {_g(b.length)} m, EI {_g(b.bending_stiffness_luffing)} / {_g(b.bending_stiffness_slewing)} N m², "
         f"{_g(b.mass_per_length)} kg/m; hoist rope E F = {_g(hr.youngs_modulus * hr.area)} N, drum radius "
-        f"{_g(h.drum_radius)} m; luffing rope {_g(spec.luffing_rope.stiffness)} N/m; sde damping "
+        f"{_g(h.drum_radius)} m; luffing rope {_luffing_rope(spec.luffing_rope)}; sde damping "
         f"b = {_g(spec.sde.damping_time)} s x c, rope damping b = {_g(hr.damping_time)} s x c.",
         f"- **\"Gear 2\"** is read as a reeving of {hr.reeving}: {hr.reeving} falls between boom head and hook, "
         "so the hook moves at half the rope speed and carries twice the rope tension. `hoist_rope_force` and "
@@ -169,7 +176,8 @@ def _assumptions(spec: CraneSpec) -> list[str]:
         f"- **Section 3 start.** The load rests on a deck {_g(-spec.deck.height)} m below the crane base's rest "
         f"position, under the boom head, with {_g(s3['rope_slack'])} m of extra rope; boom at "
         f"{_g(math.degrees(s3['initial_boom_angle']))} deg. The deck is an elastic unilateral contact "
-        f"({_g(spec.deck.stiffness)} N/m, {_g(spec.deck.damping)} N s/m). Eq. (33) puts the base at "
+        f"({_g(spec.deck.stiffness)} N/m, {_g(spec.deck.damping)} N s/m) with Coulomb friction mu = "
+        f"{_g(spec.deck.friction_coefficient)}. Eq. (33) puts the base at "
         f"{heave0:+.2f} m at t = 0; the crane starts in the static state on the moving base (quasi-static "
         f"start). Hook demand {_g(demand)} m/s from t = 0.",
         "- **Lift-off** is the first instant the deck contact force is zero; rope taut the first instant "

@@ -75,9 +75,11 @@ def test_outputs_follow_the_inputs_they_depend_on_before_the_step(driver):
     d.set(slew_speed_cmd=-0.3, hoist_speed_cmd=0.5, luff_speed_cmd=0.2, base_z=0.5, base_roll_ddot=1.0)
     after = d.read()  # same communication point, no step
     changed = {n for n in before if not math.isclose(after[n], before[n], rel_tol=1e-12, abs_tol=1e-9)}
-    # the pedestal's torsion sde carries the slew drive's reaction: at an instant the torque about z at the
-    # foot is that spring's, whatever the slew acceleration (the king frame turns against the pedestal top)
-    assert changed == {s.name for s in OUTPUTS if s.depends_on} - {"base_torque_z"}
+    # every declared one: base_torque_z too, though the pedestal's torsion sde carries the slew drive's
+    # reaction (at an instant the torque about z at the foot is that spring's, whatever the slew
+    # acceleration), since the hoist drum's reaction torque (its axis tilted with the pedestal top) follows
+    # the hoist demand at once
+    assert changed == {s.name for s in OUTPUTS if s.depends_on}
     d.set(slew_speed_cmd=0.02, hoist_speed_cmd=0.0, luff_speed_cmd=0.0, base_z=0.0, base_roll_ddot=0.0)
     assert d.read() == before  # back to the inputs the outputs were computed with
 
