@@ -107,6 +107,7 @@ class Sim(IntEnum):
     DECK_ANCHOR_X = 17  # the stick spring's anchor on the deck, in the deck's frame (m)
     DECK_ANCHOR_Y = 18
     DECK_ANCHOR_Z = 19
+    HOIST_TRIPPED = 20  # 1: the upper hoist limit switch has tripped and not yet reset (stepping.HOIST_RESET)
 
 
 class Drive(IntEnum):

@@ -127,13 +127,14 @@ class SimState:
     base_in: np.ndarray
     hook_clearance: float = math.inf  # what the upper hoist limit switch last measured (m)
     last_step: float = math.nan  # the length of the last RK4 step (the outputs' drive values); nan: the internal step
-    # the brake's and the deck friction's switched states (Sim.BRAKE_APPLIED .. Sim.DECK_ANCHOR_Z); empty: brake
-    # released, no rope torque measured yet, no stick anchor (each is found again within a step)
+    # the brake's, the deck friction's and the upper hoist limit's switched states (Sim.BRAKE_APPLIED ..
+    # Sim.HOIST_TRIPPED); empty: brake released, no rope torque measured yet, no stick anchor, the upper limit
+    # switch not latched (each is found again within a step)
     switches: tuple[float, ...] = ()
 
 
-SWITCHES = slice(Sim.BRAKE_APPLIED, Sim.DECK_ANCHOR_Z + 1)  # the data's switched states a SimState carries
-N_SWITCHES = Sim.DECK_ANCHOR_Z + 1 - Sim.BRAKE_APPLIED
+SWITCHES = slice(Sim.BRAKE_APPLIED, Sim.HOIST_TRIPPED + 1)  # the data's switched states a SimState carries
+N_SWITCHES = Sim.HOIST_TRIPPED + 1 - Sim.BRAKE_APPLIED
 
 
 def _switches(state: SimState) -> np.ndarray:

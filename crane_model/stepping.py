@@ -28,6 +28,10 @@ from .signals import INPUT_NAMES, OUTPUT_NAMES
 
 LUFF_SLOWDOWN = 0.1  # rad before a luffing end stop where the winch slows down
 LUFF_CREEP = 0.05  # the fraction of the demand left at the end stop
+# m: the upper hoist limit switch, once tripped, resets only with the hook this much farther below the
+# boom-head sheave than its trip point (hysteresis: the flexible boom's bounce after the stop must not
+# release and re-trip it)
+HOIST_RESET = 0.05
 
 # divergence: a step whose new state passes either limit is not committed
 MAX_SDE_ROTATION = 0.5  # rad: far past any elastic deflection of an sde
@@ -107,7 +111,9 @@ def hoist_limit(model, data, y):
     clearance of the boom-head sheave (as the limit switch last measured it), else 0."""
     if model.par[Par.I_PSI] < 0.0:
         return 0.0
-    if data.sim[Sim.HOOK_CLEARANCE] <= model.par[Par.TWO_BLOCK]:
+    clearance = data.sim[Sim.HOOK_CLEARANCE]
+    if clearance <= model.par[Par.TWO_BLOCK] or (data.sim[Sim.HOIST_TRIPPED] > 0.0
+                                                 and clearance <= model.par[Par.TWO_BLOCK] + HOIST_RESET):
         return 1.0
     if paid_out(model, data, y) >= model.par[Par.ROPE_MAX]:
         return -1.0
@@ -370,6 +376,10 @@ def rollout(model, data, grid, internal_step, change_row, change_inputs, rec):
             # the upper hoist limit switch reads the geometry of the step's last stage (within one step of
             # the new state); kept in the data, it goes with the state so a restored run repeats exactly
             data.sim[Sim.HOOK_CLEARANCE] = _hook_clearance(data, y, ns)
+            if data.sim[Sim.HOOK_CLEARANCE] <= model.par[Par.TWO_BLOCK]:
+                data.sim[Sim.HOIST_TRIPPED] = 1.0
+            elif data.sim[Sim.HOOK_CLEARANCE] > model.par[Par.TWO_BLOCK] + HOIST_RESET:
+                data.sim[Sim.HOIST_TRIPPED] = 0.0
             if model.par[Par.HAS_CRANE] > 0.0:  # the brake's and the deck friction's switches, likewise
                 data.sim[Sim.ROPE_TORQUE] = data.scal[Scal.ROPE_TORQUE]
                 deck_anchor_update(model, data, y, ns, nq)
