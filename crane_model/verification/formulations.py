@@ -173,11 +173,17 @@ def _momenta(sim: Simulator, states: list[tuple[float, np.ndarray]], h: float, f
 
 MOMENTUM_STEPS = (4e-3, 2e-3, 1e-3)  # s between the sampled states; RK4 itself at 0.1 ms
 MOMENTUM_SPAN = 2.0  # s of motion
+# s compared from: the start's transient (the random sde rates ring the stiffest structural modes, which the
+# luffing rope's lead stiffened; it dies out within ~50 ms) is followed by the 1-4 ms differences only to
+# first order: residual 38 N at t = 0 falling to 2 N by 50 ms at h = 1 ms
+MOMENTUM_SETTLE = 0.1
 SLEW_SPEED = 0.05  # rad/s: centripetal and Coriolis terms in every element's momentum
 
 
 def _momentum_residual(h: float) -> tuple[float, float, float, float, np.ndarray, np.ndarray]:
-    spec = load_spec()
+    # the drum held: the swing pulls the rope beyond the default brake, and a slipping drum's spin (J alpha
+    # about its axis) is momentum the model does not count (the brake's stick and slip is its own check)
+    spec = load_spec(overrides={"hoist": {"brake_torque_ratio": 100.0}})
     model = compile_model(spec, "K1W1J1")
     sim = Simulator(model, load_start="hanging", base_motion="none", hoist_drive="kinematic", internal_step=1e-4)
     state = sim.get_state()
@@ -205,12 +211,13 @@ def _momentum_residual(h: float) -> tuple[float, float, float, float, np.ndarray
     # crane on base = weights - rate of momentum (the base is the only other body pushing on crane + load)
     force = total * np.array([0.0, 0.0, -g]) - (P[2:] - P[:-2]) / (2 * h)
     torque = g * gm[2:-2] - (H[2:] - H[:-2]) / (2 * h)
-    model_w = np.array(wrench)[2:-2]
+    t = np.array([s[0] for s in states])[2:-2]
+    settled = t >= MOMENTUM_SETTLE
+    model_w, force, torque, t = np.array(wrench)[2:-2][settled], force[settled], torque[settled], t[settled]
     dyn_f = np.abs(model_w[:, :3] - total * np.array([0.0, 0.0, -g])).max()  # the weight is static
     dyn_t = np.abs(model_w[:, 3:] - model_w[:, 3:].mean(axis=0)).max()
     res_f = float(np.abs(model_w[:, :3] - force).max())
     res_t = float(np.abs(model_w[:, 3:] - torque).max())
-    t = np.array([s[0] for s in states])[2:-2]
     return res_f, res_t, float(dyn_f), float(dyn_t), t, np.linalg.norm(model_w[:, :3] - force, axis=1)
 
 
@@ -229,7 +236,7 @@ def momentum_balance() -> CheckResult:
         title="Momentum balance of the base wrench",
         checked="base force and moment about the pedestal foot (outputs base_force_*, base_torque_*) of K1W1J1 in "
                 "motion (the load swinging in both directions, random sde rates, slewing at 0.05 rad/s; fixed base; "
-                "2 s, RK4 at 0.1 ms)",
+                "2 s, RK4 at 0.1 ms; compared from 0.1 s on, after the stiff frame mode the start rings has died out)",
         reference="Newton-Euler for crane + load as one system: wrench on the base = weights - d/dt(momentum), the "
                   "momenta from the elements' positions and orientations alone, differentiated by central "
                   "differences over h = 4, 2, 1 ms",
