@@ -96,7 +96,8 @@ def compile_model(
     eq_law = None
     if pedestal_model == "equivalent":
         eq_law = equivalent_law(
-            equivalent_pedestal(spec.equivalent_pedestal.fem_table, ped.height, ped.flange_radius)
+            equivalent_pedestal(spec.equivalent_pedestal.fem_table, ped.height, ped.flange_radius),
+            ped.height, ei_ped / ped.height,  # the law's stiffness at phi -> 0: EI/H_k of the tube
         )
         l10 = float(eq_law.l10(0.0))
         starts = [0.0, l10]
@@ -256,7 +257,7 @@ def _kernel_arrays(spec, bodies, n_struct, stiffness, *, points, has_crane, eq_l
         par[Par.EQ_BODY] = 1
         par[Par.EQ_KING] = king if has_crane else -1
         par[Par.EQ_TORSION] = gj_ped / spec.pedestal.height
-        knots = np.array(eq_law.knots(), dtype=np.float64)
+        knots = np.array(eq_law.table, dtype=np.float64)
     _drive_limits(spec, par)
     # the prescribed base motions, one table per base_motion choice (none and input have no rows)
     tables = {BaseMotion.PAPER_EQ33: PAPER_EQ33, BaseMotion.PAPER_EQ38: PAPER_EQ38,

@@ -36,6 +36,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .equivalent_pedestal import law_at
 from .forces import contact_force, hoist_rope_stiffness, motor_torque, norm3, rope_tension
 from .jit import KERNEL
 from .kinematics import BASE_IN_SIZE, axis_rotation, euler_frame, harmonic_motion, harmonic_rows, input_motion
@@ -253,6 +254,10 @@ def chain_kinematics(model, data, y, nq, ns):
     Jw = data.Jw
     Jo = data.Jo
     Rr = data.Rrot
+    # the equivalent pedestal (section 4): rfe(1,1)'s joint slides along rfe(1,0)'s axis to l(1,0), the
+    # king frame's seat along rfe(1,1)'s axis to H - l(1,0); both move with the bending coordinates
+    eq_body = int(model.par[Par.EQ_BODY]) if model.par[Par.EQUIVALENT] > 0.0 else -2
+    eq_king = int(model.par[Par.EQ_KING]) if model.par[Par.EQUIVALENT] > 0.0 else -2
     for b in range(nb):
         p = model.body_parent[b]
         ox, oy, oz = data.offset[b, 0], data.offset[b, 1], data.offset[b, 2]
@@ -290,6 +295,19 @@ def chain_kinematics(model, data, y, nq, ns):
         data.acc[b, 0] = apx + ay_ * rz - az_ * ry + wy * cz - wz * cy
         data.acc[b, 1] = apy + az_ * rx - ax_ * rz + wz * cx - wx * cz
         data.acc[b, 2] = apz + ax_ * ry - ay_ * rx + wx * cy - wy * cx
+        slide = 1.0 if b == eq_body else (-1.0 if b == eq_king else 0.0)
+        dx = dy = dz = 0.0
+        if slide != 0.0:
+            # offset d l along the parent's z axis: v += d l', a += 2 w_p x d l' + d l''(q''=0)
+            dx, dy, dz = slide * r02, slide * r12, slide * r22
+            ld = data.scal[Scal.EQ_LDOT]
+            ldd = data.scal[Scal.EQ_LDD]
+            data.v[b, 0] += dx * ld
+            data.v[b, 1] += dy * ld
+            data.v[b, 2] += dz * ld
+            data.acc[b, 0] += 2.0 * (wy * dz - wz * dy) * ld + dx * ldd
+            data.acc[b, 1] += 2.0 * (wz * dx - wx * dz) * ld + dy * ldd
+            data.acc[b, 2] += 2.0 * (wx * dy - wy * dx) * ld + dz * ldd
         # Jacobians inherited from the parent: Jo = Jo_p + Jw_p x r
         if p >= 0:
             for k in range(model.body_nchain[p]):
@@ -339,6 +357,12 @@ def chain_kinematics(model, data, y, nq, ns):
             n21 = r20 * Rr[0, 1] + r21 * Rr[1, 1] + r22 * Rr[2, 1]
             n22 = r20 * Rr[0, 2] + r21 * Rr[1, 2] + r22 * Rr[2, 2]
             r00, r01, r02, r10, r11, r12, r20, r21, r22 = n00, n01, n02, n10, n11, n12, n20, n21, n22
+        if slide != 0.0:  # the slide's Jacobian columns: d l / d q_k along the parent's axis
+            for k in range(2):
+                lk = data.scal[Scal.EQ_LX + k]
+                Jo[b, 0, k] += dx * lk
+                Jo[b, 1, k] += dy * lk
+                Jo[b, 2, k] += dz * lk
         Rg[b, 0, 0], Rg[b, 0, 1], Rg[b, 0, 2] = r00, r01, r02
         Rg[b, 1, 0], Rg[b, 1, 1], Rg[b, 1, 2] = r10, r11, r12
         Rg[b, 2, 0], Rg[b, 2, 1], Rg[b, 2, 2] = r20, r21, r22
@@ -474,12 +498,26 @@ def assemble_inertia(model, data, g, ns):
             if c >= ns:
                 continue
             ux, uy, uz = data.Jw[b, 0, c], data.Jw[b, 1, c], data.Jw[b, 2, c]
-            vx = qy * uz - qz * uy
-            vy = qz * ux - qx * uz
-            vz = qx * uy - qy * ux
+            # velocity of the reference point moved with the subtree: q x u, plus the joint's own
+            # translation (the equivalent pedestal's slide; zero for a pure rotation)
+            vx = qy * uz - qz * uy + data.Jo[b, 0, c]
+            vy = qz * ux - qx * uz + data.Jo[b, 1, c]
+            vz = qx * uy - qy * ux + data.Jo[b, 2, c]
             Sc[c, 0], Sc[c, 1], Sc[c, 2] = ux, uy, uz
             Sc[c, 3], Sc[c, 4], Sc[c, 5] = vx, vy, vz
             F[c] = ux * wr[b, 0] + uy * wr[b, 1] + uz * wr[b, 2] + vx * wr[b, 3] + vy * wr[b, 4] + vz * wr[b, 5]
+    # the equivalent pedestal: bending coordinate k also translates the king frame's subtree K by
+    # t_k = -R_1 e_z dl/dq_k relative to rfe(1,1) (its seat at H - l): a second motion piece (0, t_k)
+    eq_king = int(model.par[Par.EQ_KING]) if model.par[Par.EQUIVALENT] > 0.0 else -1
+    tx0 = ty0 = tz0 = tx1 = ty1 = tz1 = 0.0
+    if eq_king >= 0:
+        e1 = int(model.par[Par.EQ_BODY])
+        lx, ly = data.scal[Scal.EQ_LX], data.scal[Scal.EQ_LY]
+        ex, ey, ez = -data.R[e1, 0, 2], -data.R[e1, 1, 2], -data.R[e1, 2, 2]
+        tx0, ty0, tz0 = ex * lx, ey * lx, ez * lx
+        tx1, ty1, tz1 = ex * ly, ey * ly, ez * ly
+        F[0] += tx0 * wr[eq_king, 3] + ty0 * wr[eq_king, 4] + tz0 * wr[eq_king, 5]
+        F[1] += tx1 * wr[eq_king, 3] + ty1 * wr[eq_king, 4] + tz1 * wr[eq_king, 5]
     for b in range(nb):
         m = cm[b, 0]
         hx, hy, hz = cm[b, 1], cm[b, 2], cm[b, 3]
@@ -497,12 +535,35 @@ def assemble_inertia(model, data, g, ns):
             gx = m * vx + wy * hz - wz * hy
             gy = m * vy + wz * hx - wx * hz
             gz = m * vz + wx * hy - wy * hx
+            in_king = eq_king >= 0 and b >= eq_king  # (compile: every element after the king is below it)
             for j in range(model.body_nchain[b]):
                 cj = model.body_chain[b, j]
                 a = (Sc[cj, 0] * nx + Sc[cj, 1] * ny + Sc[cj, 2] * nz
                      + Sc[cj, 3] * gx + Sc[cj, 4] * gy + Sc[cj, 5] * gz)
+                if in_king and cj < 2:  # coordinate cj moves this subtree by t_cj as well
+                    a += (tx0 * gx + ty0 * gy + tz0 * gz) if cj == 0 else (tx1 * gx + ty1 * gy + tz1 * gz)
                 A[ci, cj] = a
                 A[cj, ci] = a
+    if eq_king >= 0:
+        # the bending/torsion block of rfe(1,1): + t_j . Ic_K s_i + t_i . Ic_K s_j + m_K t_i . t_j
+        m = cm[eq_king, 0]
+        hx, hy, hz = cm[eq_king, 1], cm[eq_king, 2], cm[eq_king, 3]
+        for i in range(3):
+            wx, wy, wz = Sc[i, 0], Sc[i, 1], Sc[i, 2]
+            gxi = m * Sc[i, 3] + wy * hz - wz * hy
+            gyi = m * Sc[i, 4] + wz * hx - wx * hz
+            gzi = m * Sc[i, 5] + wx * hy - wy * hx
+            for j in range(2):
+                txj, tyj, tzj = (tx0, ty0, tz0) if j == 0 else (tx1, ty1, tz1)
+                extra = txj * gxi + tyj * gyi + tzj * gzi
+                A[i, j] += extra
+                A[j, i] += extra
+        # (the double count of i = j < 2 above is the two cross terms; the t . t term once)
+        A[0, 0] += m * (tx0 * tx0 + ty0 * ty0 + tz0 * tz0)
+        A[1, 1] += m * (tx1 * tx1 + ty1 * ty1 + tz1 * tz1)
+        t01 = m * (tx0 * tx1 + ty0 * ty1 + tz0 * tz1)
+        A[0, 1] += t01
+        A[1, 0] += t01
 
 
 @njit(**KERNEL, inline="always")
@@ -528,6 +589,22 @@ def attachment_points(model, data, ns):
             data.pt_J[k, 0, c] = data.Jo[b, 0, c] + jy * rz - jz * ry
             data.pt_J[k, 1, c] = data.Jo[b, 1, c] + jz * rx - jx * rz
             data.pt_J[k, 2, c] = data.Jo[b, 2, c] + jx * ry - jy * rx
+    if model.par[Par.EQUIVALENT] > 0.0:
+        # the pedestal top sits at H - l(1,0) on rfe(1,1)'s axis: it slides with l as the king frame does
+        k = Point.PEDESTAL_TOP
+        b = model.point_body[k]
+        if b == int(model.par[Par.EQ_BODY]):
+            R = data.R
+            ex, ey, ez = -R[b, 0, 2], -R[b, 1, 2], -R[b, 2, 2]
+            ld = data.scal[Scal.EQ_LDOT]
+            data.pt_vel[k, 0] += ex * ld
+            data.pt_vel[k, 1] += ey * ld
+            data.pt_vel[k, 2] += ez * ld
+            for c in range(2):
+                lk = data.scal[Scal.EQ_LX + c]
+                data.pt_J[k, 0, c] += ex * lk
+                data.pt_J[k, 1, c] += ey * lk
+                data.pt_J[k, 2, c] += ez * lk
 
 
 @njit(**KERNEL, inline="always")
@@ -692,8 +769,10 @@ def mass_and_rhs(model, data, t, y):
     nq = ns + N_TAIL
     g = model.par[Par.GRAVITY]
     moving_frames(model, data, t)
+    update_equivalent_pedestal(model, data, y)  # section 4: the law at this very state (every stage)
     chain_kinematics(model, data, y, nq, ns)
     assemble_inertia(model, data, g, ns)
+    equivalent_pedestal_forces(model, data, g, ns)
     for c in range(ns):  # sde springs and dampers, eqs. (14) and (17)
         data.F[c] -= data.stiffness[c] * y[c] + data.damping[c] * y[nq + c]
     for c in range(ns, nq):
@@ -737,39 +816,46 @@ def evaluate(model, data, t, y, ydot):
 
 @njit(**KERNEL, inline="always")
 def update_equivalent_pedestal(model, data, y):
-    """Section 4: set l(1,0) and the sde stiffness from the current pedestal-top
-    bending angle through Table 1 (held over the coming step)."""
+    """Section 4 at the state ``y`` (every evaluation, i.e. every RK4 stage): l(1,0), its derivatives
+    and the sde's secant stiffness M(phi)/phi from the law of ``equivalent_pedestal.law_at``, with
+    phi = |(q_0, q_1)|; the lengths, masses, centres and inertias of rfe(1,0) and rfe(1,1) follow l(1,0)
+    (the tube's linear density).  Into ``data.scal``: l, dl/dq_0, dl/dq_1, dl/dt, the q''=0 part of
+    d2l/dt2 and the potential V(phi)."""
     if model.par[Par.EQUIVALENT] <= 0.0:
         return
-    phi = math.sqrt(y[0] * y[0] + y[1] * y[1])
-    kp = model.eq_knots[0]
-    km = model.eq_knots[1]
-    kl = model.eq_knots[2]
-    nk = kp.shape[0]
-    if phi <= kp[0]:
-        stiff = km[0] / kp[0]
-        l10 = kl[0]
-    elif phi >= kp[nk - 1]:
-        stiff = km[nk - 1] / kp[nk - 1]
-        l10 = kl[nk - 1]
-    else:
-        j = 0
-        while kp[j + 1] < phi:
-            j += 1
-        s = (phi - kp[j]) / (kp[j + 1] - kp[j])
-        stiff = (km[j] + s * (km[j + 1] - km[j])) / phi
-        l10 = kl[j] + s * (kl[j + 1] - kl[j])
     par = model.par
+    ns = model.sde_stiffness.shape[0]
+    nq = ns + N_TAIL
+    x0, x1 = y[0], y[1]
+    r0, r1 = y[nq], y[nq + 1]
+    phi = math.sqrt(x0 * x0 + x1 * x1)
     height = par[Par.PEDESTAL_HEIGHT]
+    _, _, stiff, l10, g, h, potential = law_at(model.eq_knots, phi)
+    # l depends on (q_0, q_1) through phi: dl/dq_k = g q_k, d2l/dq_j dq_k = g delta_jk + h q_j q_k
+    s = x0 * r0 + x1 * r1
+    sc = data.scal
+    sc[Scal.EQ_L] = l10
+    sc[Scal.EQ_LX] = g * x0
+    sc[Scal.EQ_LY] = g * x1
+    sc[Scal.EQ_LDOT] = g * s
+    sc[Scal.EQ_LDD] = g * (r0 * r0 + r1 * r1) + h * s * s
+    sc[Scal.EQ_POTENTIAL] = potential
     upper = height - l10
+    mu = par[Par.PEDESTAL_LINEAR_DENSITY]
+    rot = par[Par.PEDESTAL_ROTARY]
     b = int(par[Par.EQ_BODY])
     data.offset[b, 2] = l10
-    data.mass[0] = par[Par.PEDESTAL_LINEAR_DENSITY] * l10
+    m = mu * l10
+    data.mass[0] = m
     data.com[0, 2] = 0.5 * l10
-    m = par[Par.PEDESTAL_LINEAR_DENSITY] * upper
+    transverse = rot * l10 + m * l10 * l10 / 12.0
+    data.inertia[0, 0, 0] = transverse
+    data.inertia[0, 1, 1] = transverse
+    data.inertia[0, 2, 2] = par[Par.PEDESTAL_POLAR] * l10
+    m = mu * upper
     data.mass[b] = m
     data.com[b, 2] = 0.5 * upper
-    transverse = par[Par.PEDESTAL_ROTARY] * upper + m * upper * upper / 12.0
+    transverse = rot * upper + m * upper * upper / 12.0
     data.inertia[b, 0, 0] = transverse
     data.inertia[b, 1, 1] = transverse
     data.inertia[b, 2, 2] = par[Par.PEDESTAL_POLAR] * upper
@@ -778,12 +864,76 @@ def update_equivalent_pedestal(model, data, y):
         data.offset[king, 2] = upper
     data.point_local[Point.PEDESTAL_TOP, 2] = upper
     dt = par[Par.SDE_DAMPING_TIME]
-    data.stiffness[0] = stiff
+    data.stiffness[0] = stiff  # the moment M(phi) q_k / phi = dV/dq_k, eq. (14) with the secant stiffness
     data.stiffness[1] = stiff
     data.stiffness[2] = par[Par.EQ_TORSION]
     data.damping[0] = dt * stiff
     data.damping[1] = dt * stiff
     data.damping[2] = dt * par[Par.EQ_TORSION]
+
+
+@njit(**KERNEL, inline="always")
+def _varying_mass_terms(data, b, sigma, length, mu, rot, polar, g, ns):
+    """Lagrange terms of element b whose length ``length`` = L(l(1,0)) (dL/dl = ``sigma``) carries its
+    mass, centre and inertia: subtracts from F[0..2] (rfe(1,1)'s coordinates) the part of d/dt dT/dq' - dT/dq + dV/dq that
+    the configuration-dependent pseudo-inertia H(q) adds (module docstring):
+    l' P_k - l_k T' + g (m' p_z + h'_z) l_k."""
+    sc = data.scal
+    R = data.R
+    # derivatives with respect to l of the mass, first moment (world) and inertia about the origin
+    dm = sigma * mu
+    ez0, ez1, ez2 = R[b, 0, 2], R[b, 1, 2], R[b, 2, 2]
+    hl = sigma * mu * length
+    h0, h1, h2 = hl * ez0, hl * ez1, hl * ez2
+    it = sigma * (rot + mu * length * length)  # transverse, about the element's origin
+    ip = sigma * polar
+    w0, w1, w2 = data.w[b, 0], data.w[b, 1], data.w[b, 2]
+    v0, v1, v2 = data.v[b, 0], data.v[b, 1], data.v[b, 2]
+    # J' w = R diag(it, it, ip) R^T w = it w + (ip - it) (ez . w) ez
+    ew = ez0 * w0 + ez1 * w1 + ez2 * w2
+    jw0 = it * w0 + (ip - it) * ew * ez0
+    jw1 = it * w1 + (ip - it) * ew * ez1
+    jw2 = it * w2 + (ip - it) * ew * ez2
+    # w x h'
+    c0 = w1 * h2 - w2 * h1
+    c1 = w2 * h0 - w0 * h2
+    c2 = w0 * h1 - w1 * h0
+    tprime = (0.5 * dm * (v0 * v0 + v1 * v1 + v2 * v2) + v0 * c0 + v1 * c1 + v2 * c2
+              + 0.5 * (w0 * jw0 + w1 * jw1 + w2 * jw2))
+    ldot = sc[Scal.EQ_LDOT]
+    grav = g * (dm * data.pos[b, 2] + h2)
+    for k in range(3):  # the bending coordinates and the torsion (which moves rfe(1,1) too; dl/dq_2 = 0)
+        lk = sc[Scal.EQ_LX + k] if k < 2 else 0.0
+        pk = 0.0
+        if k < ns:
+            a0, a1, a2 = data.Jw[b, 0, k], data.Jw[b, 1, k], data.Jw[b, 2, k]
+            o0, o1, o2 = data.Jo[b, 0, k], data.Jo[b, 1, k], data.Jo[b, 2, k]
+            # m' Jo.v + Jo.(w x h') + v.(Jw x h') + Jw.J'w
+            pk = (dm * (o0 * v0 + o1 * v1 + o2 * v2) + o0 * c0 + o1 * c1 + o2 * c2
+                  + v0 * (a1 * h2 - a2 * h1) + v1 * (a2 * h0 - a0 * h2) + v2 * (a0 * h1 - a1 * h0)
+                  + a0 * jw0 + a1 * jw1 + a2 * jw2)
+        data.F[k] -= ldot * pk - lk * tprime + grav * lk
+
+
+@njit(**KERNEL, inline="always")
+def equivalent_pedestal_forces(model, data, g, ns):
+    """The varying-mass Lagrange terms of rfe(1,0) (fixed to the base, length l) and rfe(1,1)
+    (length H - l) added to F[0..2]."""
+    if model.par[Par.EQUIVALENT] <= 0.0:
+        return
+    par = model.par
+    mu = par[Par.PEDESTAL_LINEAR_DENSITY]
+    rot = par[Par.PEDESTAL_ROTARY]
+    polar = par[Par.PEDESTAL_POLAR]
+    l10 = data.scal[Scal.EQ_L]
+    b = int(par[Par.EQ_BODY])
+    # rfe(1,0) has no coordinate: its Jacobian columns are zero (P_k = 0), only T' and gravity act
+    for k in range(3):
+        for i in range(3):
+            data.Jw[0, i, k] = 0.0
+            data.Jo[0, i, k] = 0.0
+    _varying_mass_terms(data, 0, 1.0, l10, mu, rot, polar, g, ns)
+    _varying_mass_terms(data, b, -1.0, par[Par.PEDESTAL_HEIGHT] - l10, mu, rot, polar, g, ns)
 
 
 # numba's on-disk cache index pickles the argument types by class; an index written before the

@@ -48,15 +48,16 @@ Reproduction of the paper's Table 1 (``PAPER_TABLE1``, ``H_k`` = 31.9 m,
 from __future__ import annotations
 
 import math
-from bisect import bisect_right
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from numbers import Real
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from .errors import InputError, problem
+from .jit import KERNEL
 from .spec import check_fem_flange, check_fem_table
 
 __all__ = [
@@ -221,45 +222,186 @@ def equivalent_pedestal(
     return result
 
 
+# --- the run-time law -----------------------------------------------------------------------------
+# Layout of the law's table (``EquivalentPedestalLaw.table``): column 0 is the origin (M = 0), column
+# i = 1..n the FEM row i; column j holds the interval [M_j, M_j+1] (the last one: the continuation
+# beyond the last row).  The kernels read it (``law_at``).
+T_MOMENT = 0  # M_j [N m]
+T_PHI = 1  # phi_j [rad] (eq. 35)
+DEGREE = 9  # Hermite segments of degree 9: value and derivatives 1-4 at both ends (C4)
+T_P = 2  # rows 2..11: phi(M) on interval j as sum c_k t^k, t = M - M_j
+T_L = T_P + DEGREE + 1  # rows 12..21: l(1,0)(M), same form
+T_Q = T_L + DEGREE + 1  # integral of phi(M) dM from 0 to M_j
+N_TABLE_ROWS = T_Q + 1
+
+
+@njit(**KERNEL, inline="always")
+def _poly(table, row, j, t):
+    """Value and first two derivatives at t of the degree-9 polynomial in rows row.. of column j."""
+    p = 0.0
+    dp = 0.0
+    ddp = 0.0
+    for k in range(DEGREE, -1, -1):
+        ddp = ddp * t + 2.0 * dp
+        dp = dp * t + p
+        p = p * t + table[row + k, j]
+    return p, dp, ddp
+
+
+@njit(**KERNEL)
+def law_at(table, phi):
+    """The law at the bending angle magnitude ``phi >= 0`` [rad]: ``(M, dM/dphi, M/phi, l10, g, h, V)``.
+
+    ``g = l10'(phi) / phi`` and ``h = (l10''(phi) - g) / phi^2`` are the even functions of phi that the
+    Jacobian and the velocity terms of the bending coordinates need (``d l10 / d phi_k = g phi_k``,
+    ``d2 l10 / d phi_j d phi_k = g delta_jk + h phi_j phi_k``; both 0 at phi = 0); ``V`` is the
+    potential, the integral of M dphi from 0.  See :class:`EquivalentPedestalLaw`."""
+    n = table.shape[1]  # intervals: the origin's, one per row after it, the continuation
+    j = 0
+    while j < n - 1 and table[T_PHI, j + 1] <= phi:
+        j += 1
+    if j < n - 1:
+        t = (phi - table[T_PHI, j]) / (table[T_PHI, j + 1] - table[T_PHI, j]) * (
+            table[T_MOMENT, j + 1] - table[T_MOMENT, j])
+    else:
+        t = (phi - table[T_PHI, j]) / table[T_P + 1, j]
+    scale = table[T_MOMENT, j] + abs(t) + 1e-300
+    for _ in range(60):  # Newton on phi(M) = phi: phi(M) is increasing (checked when the law is made)
+        p, dp, _ = _poly(table, T_P, j, t)
+        step = (p - phi) / dp
+        t -= step
+        if abs(step) <= 2e-16 * scale:
+            break
+    _, dp, ddp = _poly(table, T_P, j, t)
+    length, dl_m, ddl_m = _poly(table, T_L, j, t)
+    moment = table[T_MOMENT, j] + t
+    dm = 1.0 / dp  # dM/dphi of the inverse function
+    ddm = -ddp * dm * dm * dm
+    q = table[T_Q, j]
+    tk = t
+    for k in range(DEGREE + 1):  # integral of phi(M) dM over [M_j, M], exact for the polynomial
+        q += table[T_P + k, j] * tk / (k + 1)
+        tk *= t
+    potential = moment * phi - q  # V = integral of M dphi = M phi - integral of phi dM
+    if phi > 0.0:
+        dl = dl_m * dm
+        ddl = ddl_m * dm * dm + dl_m * ddm
+        g = dl / phi
+        h = (ddl - g) / (phi * phi)
+        secant = moment / phi
+    else:  # the limits: l(1,0) is flat to fourth order at 0 (see the class), M ~ phi / phi'(0)
+        g = 0.0
+        h = 0.0
+        secant = dm
+    return moment, dm, secant, length, g, h, potential
+
+
+def _hermite(delta: float, left: np.ndarray, right: np.ndarray) -> np.ndarray:
+    """Coefficients c_0..c_9 in t of the degree-9 polynomial on [0, delta] with the value and the
+    derivatives 1-4 ``left`` at 0 and ``right`` at delta."""
+    fact = np.array([math.factorial(k) for k in range(DEGREE + 1)], dtype=float)
+    c = np.zeros(DEGREE + 1)
+    c[:5] = left / fact[:5]
+    # unknowns d_k = c_k delta^k, k = 5..9: sum_k d_k k!/(k-j)! = delta^j f^(j)(delta) - known part
+    matrix = np.array([[fact[k] / fact[k - j] for k in range(5, 10)] for j in range(5)])
+    rhs = np.array([delta**j * right[j] - sum(c[k] * fact[k] / fact[k - j] * delta**k for k in range(j, 5))
+                    for j in range(5)])
+    d = np.linalg.solve(matrix, rhs)
+    c[5:] = d / delta ** np.arange(5, 10)
+    return c
+
+
+def _local_derivatives(x: np.ndarray, f: np.ndarray, i: int) -> tuple[float, float]:
+    """First and second derivative at x_i of the parabola through the three knots around i."""
+    a = min(max(i - 1, 0), len(x) - 3)
+    xs, fs = x[a : a + 3], f[a : a + 3]
+    # Newton's divided differences of the parabola through (xs, fs)
+    d1 = (fs[1] - fs[0]) / (xs[1] - xs[0])
+    d2 = (fs[2] - fs[1]) / (xs[2] - xs[1])
+    dd = (d2 - d1) / (xs[2] - xs[0])
+    return d1 + dd * (2.0 * x[i] - xs[0] - xs[1]), 2.0 * dd
+
+
+def _hermite_table(x: np.ndarray, f: np.ndarray, first: np.ndarray, last: np.ndarray) -> np.ndarray:
+    """(10, n) coefficients through (x_j, f_j): derivatives 1-4 ``first`` at x_0 and ``last`` at
+    x_{n-1} (where the last column continues as that polynomial of degree 1), between them the
+    parabola's f' and f'' at each knot and f''' = f'''' = 0 (the knots' derivatives are shared by both
+    neighbours: C4)."""
+    n = len(x)
+    ders = np.zeros((n, 5))
+    ders[:, 0] = f
+    ders[0, 1:] = first
+    ders[-1, 1:] = last
+    for i in range(1, n - 1):
+        ders[i, 1:3] = _local_derivatives(x, f, i)
+    coef = np.zeros((DEGREE + 1, n))
+    for j in range(n - 1):
+        coef[:, j] = _hermite(x[j + 1] - x[j], ders[j], ders[j + 1])
+    coef[0, -1], coef[1, -1] = f[-1], last[0]
+    return coef
+
+
 @dataclass(frozen=True)
 class EquivalentPedestalLaw:
-    """Run-time law of the equivalent pedestal's sde, from the rows of eqs. (35)-(37).
+    """Run-time law of the equivalent pedestal's bending sde: M(phi) and l(1,0)(phi), smooth (C4).
 
-    Knots (one per FEM row): ``phi_knots`` phi_k [rad] and ``moment_knots`` M_k
-    [N m], both positive and strictly increasing, and ``l10_knots`` l(1,0) [m]. For a
-    bending angle magnitude ``phi >= 0``:
+    Knots (one per FEM row): ``phi_knots`` phi_k [rad] (eq. 35) and ``moment_knots`` M_k [N m], both
+    positive and strictly increasing, ``l10_knots`` l(1,0) [m] (eq. 36) and ``du_y_knots`` dU_y [m];
+    ``height`` H_k [m] and ``zero_stiffness`` k_0 [N m/rad], the stiffness at phi -> 0 (EI/H_k of the
+    tube: :func:`equivalent_law` takes it from the spec).
 
-    * ``moment(phi)`` interpolates (0, 0) and the knots linearly; beyond the last
-      knot it is continued with the last row's secant stiffness M_n / phi_n, i.e.
-      ``moment = M_n / phi_n * phi`` (also linear through the origin below the
-      first knot, so the law reproduces eq. (37) at both ends);
-    * ``stiffness(phi) = moment(phi) / phi``, the secant stiffness; it is the
-      first row's stiffness for phi <= phi_1 (including phi = 0) and the last
-      row's beyond phi_n, continuous in between;
-    * ``l10(phi)`` interpolates the knots linearly, held at the first row's value
-      below phi_1 and at the last row's value beyond phi_n.
+    **Interpolation.** The FEM columns are smooth, nearly linear functions of the moment (dU_y is
+    proportional to M_k, dU_z affine in it), while l(1,0) and the secant stiffness are not functions one
+    can spline in phi without overshoot (l(1,0) rises 16.0 -> 19.4 -> 20.3 m over rows 1-3, then by
+    0.1 % a row; a C2 cubic spline of it in phi swings below 15 m and makes dM/dphi negative).  So the
+    moment is the parameter: phi(M) and l(1,0)(M) are piecewise polynomials of degree 9 through the
+    knots (the origin and every row, exactly), each piece fixed by the value and the derivatives 1-4 at
+    its two knots; at a row the first two derivatives are those of the parabola through it and its two
+    neighbours, the third and fourth are zero; local (no ringing) and C4.  The moment law M(phi) is the
+    inverse of phi(M) (Newton, to round-off), increasing (checked: ``InputError`` otherwise), and
+    l(1,0)(phi) = l(1,0)(M(phi)).  Why C4: the equations of motion contain d2 l/dphi2 (in the velocity
+    terms) and M; RK4 keeps its order 4 across a knot only if they are C2 there (with a C2 law the
+    energy error jumps at every knot the pedestal top passes, by O(h^3)).
 
-    The functions take Python or numpy scalars and return floats; a NaN angle
-    gives NaN (so the integrator's finiteness check reports it), a negative angle
-    raises ``InputError``. The knots are tuples, so the law is hashable;
-    ``knots()`` gives them as numpy arrays for compiled kernels.
+    **Below row 1** (the interval from the origin): phi(0) = 0 with dphi/dM = 1/k_0, k_0 = EI/H_k, and
+    zero second to fourth derivatives (odd to fourth order: the moment vector M (phi_x, phi_y) / phi is
+    a C4 function of the angle vector at 0); l(1,0)(0) = c0 = H_k - k_0 dU_y,1 / M_1, eq. (36)'s limit
+    phi -> 0 for dU_y proportional to M (as the FEM's is) and the stiffness EI/H_k, with zero
+    derivatives 1-4 (l(1,0) flat at 0, so its gradient vanishes there).  Why not the row-1 secant
+    stiffness down to 0: it is 7.48e9 N m/rad, 50 % above EI/H_k = 4.97e9 of the reference tube, an
+    artefact of dU_z = 0.52 mm printed to two figures (the FEM's tangent dM/dphi between rows is
+    4.8-4.9e9, within 3.5 % of EI/H_k).  Passing through row 1 with the tangent k_0 at 0, the law is
+    stiffer in between (that is what row 1 says); l(1,0) goes from c0 = 21.3 m to row 1's 16.0 m.
+
+    **Beyond the last row** phi(M) continues along its tangent (the second to fourth derivatives are
+    zero at the last knot: a constant tangent stiffness), l(1,0) stays at the last row's value (its
+    derivatives are zero there); both C4.
+
+    The potential ``potential(phi)`` is the integral of M dphi, exact for the interpolant:
+    ``M phi - integral of phi(M) dM``, the latter of polynomials.  The methods take Python or numpy
+    scalars and return floats; a NaN angle gives NaN, a negative angle raises ``InputError``.  The
+    fields are tuples, so the law is hashable; ``table`` is the array the kernels read (``law_at``).
     """
 
     phi_knots: tuple[float, ...]
     moment_knots: tuple[float, ...]
     l10_knots: tuple[float, ...]
+    du_y_knots: tuple[float, ...]
+    height: float
+    zero_stiffness: float
+    table: np.ndarray = field(init=False, repr=False, compare=False, hash=False)
 
     def __post_init__(self) -> None:
         problems: list[str] = []
         n = len(self.phi_knots)
         if n == 0:
             problems.append(problem("phi_knots", "no knots", self.phi_knots, "at least one knot"))
-        if len(self.moment_knots) != n or len(self.l10_knots) != n:
+        if len(self.moment_knots) != n or len(self.l10_knots) != n or len(self.du_y_knots) != n:
             problems.append(
                 problem(
-                    "moment_knots, l10_knots",
+                    "moment_knots, l10_knots, du_y_knots",
                     "lengths differ from that of phi_knots",
-                    (len(self.moment_knots), len(self.l10_knots)),
+                    (len(self.moment_knots), len(self.l10_knots), len(self.du_y_knots)),
                     f"{n} knots each",
                 )
             )
@@ -276,11 +418,65 @@ class EquivalentPedestalLaw:
                             f"> {float(knots[i - 1])!r} (strictly increasing)",
                         )
                     )
-        for i, value in enumerate(self.l10_knots):
-            if not (_is_number(value) and math.isfinite(value)):
-                problems.append(problem(f"l10_knots[{i}]", "not a finite number", _shown(value), "a finite length"))
+        for name, knots in (("l10_knots", self.l10_knots), ("du_y_knots", self.du_y_knots)):
+            for i, value in enumerate(knots):
+                if not (_is_number(value) and math.isfinite(value)):
+                    problems.append(problem(f"{name}[{i}]", "not a finite number", _shown(value), "a finite length"))
+        for name in ("height", "zero_stiffness"):
+            value = getattr(self, name)
+            if not (_is_number(value) and math.isfinite(value) and value > 0):
+                problems.append(problem(name, "not a positive finite number", _shown(value), "> 0"))
         if problems:
             _raise(problems)
+        object.__setattr__(self, "table", self._make_table())
+        self._check_shape()
+
+    def _make_table(self) -> np.ndarray:
+        n = len(self.phi_knots)
+        moment = np.array((0.0, *self.moment_knots), dtype=np.float64)
+        phi = np.array((0.0, *self.phi_knots), dtype=np.float64)
+        k0 = float(self.zero_stiffness)
+        c0 = float(self.height) - k0 * self.du_y_knots[0] / self.moment_knots[0]  # eq. (36) at phi -> 0
+        length = np.array((c0, *self.l10_knots), dtype=np.float64)
+        if n >= 2:
+            end_slope = _local_derivatives(moment, phi, n)[0]
+        else:
+            end_slope = (phi[1] - phi[0]) / (moment[1] - moment[0])
+        table = np.zeros((N_TABLE_ROWS, n + 1))
+        table[T_MOMENT] = moment
+        table[T_PHI] = phi
+        if n == 1:  # no neighbours for the parabola: the single row's own two-point law
+            p = np.zeros((DEGREE + 1, 2))
+            p[:, 0] = _hermite(moment[1], np.array([0.0, 1.0 / k0, 0.0, 0.0, 0.0]),
+                               np.array([phi[1], end_slope, 0.0, 0.0, 0.0]))
+            p[:2, 1] = phi[1], end_slope
+            lc = np.zeros((DEGREE + 1, 2))
+            lc[:, 0] = _hermite(moment[1], np.array([c0, 0.0, 0.0, 0.0, 0.0]), np.array([length[1], 0.0, 0.0, 0.0, 0.0]))
+            lc[0, 1] = length[1]
+        else:
+            p = _hermite_table(moment, phi, np.array([1.0 / k0, 0.0, 0.0, 0.0]), np.array([end_slope, 0.0, 0.0, 0.0]))
+            lc = _hermite_table(moment, length, np.zeros(4), np.zeros(4))
+        table[T_P : T_P + DEGREE + 1] = p
+        table[T_L : T_L + DEGREE + 1] = lc
+        dx = np.diff(moment)
+        q = sum(p[k, :-1] * dx ** (k + 1) / (k + 1) for k in range(DEGREE + 1))
+        table[T_Q, 1:] = np.cumsum(q)
+        return table
+
+    def _check_shape(self) -> None:
+        """The law must be usable: dM/dphi > 0 (a stable spring) and 0 < l(1,0) < H_k everywhere."""
+        phi = np.array(self.phi_knots)
+        grid = np.unique(np.concatenate([np.linspace(0.0, phi[0], 513)]
+                                        + [np.linspace(a, b, 65) for a, b in zip(phi[:-1], phi[1:], strict=True)]
+                                        + [np.linspace(phi[-1], 3.0 * phi[-1], 33)]))
+        for x in grid:
+            _, tangent, _, length, _, _, _ = law_at(self.table, float(x))
+            if not tangent > 0.0:
+                _raise([problem("fem_table", "the interpolated moment law M(phi) is not increasing "
+                                f"(dM/dphi [N m/rad] at phi = {x!r} rad)", float(tangent), "> 0")])
+            if not 0.0 < length < self.height:
+                _raise([problem("fem_table", f"the interpolated l(1,0) [m] at phi = {x!r} rad is outside "
+                                "the pedestal", float(length), f"0 < l(1,0) < {float(self.height)!r}")])
 
     @property
     def first_stiffness(self) -> float:
@@ -292,52 +488,44 @@ class EquivalentPedestalLaw:
         """Secant stiffness M_n / phi_n of the last row [N m/rad]."""
         return self.moment_knots[-1] / self.phi_knots[-1]
 
-    def moment(self, phi: float) -> float:
-        """Bending moment [N m] of the sde at the angle magnitude ``phi`` [rad]."""
+    def _at(self, phi: float) -> tuple[float, ...]:
         x = _angle(phi)
-        knots = self.phi_knots
         if math.isnan(x):
-            return math.nan
-        if x <= knots[0]:
-            return self.first_stiffness * x
-        if x >= knots[-1]:
-            return self.last_stiffness * x
-        k = bisect_right(knots, x)  # knots[k - 1] <= x < knots[k]
-        m = self.moment_knots
-        return m[k - 1] + (m[k] - m[k - 1]) * (x - knots[k - 1]) / (knots[k] - knots[k - 1])
+            return (math.nan,) * 7
+        return law_at(self.table, x)
+
+    def moment(self, phi: float) -> float:
+        """Bending moment M [N m] of the sde at the angle magnitude ``phi`` [rad]."""
+        return float(self._at(phi)[0])
+
+    def tangent_stiffness(self, phi: float) -> float:
+        """dM/dphi [N m/rad]; ``zero_stiffness`` at phi = 0."""
+        return float(self._at(phi)[1])
 
     def stiffness(self, phi: float) -> float:
-        """Secant stiffness moment(phi) / phi [N m/rad]; the first row's at phi = 0."""
-        x = _angle(phi)
-        if math.isnan(x):
-            return math.nan
-        if x <= self.phi_knots[0]:
-            return self.first_stiffness
-        if x >= self.phi_knots[-1]:
-            return self.last_stiffness
-        return self.moment(x) / x
+        """Secant stiffness M(phi) / phi [N m/rad]; ``zero_stiffness`` at phi = 0."""
+        return float(self._at(phi)[2])
 
     def l10(self, phi: float) -> float:
         """Length l(1,0) [m] of the lower rigid element at the angle magnitude ``phi`` [rad]."""
-        x = _angle(phi)
-        knots = self.phi_knots
-        length = self.l10_knots
-        if math.isnan(x):
-            return math.nan
-        if x <= knots[0]:
-            return length[0]
-        if x >= knots[-1]:
-            return length[-1]
-        k = bisect_right(knots, x)
-        return length[k - 1] + (length[k] - length[k - 1]) * (x - knots[k - 1]) / (knots[k] - knots[k - 1])
+        return float(self._at(phi)[3])
+
+    def dl10(self, phi: float) -> float:
+        """d l(1,0) / d phi [m/rad]."""
+        _, _, _, _, g, _, _ = self._at(phi)
+        return float(g * _angle(phi))
+
+    def d2l10(self, phi: float) -> float:
+        """d2 l(1,0) / d phi2 [m/rad^2]."""
+        _, _, _, _, g, h, _ = self._at(phi)
+        return float(g + h * _angle(phi) ** 2)
+
+    def potential(self, phi: float) -> float:
+        """Potential energy V(phi) [J] of the bending sde: the integral of M dphi from 0."""
+        return float(self._at(phi)[6])
 
     def knots(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The knots as new float64 arrays ``(phi [rad], M [N m], l10 [m])``, each of shape (n,).
-
-        A kernel must add what the arrays do not hold: moment linear through the
-        origin below ``phi[0]`` and ``M[-1] / phi[-1] * phi`` beyond ``phi[-1]``;
-        ``l10`` held at its end values.
-        """
+        """The knots as new float64 arrays ``(phi [rad], M [N m], l10 [m])``, each of shape (n,)."""
         return (
             np.array(self.phi_knots, dtype=np.float64),
             np.array(self.moment_knots, dtype=np.float64),
@@ -357,11 +545,13 @@ def _angle(phi: Any) -> float:
     return phi
 
 
-def equivalent_law(rows: Sequence[EquivalentRow]) -> EquivalentPedestalLaw:
-    """The run-time law (moment, stiffness, l(1,0) against phi) through ``rows``.
+def equivalent_law(rows: Sequence[EquivalentRow], height: float, zero_stiffness: float) -> EquivalentPedestalLaw:
+    """The run-time law (moment, l(1,0) and their derivatives against phi) through ``rows``.
 
-    ``rows`` come from ``equivalent_pedestal``; their angles must be strictly
-    increasing (``InputError`` otherwise, naming the row).
+    ``rows`` come from ``equivalent_pedestal``; their angles must be strictly increasing
+    (``InputError`` otherwise, naming the row).  ``height`` is H_k [m] and ``zero_stiffness`` the
+    bending stiffness at phi -> 0 [N m/rad], EI/H_k of the pedestal tube (see
+    :class:`EquivalentPedestalLaw`).
     """
     if isinstance(rows, (str, bytes)) or not isinstance(rows, Sequence) or len(rows) == 0:
         raise InputError(problem("rows", "no equivalent rows", rows, "at least one EquivalentRow"))
@@ -382,4 +572,7 @@ def equivalent_law(rows: Sequence[EquivalentRow]) -> EquivalentPedestalLaw:
         phi_knots=tuple(float(r.phi) for r in rows),
         moment_knots=tuple(float(r.moment) for r in rows),
         l10_knots=tuple(float(r.l10) for r in rows),
+        du_y_knots=tuple(float(r.du_y) for r in rows),
+        height=float(height),
+        zero_stiffness=float(zero_stiffness),
     )

@@ -121,6 +121,13 @@ class Scal(IntEnum):
     FALL_UX = 8  # unit vector of the falls, boom head to hook
     FALL_UY = 9
     FALL_UZ = 10
+    # the equivalent pedestal's l(1,0) and its derivatives at the evaluated state (section 4)
+    EQ_L = 11  # l(1,0) (m)
+    EQ_LX = 12  # d l(1,0) / d q for the two bending coordinates (m/rad)
+    EQ_LY = 13
+    EQ_LDOT = 14  # d l(1,0) / dt (m/s)
+    EQ_LDD = 15  # d2 l(1,0) / dt2 at q'' = 0: the velocity-product part (m/s^2)
+    EQ_POTENTIAL = 16  # V(phi), the integral of M dphi (J)
 
 
 BaseMotion = IntEnum("BaseMotion", {name.upper(): i for i, name in enumerate(BY_NAME["base_motion"].choices)})

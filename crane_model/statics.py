@@ -44,10 +44,10 @@ class NewtonResult:
 
 def state_rate(model: CraneModel, data: D.SimData, t: float, y: np.ndarray) -> np.ndarray:
     """y' at (t, y) with the drives at rest (drum held) and the equivalent pedestal's Table 1 law
-    taken at y: the balance the statics solve and the linearisation differentiates."""
+    taken at y (inside every evaluation): the balance the statics solve and the linearisation
+    differentiates."""
     ydot = np.empty_like(y)
     data.drv[:] = 0.0
-    D.update_equivalent_pedestal(model.kernel, data, y)  # the Table 1 law is part of the balance
     D.evaluate(model.kernel, data, t, y, ydot)
     return ydot
 

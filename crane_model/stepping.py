@@ -14,7 +14,7 @@ import math
 
 from numba import njit
 
-from .dynamics import body_mass_geometry, com_motion, evaluate, update_equivalent_pedestal
+from .dynamics import body_mass_geometry, com_motion, evaluate
 from .jit import KERNEL
 from .layout import N_TAIL, Coord, Drive, Par, Point, Scal, Sim
 from .signals import INPUT_NAMES, OUTPUT_NAMES
@@ -285,7 +285,6 @@ def rollout(model, data, grid, internal_step, change_row, change_inputs, rec):
         data.sim[Sim.SEA_HALF_STEP] = 0.5 * h  # the sea's phases advance by rotation within the row
         for step in range(n_steps):
             t = a + step * h
-            update_equivalent_pedestal(model, data, y)
             stopping = drive_step(model, data, y, h)
             ok = rk4_step(model, data, t, a + (step + 1) * h, y, h, stage, tmp, ynew)
             if stopping:
@@ -333,9 +332,8 @@ def outputs_into(model, data, t, y, h, ydot, out):
     drive values of a step of length ``h`` in ``data.drv``."""
     ns = model.sde_stiffness.shape[0]
     nq = ns + N_TAIL
-    update_equivalent_pedestal(model, data, y)
     drive_step(model, data, y, h)
-    evaluate(model, data, t, y, ydot)
+    evaluate(model, data, t, y, ydot)  # (the equivalent pedestal's law is taken at y in there)
     qdd = data.qdd
     par = model.par
     g = par[Par.GRAVITY]
@@ -414,7 +412,11 @@ def outputs_into(model, data, t, y, h, ydot, out):
         mx += ry * ez - rz * ey - hx
         my += rz * ex - rx * ez - hy
         mz += rx * ey - ry * ex - hz
-    for c in range(ns):
+    first = 0
+    if par[Par.EQUIVALENT] > 0.0:  # the equivalent pedestal's bending sde: V(phi), the integral of M dphi
+        potential += data.scal[Scal.EQ_POTENTIAL]
+        first = 2
+    for c in range(first, ns):
         potential += 0.5 * data.stiffness[c] * y[c] * y[c]  # eq. (13)
     if has_crane:
         # the hoist rope pulls the boom head toward the hook with the hook force

@@ -44,3 +44,38 @@ def test_energy_never_increases_with_damping():
     energy = hist["energy_total"]
     assert np.diff(energy).max() <= 1e-9 * abs(energy[0])
     assert energy[-1] < energy[0]
+
+
+def _equivalent_swing(step):
+    """The section-4 equivalent pedestal swinging undamped after a kick of the pedestal top (drives
+    held): the largest |E(t) - E(0)| over 4 s and the disturbance energy E(0) - E(rest)."""
+    model = cm.compile_model(cm.load_spec(overrides=UNDAMPED), "K0W1J1", pedestal_model="equivalent")
+    sim = cm.Simulator(model, load_start="hanging", base_motion="none", hoist_drive="kinematic",
+                       internal_step=step)
+    rest = sim.outputs()["energy_total"]
+    state = sim.get_state()
+    y = state.y.copy()
+    # 5 mrad/s on the bending rates: the top's tilt swings over 0.6-4.7 mrad, across rows 2-12 of
+    # Table 1 (the law's knots), so the test sees the law between and at its knots
+    y[model.nq] += 5e-3
+    y[model.nq + 1] += 2.5e-3
+    sim.set_state(cm.SimState(state.t, y, state.inputs, state.base_in))
+    hist = sim.run(4.0, output_step=0.01)
+    energy = hist["energy_total"]
+    tilt = hist["pedestal_top_tilt"]
+    knots = [r.phi for r in cm.equivalent_pedestal()]
+    assert sum(tilt.min() < k < tilt.max() for k in knots) >= 8  # the swing passes many knots
+    return np.abs(energy - energy[0]).max(), energy[0] - rest
+
+
+def test_equivalent_pedestal_energy_is_conserved_like_rk4():
+    """Issue 14: the equivalent pedestal is a Lagrangian system (V = integral of M dphi, l(1,0)(phi) in
+    the kinematics, mass and inertia following l(1,0)): without damping its energy drifts only by RK4's
+    error, which falls like h^4 (halving the step: 16; > 10 leaves room for the higher-order terms at
+    these steps, while a modelling inconsistency would not fall at all and a C2-only law falls like h^3,
+    ratio 8) and is below 1e-6 of the disturbance at the default step (measured 1.5e-7)."""
+    coarse, disturbance = _equivalent_swing(2e-3)
+    fine, same = _equivalent_swing(1e-3)  # the signal table's default internal_step
+    assert same == disturbance and disturbance > 1e4  # J
+    assert coarse / fine > 10.0
+    assert fine < 1e-6 * disturbance

@@ -27,6 +27,7 @@ R_FLANGE = 1.945  # m, external radius of the upper flange
 ROWS = range(1, 21)  # the paper's row numbers ("No.")
 TABLE_EXPECTED = fem_table_expected(1)  # the spec's words for a FEM table; one row is enough here
 ROW_EXPECTED = FEM_ROW_EXPECTED
+EI_OVER_H = 210e9 * math.pi / 64 * (3.54**4 - (3.54 - 2 * 0.045) ** 4) / H_K  # the reference tube's EI/H_k
 
 
 def sig3(x: float) -> float:
@@ -41,7 +42,7 @@ def rows() -> list[EquivalentRow]:
 
 @pytest.fixture(scope="module")
 def law(rows: list[EquivalentRow]) -> EquivalentPedestalLaw:
-    return equivalent_law(rows)
+    return equivalent_law(rows, H_K, EI_OVER_H)
 
 
 # --- the data ----------------------------------------------------------------------
@@ -179,98 +180,122 @@ def test_tiny_angle_rounds_to_zero_printed_stiffness_infinite() -> None:
 
 
 # --- the run-time law ---------------------------------------------------------------
+# Independent references: the rows of eqs. (35)-(37) (the law must pass through them), central finite
+# differences of the law's own functions (its analytic derivatives), the trapezoidal integral of M
+# (its exact potential), beam theory EI/H_k (its small-angle stiffness).
 
 
-def test_law_moment_at_knots(law: EquivalentPedestalLaw, rows: list[EquivalentRow]) -> None:
+def _grid(law: EquivalentPedestalLaw, per: int = 40) -> np.ndarray:
+    """Angles inside every interval (the origin's, each row's, beyond the last), off the knots."""
+    phi = np.array((0.0, *law.phi_knots, 2.0 * law.phi_knots[-1]))
+    return np.concatenate([a + (b - a) * (np.arange(per) + 0.5) / per for a, b in itertools.pairwise(phi)])
+
+
+def test_law_passes_through_every_row(law: EquivalentPedestalLaw, rows: list[EquivalentRow]) -> None:
     assert law.moment(0.0) == 0.0
     for no, row in zip(ROWS, rows, strict=True):
-        assert law.moment(row.phi) == pytest.approx(row.moment, rel=1e-14), f"row {no}"
-        assert law.l10(row.phi) == pytest.approx(row.l10, rel=1e-14), f"row {no}"
-        assert law.stiffness(row.phi) == pytest.approx(row.stiffness, rel=1e-14), f"row {no}"
+        # Newton's inversion of phi(M) to round-off: 1e-13
+        assert law.moment(row.phi) == pytest.approx(row.moment, rel=1e-13), f"row {no}"
+        assert law.l10(row.phi) == pytest.approx(row.l10, rel=1e-13), f"row {no}"
+        assert law.stiffness(row.phi) == pytest.approx(row.stiffness, rel=1e-13), f"row {no}"
 
 
-def test_law_between_knots_is_linear(law: EquivalentPedestalLaw, rows: list[EquivalentRow]) -> None:
-    for a, b in itertools.pairwise(rows):
-        mid = 0.5 * (a.phi + b.phi)
-        assert law.moment(mid) == pytest.approx(0.5 * (a.moment + b.moment), rel=1e-13)
-        assert law.l10(mid) == pytest.approx(0.5 * (a.l10 + b.l10), rel=1e-13)
-    first = rows[0]
-    assert law.moment(0.5 * first.phi) == pytest.approx(0.5 * first.moment, rel=1e-14)
+def test_law_small_angle_stiffness_is_ei_over_h(law: EquivalentPedestalLaw) -> None:
+    """Below row 1 the law tends to beam theory's EI/H_k (not row 1's secant 7.48e9, 50 % more)."""
+    d_out, wall, young = 3.54, 0.045, 210e9  # the reference tube (reference-crane.toml)
+    ei_over_h = young * math.pi / 64 * (d_out**4 - (d_out - 2 * wall) ** 4) / H_K
+    assert ei_over_h == pytest.approx(4.97e9, rel=1e-3)
+    assert law.zero_stiffness == pytest.approx(ei_over_h, rel=1e-12)
+    assert law.stiffness(0.0) == pytest.approx(ei_over_h, rel=1e-12)
+    assert law.tangent_stiffness(0.0) == pytest.approx(ei_over_h, rel=1e-12)
+    # the derivatives 2-4 of phi(M) vanish at 0: the secant stiffness departs from EI/H like phi^4
+    assert law.stiffness(1e-3 * law.phi_knots[0]) == pytest.approx(ei_over_h, rel=1e-9)
+    # the FEM's own tangent stiffness between rows lies within 3.5 % of EI/H_k (the "trend")
+    tangents = np.diff(law.moment_knots) / np.diff(law.phi_knots)
+    assert np.all(np.abs(tangents / ei_over_h - 1) < 0.035)
+    # l(1,0) at 0: eq. (36) with dU_y proportional to M (dU_y,1 / M_1) and the stiffness EI/H_k
+    c0 = H_K - ei_over_h * PAPER_TABLE1[0][1] / PAPER_TABLE1[0][0]
+    assert law.l10(0.0) == pytest.approx(c0, rel=1e-12)
+    assert law.dl10(0.0) == 0.0
 
 
-def test_law_ends(law: EquivalentPedestalLaw, rows: list[EquivalentRow]) -> None:
-    first, last = rows[0], rows[-1]
-    # through the origin below the first row, held l(1,0), the first row's stiffness
-    assert law.stiffness(0.0) == first.stiffness
-    assert law.stiffness(1e-12) == pytest.approx(first.stiffness, rel=1e-14)
-    assert law.l10(0.0) == first.l10
-    assert law.l10(0.3 * first.phi) == first.l10
-    # beyond the last row: linear with the last secant stiffness, held l(1,0)
-    for factor in (1.0 + 1e-9, 1.5, 2.0, 10.0):
-        phi = factor * last.phi
-        assert law.moment(phi) == pytest.approx(factor * last.moment, rel=1e-13)
-        assert law.stiffness(phi) == pytest.approx(last.stiffness, rel=1e-14)
-        assert law.l10(phi) == last.l10
-    assert law.first_stiffness == pytest.approx(first.stiffness, rel=1e-15)
-    assert law.last_stiffness == pytest.approx(last.stiffness, rel=1e-15)
-
-
-def dense_grid(law: EquivalentPedestalLaw) -> np.ndarray:
-    phi = np.array(law.phi_knots)
-    return np.unique(np.concatenate([np.linspace(0.0, 1.5 * phi[-1], 4001), phi, phi * (1 - 1e-9), phi * (1 + 1e-9)]))
-
-
-def test_law_moment_monotone_increasing(law: EquivalentPedestalLaw) -> None:
-    m = np.array([law.moment(x) for x in dense_grid(law)])
-    assert np.all(np.diff(m) > 0)
-
-
-def test_law_l10_monotone(law: EquivalentPedestalLaw) -> None:
-    grid = dense_grid(law)
-    length = np.array([law.l10(x) for x in grid])
-    assert np.all(np.diff(length) >= 0)
-    assert length[0] == law.l10_knots[0]
-    assert length[-1] == law.l10_knots[-1]
-    assert 0 < length[0] < length[-1] < H_K
-
-
-def test_law_stiffness_continuous(law: EquivalentPedestalLaw) -> None:
+def test_law_is_c4_at_the_knots(law: EquivalentPedestalLaw) -> None:
+    """Both sides of every knot (row 1 included: the law below it meets the spline law there) agree in
+    M, dM/dphi, l(1,0), dl/dphi, d2l/dphi2; the third and fourth derivatives by finite differences."""
     for no, phi in zip(ROWS, law.phi_knots, strict=True):
-        left, at, right = (law.stiffness(phi * f) for f in (1 - 1e-10, 1.0, 1 + 1e-10))
-        assert left == pytest.approx(at, rel=1e-8), f"row {no}"
-        assert right == pytest.approx(at, rel=1e-8), f"row {no}"
-    grid = dense_grid(law)
-    grid = grid[grid > 0]
-    stiffness = np.array([law.stiffness(x) for x in grid])
-    # no jumps: with segment slopes between 0 and twice the secant stiffness k,
-    # |dk / dphi| <= k / phi, so a grid step changes k by at most k(a) (b - a) / a
-    assert np.all(np.abs(np.diff(stiffness)) <= stiffness[:-1] * np.diff(grid) / grid[:-1])
-    # the secant stiffness lies between the extreme row stiffnesses
-    assert np.all(stiffness <= law.first_stiffness * (1 + 1e-14))
-    assert np.all(stiffness >= min(m / p for m, p in zip(law.moment_knots, law.phi_knots, strict=True)) * (1 - 1e-14))
+        eps = 1e-9 * phi
+        for f in (law.moment, law.tangent_stiffness, law.l10, law.dl10, law.d2l10, law.potential):
+            left, right = f(phi - eps), f(phi + eps)
+            scale = max(abs(f(phi)), abs(f(phi * 1.1)), 1.0)
+            assert right == pytest.approx(left, abs=1e-6 * scale), f"row {no}, {f.__name__}"
+
+
+def test_law_derivatives_against_finite_differences(law: EquivalentPedestalLaw) -> None:
+    for x in _grid(law, 7):
+        d = 1e-5 * x  # central differences: truncation ~d^2 f''', round-off ~eps f / d; 1e-6 of the scale
+        dm = (law.moment(x + d) - law.moment(x - d)) / (2 * d)
+        assert dm == pytest.approx(law.tangent_stiffness(x), rel=1e-6), x
+        dl = (law.l10(x + d) - law.l10(x - d)) / (2 * d)
+        assert dl == pytest.approx(law.dl10(x), rel=1e-5, abs=1e-6 * abs(law.d2l10(x)) * x + 1e-3), x
+        ddl = (law.dl10(x + d) - law.dl10(x - d)) / (2 * d)
+        assert ddl == pytest.approx(law.d2l10(x), rel=1e-5, abs=1e-4 * abs(law.dl10(x)) / x + 1.0), x
+
+
+def test_law_potential_is_the_integral_of_the_moment(law: EquivalentPedestalLaw) -> None:
+    """V' = M (finite differences) and V = integral of M dphi (Simpson on a fine grid)."""
+    for x in _grid(law, 5):
+        d = 1e-5 * x
+        dv = (law.potential(x + d) - law.potential(x - d)) / (2 * d)
+        assert dv == pytest.approx(law.moment(x), rel=1e-7), x
+    end = 1.5 * law.phi_knots[-1]
+    grid = np.unique(np.concatenate([np.linspace(0.0, end, 20001), law.phi_knots]))
+    m = np.array([law.moment(x) for x in grid])
+    integral = np.concatenate([[0.0], np.cumsum(np.diff(grid) * (m[1:] + m[:-1]) / 2)])
+    # trapezoids: error h^2/12 max|M''| per length; 1e-5 of V here
+    v = np.array([law.potential(x) for x in grid])
+    np.testing.assert_allclose(v[1:], integral[1:], rtol=1e-5)
+
+
+def test_law_is_monotone_and_l10_inside_the_pedestal(law: EquivalentPedestalLaw) -> None:
+    grid = _grid(law)
+    assert all(law.tangent_stiffness(x) > 0 for x in grid)
+    m = np.array([law.moment(x) for x in grid])
+    assert np.all(np.diff(m) > 0)
+    length = np.array([law.l10(x) for x in grid])
+    assert np.all((0.45 * H_K < length) & (length < 0.7 * H_K))
+    # beyond the last row: the tangent stiffness constant, l(1,0) the last row's
+    last = law.phi_knots[-1]
+    assert law.tangent_stiffness(3 * last) == pytest.approx(law.tangent_stiffness(1.5 * last), rel=1e-12)
+    assert law.l10(3 * last) == pytest.approx(law.l10_knots[-1], rel=1e-14)
+
+
+def test_law_rejects_a_table_whose_moment_would_not_increase() -> None:
+    # a row far stiffer than EI/H below it: dM/dphi must turn negative to pass through it from EI/H
+    rows = equivalent_pedestal([(2.0e6, 0.425e-3, 0.052e-3), (4.0e6, 8.5e-3, 1.32e-3), (6.0e6, 12.75e-3, 2.13e-3)])
+    with pytest.raises(InputError, match=r"^`fem_table`: the interpolated moment law M\(phi\) is not increasing"):
+        equivalent_law(rows, H_K, 4.97e9)
 
 
 def test_law_accepts_numpy_scalars(law: EquivalentPedestalLaw, rows: list[EquivalentRow]) -> None:
     phi = rows[7].phi
     for value in (np.float64(phi), np.float32(phi), np.array(phi)):
-        for f in (law.moment, law.l10, law.stiffness):
+        for f in (law.moment, law.l10, law.stiffness, law.potential, law.dl10):
             got = f(value)
             assert type(got) is float
-            assert got == pytest.approx(f(float(np.float64(value))), rel=1e-15)
+            assert got == pytest.approx(f(float(np.float64(value))), rel=1e-12)
     assert law.moment(np.int64(0)) == 0.0
-    assert law.moment(1) == pytest.approx(law.last_stiffness, rel=1e-14)
 
 
 def test_law_nan_propagates(law: EquivalentPedestalLaw) -> None:
-    for f in (law.moment, law.l10, law.stiffness):
+    for f in (law.moment, law.l10, law.stiffness, law.potential):
         assert math.isnan(f(math.nan))
         assert math.isnan(f(np.float64("nan")))
 
 
 def test_law_is_hashable_and_frozen(law: EquivalentPedestalLaw, rows: list[EquivalentRow]) -> None:
-    assert hash(law) == hash(equivalent_law(list(rows)))
-    assert law == equivalent_law(tuple(rows))
-    assert {law: 1}[equivalent_law(rows)] == 1
+    assert hash(law) == hash(equivalent_law(list(rows), H_K, law.zero_stiffness))
+    assert law == equivalent_law(tuple(rows), H_K, law.zero_stiffness)
+    assert {law: 1}[equivalent_law(rows, H_K, law.zero_stiffness)] == 1
     assert all(isinstance(t, tuple) for t in (law.phi_knots, law.moment_knots, law.l10_knots))
     with pytest.raises(dataclasses.FrozenInstanceError):
         law.phi_knots = ()  # type: ignore[misc]
@@ -287,20 +312,15 @@ def test_law_knots(law: EquivalentPedestalLaw, rows: list[EquivalentRow]) -> Non
     np.testing.assert_array_equal(length, [r.l10 for r in rows])
     phi[0] = 99.0  # a copy: the law is unchanged
     assert law.phi_knots[0] == rows[0].phi
-    # interpolation of the knots as a kernel would do it agrees with the law
-    grid = np.linspace(phi[1], phi[-1], 101)
-    phi[0] = rows[0].phi
-    np.testing.assert_allclose(np.interp(grid, phi, m), [law.moment(x) for x in grid], rtol=1e-13)
-    np.testing.assert_allclose(np.interp(grid, phi, length), [law.l10(x) for x in grid], rtol=1e-13)
 
 
 def test_law_of_a_single_row() -> None:
-    law = equivalent_law(equivalent_pedestal([PAPER_TABLE1[-1]]))
-    last = equivalent_pedestal()[-1]
-    assert law.moment(0.5 * last.phi) == pytest.approx(0.5 * last.moment, rel=1e-14)
-    assert law.moment(2 * last.phi) == pytest.approx(2 * last.moment, rel=1e-14)
-    assert law.stiffness(0.0) == law.stiffness(3.0) == pytest.approx(last.stiffness, rel=1e-15)
-    assert law.l10(0.0) == law.l10(1.0) == last.l10
+    (last,) = equivalent_pedestal([PAPER_TABLE1[-1]])
+    law = equivalent_law([last], H_K, 4.97e9)
+    assert law.moment(last.phi) == pytest.approx(last.moment, rel=1e-13)
+    assert law.l10(last.phi) == pytest.approx(last.l10, rel=1e-13)
+    assert law.stiffness(0.0) == pytest.approx(4.97e9, rel=1e-12)
+    assert law.moment(2 * last.phi) > law.moment(last.phi)
 
 
 # --- bad inputs ---------------------------------------------------------------------
@@ -484,14 +504,14 @@ def test_law_rejects_negative_and_non_scalar_angles(law: EquivalentPedestalLaw) 
 
 def test_law_rejects_bad_rows(rows: list[EquivalentRow]) -> None:
     with pytest.raises(InputError) as info:
-        equivalent_law([])
+        equivalent_law([], H_K, EI_OVER_H)
     assert str(info.value) == "`rows`: no equivalent rows, got []; expected at least one EquivalentRow"
     with pytest.raises(InputError, match=r"^`rows\[1\]`: not an EquivalentRow, got \(1, 2, 3\)"):
-        equivalent_law([rows[0], (1, 2, 3)])  # type: ignore[list-item]
+        equivalent_law([rows[0], (1, 2, 3)], H_K, EI_OVER_H)  # type: ignore[list-item]
     # dU_z not increasing although M_k is: the angles are not increasing
     swapped = equivalent_pedestal([(2.0e6, 4.25e-3, 1.32e-3), (4.0e6, 8.5e-3, 0.52e-3)])
     with pytest.raises(InputError) as info:
-        equivalent_law(swapped)
+        equivalent_law(swapped, H_K, EI_OVER_H)
     assert str(info.value) == (
         f"`rows[1].phi`: angle of row 2 not greater than that of row 1 (dU_z not increasing), "
         f"got {swapped[1].phi!r}; expected > {swapped[0].phi!r} (strictly increasing)"
@@ -499,11 +519,17 @@ def test_law_rejects_bad_rows(rows: list[EquivalentRow]) -> None:
 
 
 def test_law_validates_itself() -> None:
+    def law(phi, moment, l10, du_y=None, height=H_K, k0=EI_OVER_H):
+        return EquivalentPedestalLaw(phi_knots=phi, moment_knots=moment, l10_knots=l10,
+                                     du_y_knots=du_y if du_y is not None else l10, height=height, zero_stiffness=k0)
+
     with pytest.raises(InputError, match=r"^`phi_knots\[1\]`: not greater than phi_knots\[0\]"):
-        EquivalentPedestalLaw(phi_knots=(0.002, 0.001), moment_knots=(1.0, 2.0), l10_knots=(20.0, 21.0))
+        law((0.002, 0.001), (1.0, 2.0), (20.0, 21.0))
     with pytest.raises(InputError, match=r"`moment_knots\[0\]`: not a positive finite number, got -1.0"):
-        EquivalentPedestalLaw(phi_knots=(0.001,), moment_knots=(-1.0,), l10_knots=(20.0,))
-    with pytest.raises(InputError, match=r"^`moment_knots, l10_knots`: lengths differ"):
-        EquivalentPedestalLaw(phi_knots=(0.001, 0.002), moment_knots=(1.0,), l10_knots=(20.0, 21.0))
+        law((0.001,), (-1.0,), (20.0,))
+    with pytest.raises(InputError, match=r"^`moment_knots, l10_knots, du_y_knots`: lengths differ"):
+        law((0.001, 0.002), (1.0,), (20.0, 21.0))
     with pytest.raises(InputError, match=r"^`phi_knots`: no knots"):
-        EquivalentPedestalLaw(phi_knots=(), moment_knots=(), l10_knots=())
+        law((), (), ())
+    with pytest.raises(InputError, match=r"^`zero_stiffness`: not a positive finite number, got 0.0"):
+        law((0.001,), (1.0,), (20.0,), k0=0.0)

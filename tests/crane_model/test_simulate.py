@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import crane_model as cm
+from crane_model.compile import pedestal_section
 from crane_model.equivalent_pedestal import equivalent_law
 
 
@@ -132,8 +133,10 @@ def test_equivalent_pedestal_follows_table_1(model):
     sim.advance(0.01)
     data = sim.data
     phi = math.hypot(sim.y[0], sim.y[1])
+    _, second_moment, _ = pedestal_section(spec)
     law = equivalent_law(cm.equivalent_pedestal(spec.equivalent_pedestal.fem_table, spec.pedestal.height,
-                                                spec.pedestal.flange_radius))
+                                                spec.pedestal.flange_radius),
+                         spec.pedestal.height, spec.pedestal.youngs_modulus * second_moment / spec.pedestal.height)
     assert data.offset[1, 2] == pytest.approx(law.l10(phi), rel=1e-3)
     assert data.stiffness[0] == pytest.approx(law.stiffness(phi), rel=1e-3)
     # both pedestals carry the same top moment (the crane's overturning moment): tilt x stiffness agree
