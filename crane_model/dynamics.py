@@ -14,6 +14,25 @@ and the prescribed slew.  The Jacobians and accelerations are built in one
 recursive pass down the chain.  ``dynamics_reference`` evaluates the paper's
 trace formulas literally; the two agree to round-off (tests).
 
+The equivalent pedestal (section 4) as a Lagrangian system.  rfe(1,0) (fixed to the base) has the
+length l = l(1,0)(phi), phi = |(q_0, q_1)| the bending angle of the sde; rfe(1,1) is joined to it at
+height l on its axis and has the length H_k - l; the king frame sits on rfe(1,1) at H_k - l.  The
+law l(phi), M(phi) (``equivalent_pedestal.EquivalentPedestalLaw``, C4) is taken at every evaluation.
+With T = sum 1/2 tr(T' H T'^T) (eq. 9's kinetic energy), where the two tube segments' pseudo-inertia
+matrices H(q) follow their lengths (mass, centre and inertia from the tube's linear density), and
+V = sum g theta_3 T H e_4 + V_sde(phi), V_sde = integral of M dphi (the spring's potential), Lagrange's
+equations d/dt dT/dq'_k - dT/dq_k + dV/dq_k = Q_k give, besides the terms above,
+
+    + sum tr(T_k H' T'^T) - 1/2 tr(T' H_k T'^T) + g theta_3 T H_k e_4      (H' = sum_j H_j q'_j)
+
+(``equivalent_pedestal_forces``: l' P_k - l_k T'_l + g (m' p_z + h'_z) l_k per segment, with the
+l-derivatives m', h', J' of its mass, first moment and inertia and P_k, T'_l the bilinear and
+quadratic forms of its motion with them), while l(q) in the offsets enters T_k and T'' through
+dl/dq_k and d2l/dq_j dq_k: the joint slides by R_0 e_z dl, the king frame's seat by -R_1 e_z dl
+(``chain_kinematics``: Jacobian columns and the q''=0 accelerations 2 w x d l' + d l''; in
+``assemble_inertia`` a second motion piece (0, t_k) of the king frame's subtree).  dV_sde/dq_k =
+M(phi) q_k / phi: the sde's moment with the secant stiffness M/phi of this very state.
+
 Everything is allocation-free: the caller owns a :class:`SimData`, the kernels take
 ``(model, data, ...)`` (the model's arrays ``KernelData``, one simulation's ``SimData``).
 
@@ -875,8 +894,9 @@ def update_equivalent_pedestal(model, data, y):
 @njit(**KERNEL, inline="always")
 def _varying_mass_terms(data, b, sigma, length, mu, rot, polar, g, ns):
     """Lagrange terms of element b whose length ``length`` = L(l(1,0)) (dL/dl = ``sigma``) carries its
-    mass, centre and inertia: subtracts from F[0..2] (rfe(1,1)'s coordinates) the part of d/dt dT/dq' - dT/dq + dV/dq that
-    the configuration-dependent pseudo-inertia H(q) adds (module docstring):
+    mass, centre and inertia: subtracts from F[0..2] (rfe(1,1)'s coordinates) the part of
+    d/dt dT/dq' - dT/dq + dV/dq that the configuration-dependent pseudo-inertia H(q) adds (module
+    docstring):
     l' P_k - l_k T' + g (m' p_z + h'_z) l_k."""
     sc = data.scal
     R = data.R

@@ -21,6 +21,8 @@ import math
 import numpy as np
 
 from . import dynamics as D
+from .compile import pedestal_section
+from .equivalent_pedestal import equivalent_law, equivalent_pedestal
 from .forces import contact_force, motor_torque, rope_tension
 from .kinematics import harmonic_motion, input_motion
 from .layout import BaseMotion, Drive, Par, Point, Sim
@@ -96,31 +98,82 @@ def euler_transform(eta, eta_d, eta_dd):
 
 
 class _Element:
-    """Chain factors of one element and its derivative matrices T-bar_j, T-bar_jl."""
+    """An element's T-bar(q) = product of its chain's factors, with the first and second derivatives
+    T-bar_j, T-bar_jl by the product rule.  A factor is a rotation Rot(axis, q_c), or a translation
+    whose offset may follow l(1,0)(q) (the equivalent pedestal: ``slide`` = d offset_z / d l)."""
 
-    def __init__(self, model: CraneModel, index: int, q: np.ndarray, offsets):
+    def __init__(self, model: CraneModel, index: int, q: np.ndarray, offsets, eq=None):
         chain = []
         b = index
         while b >= 0:
             chain.append(b)
             b = model.bodies[b].parent
-        self.factors: list[tuple[np.ndarray, int, tuple]] = []  # (matrix, coordinate or -1, axis)
+        # each factor: (matrix, {c: d matrix / d q_c}, {(c, d): d2 matrix / d q_c d q_d})
+        self.factors: list[tuple[np.ndarray, dict, dict]] = []
         for b in reversed(chain):
             body = model.bodies[b]
-            self.factors.append((trans4(offsets[b]), -1, ()))
+            slide = eq.slide.get(b, 0.0) if eq is not None else 0.0
+            if slide:
+                e = np.zeros((4, 4))
+                e[2, 3] = slide
+                first = {c: e * eq.dl[c] for c in eq.dl}
+                second = {(c, d): e * eq.ddl[c, d] for c in eq.dl for d in eq.dl}
+                self.factors.append((trans4(offsets[b]), first, second))
+            else:
+                self.factors.append((trans4(offsets[b]), {}, {}))
             for axis, c in body.rotations:
-                self.factors.append((rot4(axis, q[c]), c, axis))
-        self.coords = [c for _, c, _ in self.factors if c >= 0]
+                m = rot4(axis, q[c])
+                om = skew4(axis)
+                self.factors.append((m, {c: m @ om}, {(c, c): m @ om @ om}))
+        coords = sorted({c for _, first, _ in self.factors for c in first})
+        self.coords = coords
+        value = np.eye(4)
+        d1 = {c: np.zeros((4, 4)) for c in coords}
+        d2 = {(c, d): np.zeros((4, 4)) for c in coords for d in coords}
+        for m, first, second in self.factors:  # (P F)_jl = P_jl F + P_j F_l + P_l F_j + P F_jl
+            z = np.zeros((4, 4))
+            d2 = {(c, d): d2[c, d] @ m + d1[c] @ first.get(d, z) + d1[d] @ first.get(c, z)
+                  + value @ second.get((c, d), z) for c, d in d2}
+            d1 = {c: d1[c] @ m + value @ first.get(c, z) for c in coords}
+            value = value @ m
+        self.value, self.d1, self.d2 = value, d1, d2
 
-    def product(self, d1: int = -1, d2: int = -1) -> np.ndarray:
-        out = np.eye(4)
-        for m, c, axis in self.factors:
-            if c >= 0 and c == d1:
-                m = m @ skew4(axis)
-            if c >= 0 and c == d2:
-                m = m @ skew4(axis)
-            out = out @ m
-        return out
+
+class _EquivalentPedestal:
+    """l(1,0)(q) and its derivatives by the chain rule of phi = |(q_0, q_1)|, from the law of the spec
+    (``EquivalentPedestalLaw``), and the pseudo-inertia of a tube segment of length L."""
+
+    def __init__(self, model: CraneModel, q: np.ndarray):
+        spec = model.spec
+        ped = spec.pedestal
+        _, second_moment, _ = pedestal_section(spec)
+        self.law = equivalent_law(equivalent_pedestal(spec.equivalent_pedestal.fem_table, ped.height,
+                                                      ped.flange_radius),
+                                  ped.height, ped.youngs_modulus * second_moment / ped.height)
+        x = q[:2]
+        phi = float(np.hypot(*x))
+        self.phi = phi
+        self.l = self.law.l10(phi)
+        d1, d2 = self.law.dl10(phi), self.law.d2l10(phi)
+        self.dl = {c: d1 * x[c] / phi if phi > 0 else 0.0 for c in range(2)}
+        self.ddl = {(c, d): (d2 * x[c] * x[d] / phi**2 + d1 * ((c == d) / phi - x[c] * x[d] / phi**3))
+                    if phi > 0 else 0.0 for c in range(2) for d in range(2)}
+        k = model.kernel
+        self.slide = {int(k.par[Par.EQ_BODY]): 1.0}
+        if k.par[Par.EQ_KING] >= 0:
+            self.slide[int(k.par[Par.EQ_KING])] = -1.0
+        self.height = ped.height
+        self.mu = k.par[Par.PEDESTAL_LINEAR_DENSITY]
+        self.polar = k.par[Par.PEDESTAL_POLAR]
+
+    def tube(self, length: float) -> tuple[np.ndarray, np.ndarray]:
+        """H = integral of r r^T dm of a tube segment on the z axis from 0 to L, and dH/dL."""
+        mu, half = self.mu, 0.5 * self.polar  # integral of x^2 dm per length = rho J / 2 = rho I
+        H = np.diag([half * length, half * length, mu * length**3 / 3.0, mu * length])
+        H[2, 3] = H[3, 2] = mu * length**2 / 2.0
+        dH = np.diag([half, half, mu * length**2, mu])
+        dH[2, 3] = dH[3, 2] = mu * length
+        return H, dH
 
 
 def reference_mass_and_rhs(model: CraneModel, data: D.SimData, t: float,
@@ -128,8 +181,11 @@ def reference_mass_and_rhs(model: CraneModel, data: D.SimData, t: float,
     """A (structure block) and F (all coordinates) of eq. (32) from the trace formulas, with the
     drive values ``data.drv``.
 
-    ``data`` supplies the equivalent pedestal's current lengths and stiffnesses (as set by
-    ``dynamics.update_equivalent_pedestal``; for the classical division they are the model's).
+    ``data`` supplies the lengths, masses and stiffnesses of the classical division (the model's).
+    The equivalent pedestal (section 4) takes its own from the spec's law at ``y``: l(1,0)(q) in the
+    offsets (the factors' derivatives carry dl/dq and d2l/dq2), the tube segments' pseudo-inertia
+    H(q) of lengths l and H_k - l, and the Lagrange terms such an H(q) adds,
+    tr(T_k H' T'^T) - 1/2 tr(T' H_k T'^T) + g theta_3 T H_k e_4 (module docstring of ``dynamics``).
     """
     k = model.kernel
     ns, nq = model.n_struct, model.nq
@@ -155,26 +211,53 @@ def reference_mass_and_rhs(model: CraneModel, data: D.SimData, t: float,
         harmonic_motion(k.base_harmonics[start[mode] : start[mode + 1]], t, eta)
     T0, T0d, T0dd = euler_transform(*eta)
 
+    eq = _EquivalentPedestal(model, q) if k.par[Par.EQUIVALENT] > 0 else None
+    if eq is not None:  # the lengths, masses and potential follow l(1,0)(q) (section 4)
+        offsets = np.array(offsets, dtype=float)
+        eq_body = int(k.par[Par.EQ_BODY])
+        offsets[eq_body, 2] = eq.l
+        if k.par[Par.EQ_KING] >= 0:
+            offsets[int(k.par[Par.EQ_KING]), 2] = eq.height - eq.l
+        points_local = np.array(points_local, dtype=float)
+        points_local[Point.PEDESTAL_TOP, 2] = eq.height - eq.l
     A = np.zeros((ns, ns))
     F = np.zeros(nq)
-    elements = [_Element(model, b, q, offsets) for b in range(len(model.bodies))]
+    elements = [_Element(model, b, q, offsets, eq) for b in range(len(model.bodies))]
     for b, el in enumerate(elements):
-        if not any(c < ns for c in el.coords):
+        varying = eq is not None and b in (0, eq_body)
+        if not any(c < ns for c in el.coords) and not varying:
             continue  # rfe (1,0) and elements fixed to the base: no coordinates (section 2.1)
         H = pseudo_inertia(masses[b], coms[b], inertias[b])
-        Tbar = el.product()
-        Tbar_j = {c: el.product(c) for c in el.coords}
-        Tbar_dot = sum(Tbar_j[c] * qd[c] for c in el.coords)
+        dH = {}
+        if varying:  # H(q) of a tube segment of length l or H - l: dH/dq_c = dH/dL dL/dl dl/dq_c
+            sign = 1.0 if b == 0 else -1.0
+            H, dH_dL = eq.tube(eq.l if b == 0 else eq.height - eq.l)
+            dH = {c: sign * dH_dL * eq.dl[c] for c in range(2)}
+        Tbar = el.value
+        Tbar_j = el.d1
+        Tbar_dot = sum((Tbar_j[c] * qd[c] for c in el.coords), np.zeros((4, 4)))
         T_k = {c: T0 @ Tbar_j[c] for c in el.coords if c < ns}
-        inner = sum(el.product(j, l) * qd[j] * qd[l] for j in el.coords for l in el.coords)
-        inner = inner + sum(Tbar_j[c] * qdd_prescribed[c] for c in el.coords if c >= ns)
+        inner = sum((el.d2[j, l] * qd[j] * qd[l] for j in el.coords for l in el.coords), np.zeros((4, 4)))
+        inner = inner + sum((Tbar_j[c] * qdd_prescribed[c] for c in el.coords if c >= ns), np.zeros((4, 4)))
         rest = T0 @ inner + 2.0 * T0d @ Tbar_dot + T0dd @ Tbar
-        rc = np.append(coms[b], 1.0)
+        T_dot = T0d @ Tbar + T0 @ Tbar_dot
+        H_dot = sum((dH[c] * qd[c] for c in dH), np.zeros((4, 4)))
+        e4 = np.array([0.0, 0.0, 0.0, 1.0])
         for kk, Tk in T_k.items():
             F[kk] -= np.trace(Tk @ H @ rest.T)  # e_k
-            F[kk] -= masses[b] * g * THETA3 @ Tk @ rc  # g_k, eq. (11)
+            F[kk] -= g * THETA3 @ Tk @ H @ e4  # g_k, eq. (11): m g theta_3 T_k r_C
+            F[kk] -= np.trace(Tk @ H_dot @ T_dot.T)  # d/dt dT/dq' with H(q): tr(T_k H' T'^T)
             for jj, Tj in T_k.items():
                 A[kk, jj] += np.trace(Tk @ H @ Tj.T)
+        for c, Hc in dH.items():  # - dT/dq_c and dV/dq_c through H(q): T = 1/2 tr(T' H T'^T), V = g theta_3 T H e4
+            F[c] += 0.5 * np.trace(T_dot @ Hc @ T_dot.T)
+            F[c] -= g * THETA3 @ T0 @ Tbar @ Hc @ e4
+    if eq is not None:  # the bending sde: dV/dq_c = M(phi) q_c / phi, V = integral of M dphi; torsion linear
+        secant = eq.law.stiffness(eq.phi)
+        stiffness = np.array(stiffness, dtype=float)
+        stiffness[:2] = secant
+        damping = np.array(damping, dtype=float)
+        damping[:2] = k.par[Par.SDE_DAMPING_TIME] * secant
     for c in range(ns):
         F[c] -= stiffness[c] * q[c] + damping[c] * qd[c]  # eqs. (14), (17)
     if model.structure != "crane":
@@ -184,8 +267,8 @@ def reference_mass_and_rhs(model: CraneModel, data: D.SimData, t: float,
     def point(index):
         el = elements[k.point_body[index]]
         r = np.append(points_local[index], 1.0)
-        Tbar = el.product()
-        Tbar_j = {c: el.product(c) for c in el.coords}
+        Tbar = el.value
+        Tbar_j = el.d1
         T_dot = T0d @ Tbar + T0 @ sum((Tbar_j[c] * qd[c] for c in el.coords), np.zeros((4, 4)))
         jac = np.zeros((3, ns))
         for c, Tb in Tbar_j.items():

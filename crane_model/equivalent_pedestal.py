@@ -451,7 +451,8 @@ class EquivalentPedestalLaw:
                                np.array([phi[1], end_slope, 0.0, 0.0, 0.0]))
             p[:2, 1] = phi[1], end_slope
             lc = np.zeros((DEGREE + 1, 2))
-            lc[:, 0] = _hermite(moment[1], np.array([c0, 0.0, 0.0, 0.0, 0.0]), np.array([length[1], 0.0, 0.0, 0.0, 0.0]))
+            lc[:, 0] = _hermite(moment[1], np.array([c0, 0.0, 0.0, 0.0, 0.0]),
+                                np.array([length[1], 0.0, 0.0, 0.0, 0.0]))
             lc[0, 1] = length[1]
         else:
             p = _hermite_table(moment, phi, np.array([1.0 / k0, 0.0, 0.0, 0.0]), np.array([end_slope, 0.0, 0.0, 0.0]))

@@ -58,15 +58,23 @@ def test_fast_equals_reference_on_random_states(name):
         np.testing.assert_allclose(data.F, F_ref, rtol=1e-9, atol=1e-9 * np.abs(F_ref).max())
 
 
-def test_equivalent_pedestal_fast_equals_reference():
+@pytest.mark.parametrize("trial", range(3))
+def test_equivalent_pedestal_fast_equals_reference(trial):
+    """Section 4 with l(1,0)(phi): random bending angles across the law's range (below row 1, between
+    rows, beyond the last), random rates, base motion and slew, so the slide of the joint, the king
+    frame's seat, the varying masses and their velocity terms all act."""
     model = cm.compile_model(cm.load_spec(), "K0W1J1", pedestal_model="equivalent")
-    rng = np.random.default_rng(7)
-    case, sim, y, t = _random_case(model, rng, motor_on=False)
+    rng = np.random.default_rng(7 + trial)
+    case, sim, y, t = _random_case(model, rng, motor_on=trial == 1)
+    phi = (1.5e-4, 2.0e-3, 1.2e-2)[trial]  # rad: below row 1, inside Table 1, beyond its last row
+    direction = rng.uniform(0, 2 * np.pi)
+    y[0], y[1] = phi * np.cos(direction), phi * np.sin(direction)
+    y[model.nq : model.nq + 2] = 0.05 * rng.standard_normal(2)  # bending rates: l(1,0) moving
     data = sim.data
-    D.update_equivalent_pedestal(case.kernel, data, y)
     D.mass_and_rhs(case.kernel, data, t, y)
     A_ref, F_ref = reference_mass_and_rhs(case, data, t, y)
     ns = model.n_struct
+    # the same equations by two formulations: round-off, 1e-9 as for the classical division
     np.testing.assert_allclose(data.A[:ns, :ns], A_ref, rtol=1e-9, atol=1e-9 * np.abs(A_ref).max())
     np.testing.assert_allclose(data.F, F_ref, rtol=1e-9, atol=1e-9 * np.abs(F_ref).max())
 
