@@ -122,11 +122,20 @@ def compile_model(
                 c_bend = sde_stiffness(ei_ped, ped.height, n_ped)
                 stiffness += [c_bend, c_bend, sde_stiffness(gj_ped, ped.height, n_ped)]
         offset = (0.0, 0.0, start - (starts[i - 1] if i > 0 else 0.0))
+        if pedestal_model == "equivalent" and i > 0:
+            # section 4 as a Lagrangian: the sde's joint (massless, at l(1,0) on rfe(1,0)'s axis) and
+            # rfe(1,1) framed at the pedestal top, reaching down to the joint, so that its material is
+            # fixed in its frame while l(1,0) moves (material leaves or joins it at the joint only)
+            bodies.append(RigidBody("rfe(1,1) joint", i - 1, offset, rotations, 0.0, (0.0, 0.0, 0.0),
+                                    _diag(0.0, 0.0, 0.0), 1))
+            bodies.append(RigidBody(f"rfe(1,{i})", i, (0.0, 0.0, length), (), mass, (0.0, 0.0, -length / 2.0),
+                                    inertia, 1))
+            continue
         bodies.append(
             RigidBody(f"rfe(1,{i})", i - 1, offset, rotations, mass, (0.0, 0.0, length / 2.0), inertia, 1)
         )
     top_body = len(bodies) - 1
-    top_local = (0.0, 0.0, lengths[-1])
+    top_local = (0.0, 0.0, 0.0) if pedestal_model == "equivalent" else (0.0, 0.0, lengths[-1])
 
     n_frame = disc.frame
     n_boom = disc.boom
@@ -255,7 +264,8 @@ def _kernel_arrays(spec, bodies, n_struct, stiffness, *, points, has_crane, eq_l
     if eq_law is not None:
         par[Par.EQUIVALENT] = 1.0
         par[Par.EQ_BODY] = 1
-        par[Par.EQ_KING] = king if has_crane else -1
+        par[Par.EQ_TOP] = top_body
+        assert top_body == 2 and all(b.parent >= top_body for b in bodies[top_body + 1 :])  # the slide's subtree
         par[Par.EQ_TORSION] = gj_ped / spec.pedestal.height
         knots = np.array(eq_law.table, dtype=np.float64)
     _drive_limits(spec, par)

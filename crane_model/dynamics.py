@@ -15,8 +15,12 @@ recursive pass down the chain.  ``dynamics_reference`` evaluates the paper's
 trace formulas literally; the two agree to round-off (tests).
 
 The equivalent pedestal (section 4) as a Lagrangian system.  rfe(1,0) (fixed to the base) has the
-length l = l(1,0)(phi), phi = |(q_0, q_1)| the bending angle of the sde; rfe(1,1) is joined to it at
-height l on its axis and has the length H_k - l; the king frame sits on rfe(1,1) at H_k - l.  The
+length l = l(1,0)(phi), phi = |(q_0, q_1)| the bending angle of the sde, whose joint sits at height l
+on its axis; rfe(1,1), of length H_k - l, is framed at the pedestal top (H_k - l along the joint's
+axis) and reaches down to the joint, so its material stays fixed in its frame as l moves (material
+leaves or joins an element only at the joint, at rest relative to both); the king frame sits on it.
+(Framed at the joint instead, the upper tube would slide along its axis with l' = dl/dphi phi', up
+to 2e4 m/rad times the bending rate: a fictitious inertia.)  The
 law l(phi), M(phi) (``equivalent_pedestal.EquivalentPedestalLaw``, C4) is taken at every evaluation.
 With T = sum 1/2 tr(T' H T'^T) (eq. 9's kinetic energy), where the two tube segments' pseudo-inertia
 matrices H(q) follow their lengths (mass, centre and inertia from the tube's linear density), and
@@ -28,9 +32,9 @@ equations d/dt dT/dq'_k - dT/dq_k + dV/dq_k = Q_k give, besides the terms above,
 (``equivalent_pedestal_forces``: l' P_k - l_k T'_l + g (m' p_z + h'_z) l_k per segment, with the
 l-derivatives m', h', J' of its mass, first moment and inertia and P_k, T'_l the bilinear and
 quadratic forms of its motion with them), while l(q) in the offsets enters T_k and T'' through
-dl/dq_k and d2l/dq_j dq_k: the joint slides by R_0 e_z dl, the king frame's seat by -R_1 e_z dl
+dl/dq_k and d2l/dq_j dq_k: the joint slides by R_0 e_z dl, the top by -R_1 e_z dl relative to it
 (``chain_kinematics``: Jacobian columns and the q''=0 accelerations 2 w x d l' + d l''; in
-``assemble_inertia`` a second motion piece (0, t_k) of the king frame's subtree).  dV_sde/dq_k =
+``assemble_inertia`` a second motion piece (0, t_k) of the top's subtree).  dV_sde/dq_k =
 M(phi) q_k / phi: the sde's moment with the secant stiffness M/phi of this very state.
 
 Everything is allocation-free: the caller owns a :class:`SimData`, the kernels take
@@ -273,10 +277,10 @@ def chain_kinematics(model, data, y, nq, ns):
     Jw = data.Jw
     Jo = data.Jo
     Rr = data.Rrot
-    # the equivalent pedestal (section 4): rfe(1,1)'s joint slides along rfe(1,0)'s axis to l(1,0), the
-    # king frame's seat along rfe(1,1)'s axis to H - l(1,0); both move with the bending coordinates
+    # the equivalent pedestal (section 4): the sde's joint slides along rfe(1,0)'s axis to l(1,0), the
+    # pedestal top (rfe(1,1)'s frame) along the joint's axis to H - l(1,0); both move with the bending
     eq_body = int(model.par[Par.EQ_BODY]) if model.par[Par.EQUIVALENT] > 0.0 else -2
-    eq_king = int(model.par[Par.EQ_KING]) if model.par[Par.EQUIVALENT] > 0.0 else -2
+    eq_top = int(model.par[Par.EQ_TOP]) if model.par[Par.EQUIVALENT] > 0.0 else -2
     for b in range(nb):
         p = model.body_parent[b]
         ox, oy, oz = data.offset[b, 0], data.offset[b, 1], data.offset[b, 2]
@@ -314,7 +318,7 @@ def chain_kinematics(model, data, y, nq, ns):
         data.acc[b, 0] = apx + ay_ * rz - az_ * ry + wy * cz - wz * cy
         data.acc[b, 1] = apy + az_ * rx - ax_ * rz + wz * cx - wx * cz
         data.acc[b, 2] = apz + ax_ * ry - ay_ * rx + wx * cy - wy * cx
-        slide = 1.0 if b == eq_body else (-1.0 if b == eq_king else 0.0)
+        slide = 1.0 if b == eq_body else (-1.0 if b == eq_top else 0.0)
         dx = dy = dz = 0.0
         if slide != 0.0:
             # offset d l along the parent's z axis: v += d l', a += 2 w_p x d l' + d l''(q''=0)
@@ -525,9 +529,10 @@ def assemble_inertia(model, data, g, ns):
             Sc[c, 0], Sc[c, 1], Sc[c, 2] = ux, uy, uz
             Sc[c, 3], Sc[c, 4], Sc[c, 5] = vx, vy, vz
             F[c] = ux * wr[b, 0] + uy * wr[b, 1] + uz * wr[b, 2] + vx * wr[b, 3] + vy * wr[b, 4] + vz * wr[b, 5]
-    # the equivalent pedestal: bending coordinate k also translates the king frame's subtree K by
-    # t_k = -R_1 e_z dl/dq_k relative to rfe(1,1) (its seat at H - l): a second motion piece (0, t_k)
-    eq_king = int(model.par[Par.EQ_KING]) if model.par[Par.EQUIVALENT] > 0.0 else -1
+    # the equivalent pedestal: bending coordinate k also translates the subtree K of the pedestal top
+    # (rfe(1,1) and all above) by t_k = -R_1 e_z dl/dq_k relative to the joint frame (the top at H - l
+    # on its axis): a second motion piece (0, t_k)
+    eq_king = int(model.par[Par.EQ_TOP]) if model.par[Par.EQUIVALENT] > 0.0 else -1
     tx0 = ty0 = tz0 = tx1 = ty1 = tz1 = 0.0
     if eq_king >= 0:
         e1 = int(model.par[Par.EQ_BODY])
@@ -554,7 +559,7 @@ def assemble_inertia(model, data, g, ns):
             gx = m * vx + wy * hz - wz * hy
             gy = m * vy + wz * hx - wx * hz
             gz = m * vz + wx * hy - wy * hx
-            in_king = eq_king >= 0 and b >= eq_king  # (compile: every element after the king is below it)
+            in_king = eq_king >= 0 and b >= eq_king  # (compile: every element after the top is above it)
             for j in range(model.body_nchain[b]):
                 cj = model.body_chain[b, j]
                 a = (Sc[cj, 0] * nx + Sc[cj, 1] * ny + Sc[cj, 2] * nz
@@ -608,22 +613,6 @@ def attachment_points(model, data, ns):
             data.pt_J[k, 0, c] = data.Jo[b, 0, c] + jy * rz - jz * ry
             data.pt_J[k, 1, c] = data.Jo[b, 1, c] + jz * rx - jx * rz
             data.pt_J[k, 2, c] = data.Jo[b, 2, c] + jx * ry - jy * rx
-    if model.par[Par.EQUIVALENT] > 0.0:
-        # the pedestal top sits at H - l(1,0) on rfe(1,1)'s axis: it slides with l as the king frame does
-        k = Point.PEDESTAL_TOP
-        b = model.point_body[k]
-        if b == int(model.par[Par.EQ_BODY]):
-            R = data.R
-            ex, ey, ez = -R[b, 0, 2], -R[b, 1, 2], -R[b, 2, 2]
-            ld = data.scal[Scal.EQ_LDOT]
-            data.pt_vel[k, 0] += ex * ld
-            data.pt_vel[k, 1] += ey * ld
-            data.pt_vel[k, 2] += ez * ld
-            for c in range(2):
-                lk = data.scal[Scal.EQ_LX + c]
-                data.pt_J[k, 0, c] += ex * lk
-                data.pt_J[k, 1, c] += ey * lk
-                data.pt_J[k, 2, c] += ez * lk
 
 
 @njit(**KERNEL, inline="always")
@@ -862,26 +851,23 @@ def update_equivalent_pedestal(model, data, y):
     upper = height - l10
     mu = par[Par.PEDESTAL_LINEAR_DENSITY]
     rot = par[Par.PEDESTAL_ROTARY]
-    b = int(par[Par.EQ_BODY])
-    data.offset[b, 2] = l10
-    m = mu * l10
+    data.offset[int(par[Par.EQ_BODY]), 2] = l10  # the joint on rfe(1,0)'s axis
+    m = mu * l10  # rfe(1,0): from the foot up to the joint
     data.mass[0] = m
     data.com[0, 2] = 0.5 * l10
     transverse = rot * l10 + m * l10 * l10 / 12.0
     data.inertia[0, 0, 0] = transverse
     data.inertia[0, 1, 1] = transverse
     data.inertia[0, 2, 2] = par[Par.PEDESTAL_POLAR] * l10
+    b = int(par[Par.EQ_TOP])  # rfe(1,1): from the top (its frame) down to the joint
+    data.offset[b, 2] = upper
     m = mu * upper
     data.mass[b] = m
-    data.com[b, 2] = 0.5 * upper
+    data.com[b, 2] = -0.5 * upper
     transverse = rot * upper + m * upper * upper / 12.0
     data.inertia[b, 0, 0] = transverse
     data.inertia[b, 1, 1] = transverse
     data.inertia[b, 2, 2] = par[Par.PEDESTAL_POLAR] * upper
-    king = int(par[Par.EQ_KING])
-    if king >= 0:
-        data.offset[king, 2] = upper
-    data.point_local[Point.PEDESTAL_TOP, 2] = upper
     dt = par[Par.SDE_DAMPING_TIME]
     data.stiffness[0] = stiff  # the moment M(phi) q_k / phi = dV/dq_k, eq. (14) with the secant stiffness
     data.stiffness[1] = stiff
@@ -892,18 +878,18 @@ def update_equivalent_pedestal(model, data, y):
 
 
 @njit(**KERNEL, inline="always")
-def _varying_mass_terms(data, b, sigma, length, mu, rot, polar, g, ns):
-    """Lagrange terms of element b whose length ``length`` = L(l(1,0)) (dL/dl = ``sigma``) carries its
-    mass, centre and inertia: subtracts from F[0..2] (rfe(1,1)'s coordinates) the part of
-    d/dt dT/dq' - dT/dq + dV/dq that the configuration-dependent pseudo-inertia H(q) adds (module
-    docstring):
+def _varying_mass_terms(data, b, sigma, direction, length, mu, rot, polar, g, ns):
+    """Lagrange terms of element b whose length ``length`` = L(l(1,0)) (dL/dl = ``sigma``), reaching
+    from its origin along ``direction`` e_z, carries its mass, centre and inertia: subtracts from
+    F[0..2] (rfe(1,1)'s coordinates) the part of d/dt dT/dq' - dT/dq + dV/dq that the
+    configuration-dependent pseudo-inertia H(q) adds (module docstring):
     l' P_k - l_k T' + g (m' p_z + h'_z) l_k."""
     sc = data.scal
     R = data.R
     # derivatives with respect to l of the mass, first moment (world) and inertia about the origin
     dm = sigma * mu
     ez0, ez1, ez2 = R[b, 0, 2], R[b, 1, 2], R[b, 2, 2]
-    hl = sigma * mu * length
+    hl = direction * sigma * mu * length  # h = m c = direction mu L^2 / 2 e_z
     h0, h1, h2 = hl * ez0, hl * ez1, hl * ez2
     it = sigma * (rot + mu * length * length)  # transverse, about the element's origin
     ip = sigma * polar
@@ -946,14 +932,14 @@ def equivalent_pedestal_forces(model, data, g, ns):
     rot = par[Par.PEDESTAL_ROTARY]
     polar = par[Par.PEDESTAL_POLAR]
     l10 = data.scal[Scal.EQ_L]
-    b = int(par[Par.EQ_BODY])
+    b = int(par[Par.EQ_TOP])
     # rfe(1,0) has no coordinate: its Jacobian columns are zero (P_k = 0), only T' and gravity act
     for k in range(3):
         for i in range(3):
             data.Jw[0, i, k] = 0.0
             data.Jo[0, i, k] = 0.0
-    _varying_mass_terms(data, 0, 1.0, l10, mu, rot, polar, g, ns)
-    _varying_mass_terms(data, b, -1.0, par[Par.PEDESTAL_HEIGHT] - l10, mu, rot, polar, g, ns)
+    _varying_mass_terms(data, 0, 1.0, 1.0, l10, mu, rot, polar, g, ns)
+    _varying_mass_terms(data, b, -1.0, -1.0, par[Par.PEDESTAL_HEIGHT] - l10, mu, rot, polar, g, ns)
 
 
 # numba's on-disk cache index pickles the argument types by class; an index written before the

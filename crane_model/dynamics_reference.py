@@ -159,20 +159,18 @@ class _EquivalentPedestal:
         self.ddl = {(c, d): (d2 * x[c] * x[d] / phi**2 + d1 * ((c == d) / phi - x[c] * x[d] / phi**3))
                     if phi > 0 else 0.0 for c in range(2) for d in range(2)}
         k = model.kernel
-        self.slide = {int(k.par[Par.EQ_BODY]): 1.0}
-        if k.par[Par.EQ_KING] >= 0:
-            self.slide[int(k.par[Par.EQ_KING])] = -1.0
+        self.slide = {int(k.par[Par.EQ_BODY]): 1.0, int(k.par[Par.EQ_TOP]): -1.0}
         self.height = ped.height
         self.mu = k.par[Par.PEDESTAL_LINEAR_DENSITY]
         self.polar = k.par[Par.PEDESTAL_POLAR]
 
-    def tube(self, length: float) -> tuple[np.ndarray, np.ndarray]:
-        """H = integral of r r^T dm of a tube segment on the z axis from 0 to L, and dH/dL."""
+    def tube(self, length: float, direction: float) -> tuple[np.ndarray, np.ndarray]:
+        """H = integral of r r^T dm of a tube segment on the z axis from 0 to ``direction`` L, and dH/dL."""
         mu, half = self.mu, 0.5 * self.polar  # integral of x^2 dm per length = rho J / 2 = rho I
         H = np.diag([half * length, half * length, mu * length**3 / 3.0, mu * length])
-        H[2, 3] = H[3, 2] = mu * length**2 / 2.0
+        H[2, 3] = H[3, 2] = direction * mu * length**2 / 2.0
         dH = np.diag([half, half, mu * length**2, mu])
-        dH[2, 3] = dH[3, 2] = mu * length
+        dH[2, 3] = dH[3, 2] = direction * mu * length
         return H, dH
 
 
@@ -214,24 +212,21 @@ def reference_mass_and_rhs(model: CraneModel, data: D.SimData, t: float,
     eq = _EquivalentPedestal(model, q) if k.par[Par.EQUIVALENT] > 0 else None
     if eq is not None:  # the lengths, masses and potential follow l(1,0)(q) (section 4)
         offsets = np.array(offsets, dtype=float)
-        eq_body = int(k.par[Par.EQ_BODY])
-        offsets[eq_body, 2] = eq.l
-        if k.par[Par.EQ_KING] >= 0:
-            offsets[int(k.par[Par.EQ_KING]), 2] = eq.height - eq.l
-        points_local = np.array(points_local, dtype=float)
-        points_local[Point.PEDESTAL_TOP, 2] = eq.height - eq.l
+        offsets[int(k.par[Par.EQ_BODY]), 2] = eq.l  # the joint
+        eq_top = int(k.par[Par.EQ_TOP])  # rfe(1,1), framed at the top, reaching down to the joint
+        offsets[eq_top, 2] = eq.height - eq.l
     A = np.zeros((ns, ns))
     F = np.zeros(nq)
     elements = [_Element(model, b, q, offsets, eq) for b in range(len(model.bodies))]
     for b, el in enumerate(elements):
-        varying = eq is not None and b in (0, eq_body)
+        varying = eq is not None and b in (0, eq_top)
         if not any(c < ns for c in el.coords) and not varying:
             continue  # rfe (1,0) and elements fixed to the base: no coordinates (section 2.1)
         H = pseudo_inertia(masses[b], coms[b], inertias[b])
         dH = {}
         if varying:  # H(q) of a tube segment of length l or H - l: dH/dq_c = dH/dL dL/dl dl/dq_c
             sign = 1.0 if b == 0 else -1.0
-            H, dH_dL = eq.tube(eq.l if b == 0 else eq.height - eq.l)
+            H, dH_dL = eq.tube(eq.l, 1.0) if b == 0 else eq.tube(eq.height - eq.l, -1.0)
             dH = {c: sign * dH_dL * eq.dl[c] for c in range(2)}
         Tbar = el.value
         Tbar_j = el.d1

@@ -230,9 +230,11 @@ T_MOMENT = 0  # M_j [N m]
 T_PHI = 1  # phi_j [rad] (eq. 35)
 DEGREE = 9  # Hermite segments of degree 9: value and derivatives 1-4 at both ends (C4)
 T_P = 2  # rows 2..11: phi(M) on interval j as sum c_k t^k, t = M - M_j
-T_L = T_P + DEGREE + 1  # rows 12..21: l(1,0)(M), same form
-T_Q = T_L + DEGREE + 1  # integral of phi(M) dM from 0 to M_j
-N_TABLE_ROWS = T_Q + 1
+T_L = T_P + DEGREE + 1  # rows 12..21: l(1,0)(M) below row 1 (interval 0 only), same form
+T_Y = T_L + DEGREE + 1  # rows 22..31: dU_y(M) from row 1 on (intervals 1..n), same form
+T_Q = T_Y + DEGREE + 1  # integral of phi(M) dM from 0 to M_j
+T_HEIGHT = T_Q + 1  # H_k in column 0
+N_TABLE_ROWS = T_HEIGHT + 1
 
 
 @njit(**KERNEL, inline="always")
@@ -273,10 +275,22 @@ def law_at(table, phi):
         if abs(step) <= 2e-16 * scale:
             break
     _, dp, ddp = _poly(table, T_P, j, t)
-    length, dl_m, ddl_m = _poly(table, T_L, j, t)
     moment = table[T_MOMENT, j] + t
     dm = 1.0 / dp  # dM/dphi of the inverse function
     ddm = -ddp * dm * dm * dm
+    if j == 0:  # below row 1: l(1,0)(M) directly
+        length, dl_m, ddl_m = _poly(table, T_L, j, t)
+        dl = dl_m * dm
+        ddl = ddl_m * dm * dm + dl_m * ddm
+    else:  # from row 1 on: eq. (36) with the interpolated dU_y, l = H - dU_y(M(phi)) / tan(phi)
+        yv, dy, ddy = _poly(table, T_Y, j, t)
+        yp = dy * dm  # d dU_y / d phi
+        ypp = ddy * dm * dm + dy * ddm
+        sn = math.sin(phi)
+        cs = math.cos(phi)
+        length = table[T_HEIGHT, 0] - yv * cs / sn
+        dl = -yp * cs / sn + yv / (sn * sn)
+        ddl = -ypp * cs / sn + 2.0 * yp / (sn * sn) - 2.0 * yv * cs / (sn * sn * sn)
     q = table[T_Q, j]
     tk = t
     for k in range(DEGREE + 1):  # integral of phi(M) dM over [M_j, M], exact for the polynomial
@@ -284,8 +298,6 @@ def law_at(table, phi):
         tk *= t
     potential = moment * phi - q  # V = integral of M dphi = M phi - integral of phi dM
     if phi > 0.0:
-        dl = dl_m * dm
-        ddl = ddl_m * dm * dm + dl_m * ddm
         g = dl / phi
         h = (ddl - g) / (phi * phi)
         secant = moment / phi
@@ -341,6 +353,33 @@ def _hermite_table(x: np.ndarray, f: np.ndarray, first: np.ndarray, last: np.nda
     return coef
 
 
+def _eq36_jet(height: float, p: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Value and derivatives 1-4 in M of l = H - dU_y(M) / tan(phi(M)) at a knot, from the Taylor
+    coefficients ``p``, ``y`` (t^0..t^4) of phi(M) and dU_y(M) there (truncated power series)."""
+    def mul(a, b):
+        return np.convolve(a, b)[:5]
+
+    def inv(a):  # 1 / a for a[0] != 0
+        out = np.zeros(5)
+        out[0] = 1.0 / a[0]
+        for k in range(1, 5):
+            out[k] = -sum(a[i] * out[k - i] for i in range(1, k + 1)) / a[0]
+        return out
+
+    d = np.array(p, dtype=float)
+    d[0] = 0.0  # phi = p0 + d, d = O(t)
+    d2 = mul(d, d)
+    d3 = mul(d2, d)
+    d4 = mul(d3, d)
+    cos_d = np.array([1.0, 0, 0, 0, 0]) - d2 / 2 + d4 / 24
+    sin_d = d - d3 / 6
+    sin_p = math.sin(p[0]) * cos_d + math.cos(p[0]) * sin_d
+    cos_p = math.cos(p[0]) * cos_d - math.sin(p[0]) * sin_d
+    series = -mul(mul(np.asarray(y, dtype=float), cos_p), inv(sin_p))
+    series[0] += height
+    return series * np.array([math.factorial(k) for k in range(5)])
+
+
 @dataclass(frozen=True)
 class EquivalentPedestalLaw:
     """Run-time law of the equivalent pedestal's bending sde: M(phi) and l(1,0)(phi), smooth (C4).
@@ -354,28 +393,32 @@ class EquivalentPedestalLaw:
     proportional to M_k, dU_z affine in it), while l(1,0) and the secant stiffness are not functions one
     can spline in phi without overshoot (l(1,0) rises 16.0 -> 19.4 -> 20.3 m over rows 1-3, then by
     0.1 % a row; a C2 cubic spline of it in phi swings below 15 m and makes dM/dphi negative).  So the
-    moment is the parameter: phi(M) and l(1,0)(M) are piecewise polynomials of degree 9 through the
+    moment is the parameter: phi(M) and dU_y(M) are piecewise polynomials of degree 9 through the
     knots (the origin and every row, exactly), each piece fixed by the value and the derivatives 1-4 at
     its two knots; at a row the first two derivatives are those of the parabola through it and its two
     neighbours, the third and fourth are zero; local (no ringing) and C4.  The moment law M(phi) is the
-    inverse of phi(M) (Newton, to round-off), increasing (checked: ``InputError`` otherwise), and
-    l(1,0)(phi) = l(1,0)(M(phi)).  Why C4: the equations of motion contain d2 l/dphi2 (in the velocity
-    terms) and M; RK4 keeps its order 4 across a knot only if they are C2 there (with a C2 law the
-    energy error jumps at every knot the pedestal top passes, by O(h^3)).
+    inverse of phi(M) (Newton, to round-off), increasing (checked: ``InputError`` otherwise), and from
+    row 1 on l(1,0)(phi) = H_k - dU_y(M(phi)) / tan(phi), eq. (36) applied to the interpolated FEM
+    columns: through every row's l(1,0) exactly, and the top's lever arm d(dU_y)/dphi stays near the
+    FEM's 10.3 m (interpolating l(1,0) itself instead makes it swing between 7 and 11 m over rows 1-5).
+    Why C4: the equations of motion contain d2 l/dphi2 (in the velocity terms) and M; RK4 keeps its
+    order 4 across a knot only if they are C2 there (with a C2 law the energy error jumps at every knot
+    the pedestal top passes, by O(h^3)).
 
     **Below row 1** (the interval from the origin): phi(0) = 0 with dphi/dM = 1/k_0, k_0 = EI/H_k, and
     zero second to fourth derivatives (odd to fourth order: the moment vector M (phi_x, phi_y) / phi is
     a C4 function of the angle vector at 0); l(1,0)(0) = c0 = H_k - k_0 dU_y,1 / M_1, eq. (36)'s limit
-    phi -> 0 for dU_y proportional to M (as the FEM's is) and the stiffness EI/H_k, with zero
-    derivatives 1-4 (l(1,0) flat at 0, so its gradient vanishes there).  Why not the row-1 secant
+    phi -> 0 for dU_y proportional to M (as the FEM's is) and the stiffness EI/H_k; here l(1,0)(M) is
+    the degree-9 piece from c0 with zero derivatives 1-4 (l(1,0) flat at 0, so its gradient vanishes
+    there) to eq. (36)'s value and derivatives 1-4 at row 1 (C4).  Why not the row-1 secant
     stiffness down to 0: it is 7.48e9 N m/rad, 50 % above EI/H_k = 4.97e9 of the reference tube, an
     artefact of dU_z = 0.52 mm printed to two figures (the FEM's tangent dM/dphi between rows is
     4.8-4.9e9, within 3.5 % of EI/H_k).  Passing through row 1 with the tangent k_0 at 0, the law is
-    stiffer in between (that is what row 1 says); l(1,0) goes from c0 = 21.3 m to row 1's 16.0 m.
+    stiffer in between (dM/dphi up to 1.6e10; that is what row 1 says), and a swing down there needs
+    a smaller step for the same accuracy; l(1,0) goes from c0 = 21.3 m to row 1's 16.0 m.
 
-    **Beyond the last row** phi(M) continues along its tangent (the second to fourth derivatives are
-    zero at the last knot: a constant tangent stiffness), l(1,0) stays at the last row's value (its
-    derivatives are zero there); both C4.
+    **Beyond the last row** phi(M) and dU_y(M) continue along their tangents (the second to fourth
+    derivatives are zero at the last knot: a constant tangent stiffness, C4), l(1,0) by eq. (36).
 
     The potential ``potential(phi)`` is the integral of M dphi, exact for the interpolant:
     ``M phi - integral of phi(M) dM``, the latter of polynomials.  The methods take Python or numpy
@@ -454,11 +497,27 @@ class EquivalentPedestalLaw:
             lc[:, 0] = _hermite(moment[1], np.array([c0, 0.0, 0.0, 0.0, 0.0]),
                                 np.array([length[1], 0.0, 0.0, 0.0, 0.0]))
             lc[0, 1] = length[1]
+            yc = np.zeros((DEGREE + 1, 2))
+            yc[:2, 1] = self.du_y_knots[0], self.du_y_knots[0] / moment[1]
+            table[T_Y : T_Y + DEGREE + 1] = yc
+            lc[:, 0] = _hermite(moment[1], np.array([c0, 0.0, 0.0, 0.0, 0.0]),
+                                _eq36_jet(float(self.height), p[:5, 1], yc[:5, 1]))
         else:
             p = _hermite_table(moment, phi, np.array([1.0 / k0, 0.0, 0.0, 0.0]), np.array([end_slope, 0.0, 0.0, 0.0]))
-            lc = _hermite_table(moment, length, np.zeros(4), np.zeros(4))
+            du_y = np.array((0.0, *self.du_y_knots), dtype=np.float64)
+            y_end = _local_derivatives(moment, du_y, n)[0]
+            # dU_y from row 1 on (the origin only lends its parabola to row 1's derivatives)
+            yc = _hermite_table(moment, du_y, np.array([du_y[1] / moment[1], 0.0, 0.0, 0.0]),
+                                np.array([y_end, 0.0, 0.0, 0.0]))
+            yc[:, 0] = 0.0
+            table[T_Y : T_Y + DEGREE + 1] = yc
+            # below row 1, l(1,0)(M) meets l = H - dU_y / tan(phi) at M_1 in value and derivatives 1-4
+            lc = np.zeros((DEGREE + 1, n + 1))
+            lc[:, 0] = _hermite(moment[1], np.array([c0, 0.0, 0.0, 0.0, 0.0]),
+                                _eq36_jet(float(self.height), p[:5, 1], yc[:5, 1]))
         table[T_P : T_P + DEGREE + 1] = p
         table[T_L : T_L + DEGREE + 1] = lc
+        table[T_HEIGHT, 0] = float(self.height)
         dx = np.diff(moment)
         q = sum(p[k, :-1] * dx ** (k + 1) / (k + 1) for k in range(DEGREE + 1))
         table[T_Q, 1:] = np.cumsum(q)

@@ -34,8 +34,8 @@ class Par(IntEnum):
     DECK_HEIGHT = 11
     HAS_CRANE = 12  # 0: the bare pedestal cantilever (verification), 1: the crane
     EQUIVALENT = 13  # 1: the equivalent pedestal of section 4
-    EQ_BODY = 14  # the equivalent pedestal's upper element
-    EQ_KING = 15  # the king frame (its offset follows l(1,0)); -1 without a crane
+    EQ_BODY = 14  # the equivalent pedestal's joint frame (massless; offset l(1,0), the sde's rotations)
+    EQ_TOP = 15  # rfe(1,1), framed at the pedestal top: offset H - l(1,0) from the joint, the king on it
     PEDESTAL_HEIGHT = 16
     PEDESTAL_LINEAR_DENSITY = 17
     PEDESTAL_ROTARY = 18  # rho I of the tube (rotary inertia per length)

@@ -179,8 +179,10 @@ def _assumptions(spec: CraneSpec) -> list[str]:
         f"z_A = 1.5 sin(2 pi t / 8) m. The paper does not say how long the rope is or what the hoist does: the "
         f"load hangs {_g(s4['hanging_rope_length'])} m below the boom head on the braked drum. The pedestal is "
         f"the section-3 one ({_g(p.height)} m; section 4.2 prints 39.1 m, but Table 1 is only consistent with "
-        f"31.9 m), the flange radius {_g(p.flange_radius, 4)} m. `zast` takes l(1,0) and c from Table 1 as "
-        "functions of the current pedestal-top bending angle (piecewise linear in the moment).",
+        f"31.9 m), the flange radius {_g(p.flange_radius, 4)} m. `zast` takes M and l(1,0) from Table 1 as "
+        "smooth (C4) functions of the pedestal-top bending angle through every row, at every RK4 stage, with "
+        "l(1,0)'s dependence on the angle in the kinematics and the potential the integral of M dphi (a "
+        "Lagrangian system; below row 1 the stiffness tends to the tube's EI/H).",
         f"- **Integration.** RK4 with a fixed step of {_g(PAPER_STEP * 1e3)} ms, or 0.8 of the stability limit "
         "of the linearised model where that is smaller (the step column of the tables). The paper does not "
         "give its step or its simulated duration; ours is "
@@ -352,7 +354,7 @@ def _timing(rows, claims: list) -> list[str]:
         _table(header, body),
         f"The paper's point: `zast` and `cyl_1` (both one sde) cost nearly the same ({_f(paper, 2)}x), so the "
         f"equivalent pedestal buys no speed. Ours: `zast` costs {_f(ours, 2)}x `cyl_1`, which "
-        f"{_verdict(abs(ours - 1) < 0.25)} (rule: within 25 %). Its law lookup per step is cheap next to the "
+        f"{_verdict(abs(ours - 1) < 0.25)} (rule: within 25 %). Its law evaluation per stage is cheap next to the "
         "equations of motion, and it solves the same number of coordinates. File: `timing.csv`.",
         "",
     ]

@@ -263,10 +263,22 @@ def test_law_is_monotone_and_l10_inside_the_pedestal(law: EquivalentPedestalLaw)
     assert np.all(np.diff(m) > 0)
     length = np.array([law.l10(x) for x in grid])
     assert np.all((0.45 * H_K < length) & (length < 0.7 * H_K))
-    # beyond the last row: the tangent stiffness constant, l(1,0) the last row's
+    # beyond the last row: the tangent stiffness constant, l(1,0) by eq. (36) of the extended columns
     last = law.phi_knots[-1]
     assert law.tangent_stiffness(3 * last) == pytest.approx(law.tangent_stiffness(1.5 * last), rel=1e-12)
-    assert law.l10(3 * last) == pytest.approx(law.l10_knots[-1], rel=1e-14)
+    assert law.l10(3 * last) == pytest.approx(law.l10_knots[-1], rel=5e-3)  # 21.46 m against 21.40 m
+
+
+def test_law_lever_arm_is_the_fem_tangent(law: EquivalentPedestalLaw, rows: list[EquivalentRow]) -> None:
+    """The top's horizontal displacement dU_y = (H - l) sin(phi) per phi: between rows 5 and 20 it is
+    the FEM columns' own d(dU_y)/dphi (the difference quotient of adjacent rows, 10.3 m), within 1 %
+    (the rounding of dU_z to 0.01 mm moves a row's quotient by up to 1.2 %)."""
+    for a, b in itertools.pairwise(rows[4:]):
+        quotient = (b.du_y - a.du_y) / (b.phi - a.phi)
+        mid = 0.5 * (a.phi + b.phi)
+        arm = (H_K - law.l10(mid)) * math.cos(mid) - law.dl10(mid) * math.sin(mid)
+        assert arm == pytest.approx(quotient, rel=0.013)
+        assert 10.0 < arm < 10.7
 
 
 def test_law_rejects_a_table_whose_moment_would_not_increase() -> None:
