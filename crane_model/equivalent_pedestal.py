@@ -250,7 +250,7 @@ def _poly(table, row, j, t):
     return p, dp, ddp
 
 
-@njit(**KERNEL)
+@njit(**KERNEL, inline="always")  # inlined into the evaluation: 9.1 -> 8.0 us at K1W0J0
 def law_at(table, phi):
     """The law at the bending angle magnitude ``phi >= 0`` [rad]: ``(M, dM/dphi, M/phi, l10, g, h, V)``.
 
@@ -269,7 +269,11 @@ def law_at(table, phi):
         t = (phi - table[T_PHI, j]) / table[T_P + 1, j]
     scale = table[T_MOMENT, j] + abs(t) + 1e-300
     for _ in range(60):  # Newton on phi(M) = phi: phi(M) is increasing (checked when the law is made)
-        p, dp, _ = _poly(table, T_P, j, t)
+        p = 0.0
+        dp = 0.0
+        for k in range(DEGREE, -1, -1):
+            dp = dp * t + p
+            p = p * t + table[T_P + k, j]
         step = (p - phi) / dp
         t -= step
         if abs(step) <= 2e-16 * scale:
