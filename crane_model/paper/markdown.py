@@ -354,8 +354,9 @@ def _timing(rows, claims: list) -> list[str]:
         _table(header, body),
         f"The paper's point: `zast` and `cyl_1` (both one sde) cost nearly the same ({_f(paper, 2)}x), so the "
         f"equivalent pedestal buys no speed. Ours: `zast` costs {_f(ours, 2)}x `cyl_1`, which "
-        f"{_verdict(abs(ours - 1) < 0.25)} (rule: within 25 %). Its law evaluation per stage is cheap next to the "
-        "equations of motion, and it solves the same number of coordinates. File: `timing.csv`.",
+        f"{_verdict(abs(ours - 1) < 0.25)} (rule: within 25 %). It solves the same number of coordinates; what it "
+        "adds per RK4 stage is the law (a Newton inversion of phi(M)) and the terms of l(1,0)'s motion and of its "
+        "elements' varying masses. File: `timing.csv`.",
         "",
     ]
 
