@@ -34,8 +34,8 @@ class Par(IntEnum):
     DECK_HEIGHT = 11
     HAS_CRANE = 12  # 0: the bare pedestal cantilever (verification), 1: the crane
     EQUIVALENT = 13  # 1: the equivalent pedestal of section 4
-    EQ_BODY = 14  # the equivalent pedestal's upper element
-    EQ_KING = 15  # the king frame (its offset follows l(1,0)); -1 without a crane
+    EQ_BODY = 14  # the equivalent pedestal's joint frame (massless; offset l(1,0), the sde's rotations)
+    EQ_TOP = 15  # rfe(1,1), framed at the pedestal top: offset H - l(1,0) from the joint, the king on it
     PEDESTAL_HEIGHT = 16
     PEDESTAL_LINEAR_DENSITY = 17
     PEDESTAL_ROTARY = 18  # rho I of the tube (rotary inertia per length)
@@ -140,6 +140,13 @@ class Scal(IntEnum):
     DECK_STICK_X = 13  # the Coulomb (stick spring) part of the deck's tangential force on the load, in {0} (N)
     DECK_STICK_Y = 14
     DECK_STICK_Z = 15
+    # the equivalent pedestal's l(1,0) and its derivatives at the evaluated state (section 4)
+    EQ_L = 16  # l(1,0) (m)
+    EQ_LX = 17  # d l(1,0) / d q for the two bending coordinates (m/rad)
+    EQ_LY = 18
+    EQ_LDOT = 19  # d l(1,0) / dt (m/s)
+    EQ_LDD = 20  # d2 l(1,0) / dt2 at q'' = 0: the velocity-product part (m/s^2)
+    EQ_POTENTIAL = 21  # V(phi), the integral of M dphi (J)
 
 
 BaseMotion = IntEnum("BaseMotion", {name.upper(): i for i, name in enumerate(BY_NAME["base_motion"].choices)})

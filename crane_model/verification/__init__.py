@@ -36,6 +36,7 @@ CHECKS: tuple[Check, ...] = (
     modes.structural_mode_free_vibration,
     energy.energy_conserved_without_damping,
     energy.energy_never_increases_with_damping,
+    energy.equivalent_pedestal_energy,
     energy.rk4_order,
     formulations.fast_equals_reference,
     formulations.static_base_wrench,

@@ -85,6 +85,60 @@ RK4_STEPS = (2e-3, 1e-3, 5e-4)  # s; the order is judged on the first two, the t
 RK4_REFERENCE_STEP = 1e-3 / 16
 
 
+EQUIVALENT_STEPS = (2e-3, 1e-3)  # s: the second is the signal table's default internal_step
+
+
+def _equivalent_swing(step: float) -> tuple[float, float, np.ndarray, np.ndarray, int]:
+    """The section-4 equivalent pedestal (K0W1J1) swinging undamped after a kick of the pedestal top's
+    bending rates, drives held, 4 s: (largest |E - E(0)|, disturbance energy E(0) - E(rest), time, E - E(0),
+    Table 1 knots the swing passes)."""
+    from ..equivalent_pedestal import equivalent_pedestal
+
+    model = compile_model(load_spec(overrides=UNDAMPED), "K0W1J1", pedestal_model="equivalent")
+    sim = Simulator(model, load_start="hanging", base_motion="none", hoist_drive="kinematic", internal_step=step)
+    rest = sim.outputs()["energy_total"]
+    state = sim.get_state()
+    y = state.y.copy()
+    # 20 mrad/s on the bending rates: the top's tilt swings over 0.9-2.9 mrad, across rows 3-7 of Table 1
+    # (the law's knots), so the check sees the law between and at its knots
+    y[model.nq] += 2e-2
+    y[model.nq + 1] += 1e-2
+    sim.set_state(SimState(state.t, y, state.inputs, state.base_in))
+    hist = sim.run(4.0, output_step=0.01)
+    energy = hist["energy_total"]
+    tilt = hist["pedestal_top_tilt"]
+    knots = sum(tilt.min() < r.phi < tilt.max() for r in equivalent_pedestal())
+    return float(np.abs(energy - energy[0]).max()), float(energy[0] - rest), hist["time"], energy - energy[0], knots
+
+
+def equivalent_pedestal_energy() -> CheckResult:
+    """Issue 14: the equivalent pedestal as a Lagrangian system conserves energy to RK4's error."""
+    runs = {h: _equivalent_swing(h) for h in EQUIVALENT_STEPS}
+    (coarse, disturbance, _, _, knots), (fine, same, t, drift, _) = runs[EQUIVALENT_STEPS[0]], runs[EQUIVALENT_STEPS[1]]
+    ratio = coarse / fine
+    ok = same == disturbance and disturbance > 1e4 and knots >= 4 and ratio > 10.0 and fine < 1e-6 * disturbance
+    return CheckResult(
+        title="Equivalent pedestal: energy conserved like RK4 (section 4)",
+        checked="total energy (with the sde's potential, the integral of M dphi) of the equivalent pedestal K0W1J1 "
+                "swinging undamped across Table 1's rows 3-7 after a kick of the top's bending rates, drives held, "
+                f"4 s, RK4 at {EQUIVALENT_STEPS[0] * 1e3:g} and {EQUIVALENT_STEPS[1] * 1e3:g} ms",
+        reference="energy balance of a Lagrangian system (l(1,0)(phi) in the kinematics, masses following "
+                  "l(1,0), V = integral of M dphi): without damping only the integrator's error remains, "
+                  "falling like h^4",
+        tolerance="halving the step cuts the drift > 10-fold (RK4: 16; a modelling inconsistency would not fall "
+                  "at all, a law smooth to C2 only falls like h^3, 8), and the drift at the default step is "
+                  "< 1e-6 of the disturbance energy",
+        measured=f"drift {coarse / disturbance:.2e} -> {fine / disturbance:.2e} of the disturbance "
+                 f"({disturbance:.4g} J), ratio {ratio:.1f}; {knots} knots crossed",
+        passed=bool(ok),
+        values={"coarse": coarse, "fine": fine, "disturbance": disturbance, "same_disturbance": float(same),
+                "ratio": ratio, "knots": float(knots)},
+        figures=(Figure("drift", "Equivalent pedestal: energy drift without damping (K0W1J1, RK4 at 1 ms)",
+                        "t (s)", "(E - E(0)) / disturbance energy",
+                        (Series("energy_total", t, drift / disturbance, style="-"),)),),
+    )
+
+
 def _final_state(step: float, t_end: float = 1.0) -> np.ndarray:
     model = compile_model(load_spec(), "K1W1J1")
     sim = Simulator(model, load_start="hanging", base_motion="paper_eq33", hoist_drive="kinematic",
