@@ -36,7 +36,13 @@ def main() -> None:
             seen["diag"] = {kv.key: kv.value for kv in status.values}
 
     node.create_subscription(Clock, "/clock", on_clock, QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
-    node.create_subscription(Float64, f"{NS}/load_z", lambda m: seen.__setitem__("z", m.data), 10)
+    track: list = []  # (clock, z) of every load_z message
+
+    def on_z(msg):
+        seen["z"] = msg.data
+        track.append((seen["clock"], msg.data))
+
+    node.create_subscription(Float64, f"{NS}/load_z", on_z, 10)
     node.create_subscription(Float64, f"{NS}/hoist_drum_speed", lambda m: seen.__setitem__("drum_speed", m.data), 10)
     node.create_subscription(PointStamped, f"{NS}/load_position", on_point, 10)
     node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 10)
@@ -87,7 +93,10 @@ def main() -> None:
     until(lambda: seen["clock"] >= c0 + 3.0, publish=lambda: hoist.publish(Float64(data=0.5)))
     c1 = seen["clock"]
     until(lambda: seen["clock"] >= c1 + 1.0, publish=lambda: hoist.publish(Float64(data=0.0)))
-    result["rise"] = seen["z"] - z0
+    # stopped, the load bounces on the elastic rope (+-7 cm); the middle of the bounce over the last
+    # 0.5 s is where it hangs
+    bounce = [z for c, z in track if c is not None and c >= c1 + 0.5]
+    result["rise"] = 0.5 * (min(bounce) + max(bounce)) - z0
     result["clock_advanced"] = seen["clock"] - c0
     result["stamp_lag"] = max(abs(s - c) for s, c in seen["stamps"][-50:] if c is not None)
     # 2. watchdog: hoist for 1 s, then go silent; the drum must be at rest by timeout + period + ramp
