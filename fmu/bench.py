@@ -118,7 +118,8 @@ def run_fmu_bench(t_end: float = 40.0, repeat: int = 5, log=None) -> dict[str, A
         fmu = build_fmu(tmp)
         unzipped = extract(str(fmu), unzipdir=str(Path(tmp) / "unzipped"))
         if log is not None:
-            log(f"FMU {CASE}: FMPy host process (the FMU's kernels load from the numba cache it carries; where that is stale, they compile first, about 45 s)")
+            log(f"FMU {CASE}: FMPy host process (the kernels load from the FMU's numba cache; where that is stale, "
+                "they compile first, about 45 s)")
         run = subprocess.run([sys.executable, "-c", FMU_SCRIPT, str(fmu), unzipped, str(t_end), str(repeat)],
                              capture_output=True, text=True, check=False)
         if run.returncode != 0:
