@@ -192,7 +192,7 @@ def compile_model(
                                     inertia, 3))
             parent = len(bodies) - 1
         apex_body, apex_local = parent, (0.0, 0.0, elements[-1].length)
-    i_psi = -1
+    i_psi = boom_root = -1
     if structure in ("crane", "boom"):
         # --- boom (component 4): luffing pin psi (not in the boom alone: clamped), then three rotations
         # per sde (eqs. 23-24)
@@ -222,6 +222,8 @@ def compile_model(
                     sde_stiffness(bm.bending_stiffness_slewing, bm.length, n_boom),
                 ]
                 coord += 3
+            if i == 0 and structure == "crane":
+                boom_root = len(bodies)
             bodies.append(RigidBody(f"rfe(4,{i})", parent, offset, rotations, mass, (e.length / 2.0, 0.0, 0.0),
                                     inertia, 4))
             parent = len(bodies) - 1
@@ -235,12 +237,13 @@ def compile_model(
         points=((king, drum_local), (apex_body, apex_local), (head_body, head_local), (top_body, top_local),
                 (king, luff_drum_local)),
         has_crane=structure == "crane", eq_law=eq_law, king=king, top_body=top_body, gj_ped=gj_ped,
-        i_psi=i_psi,
+        i_psi=i_psi, boom_root=boom_root,
     )
     return CraneModel(spec, disc, pedestal_model, structure, tuple(bodies), tuple(names), n_struct, kernel)
 
 
-def _kernel_arrays(spec, bodies, n_struct, stiffness, *, points, has_crane, eq_law, king, top_body, gj_ped, i_psi):
+def _kernel_arrays(spec, bodies, n_struct, stiffness, *, points, has_crane, eq_law, king, top_body, gj_ped, i_psi,
+                   boom_root):
     nb = len(bodies)
     parent = np.array([b.parent for b in bodies], dtype=np.int64)
     offset = np.array([b.offset for b in bodies], dtype=np.float64)
@@ -284,6 +287,7 @@ def _kernel_arrays(spec, bodies, n_struct, stiffness, *, points, has_crane, eq_l
     par[Par.SDE_DAMPING_TIME] = spec.sde.damping_time
     par[Par.TOP_BODY] = top_body
     par[Par.I_PSI] = i_psi
+    par[Par.BOOM_ROOT] = boom_root
     area, second_moment, polar = pedestal_section(spec)
     par[Par.PEDESTAL_HEIGHT] = spec.pedestal.height
     par[Par.PEDESTAL_LINEAR_DENSITY] = spec.pedestal.density * area

@@ -64,6 +64,7 @@ class Par(IntEnum):
     LUFF_ELASTIC = 40  # 1: luffing rope stiffness E F / L (like eq. 27), 0: the constant LUFF_STIFFNESS (paper)
     DECK_MU = 41  # Coulomb friction coefficient of the deck contact
     DECK_STICK_STIFFNESS = 42  # N/m, the tangential stick spring of the Coulomb law
+    BOOM_ROOT = 43  # the boom's root element rfe(4,0), turned by the luffing pin psi (eq. 23); -1: no crane
 
 
 class Point(IntEnum):

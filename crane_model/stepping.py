@@ -114,9 +114,8 @@ def hoist_limit(model, data, y):
     clearance of the boom-head sheave (as the limit switch last measured it), else 0."""
     if model.par[Par.I_PSI] < 0.0:
         return 0.0
-    clearance = data.sim[Sim.HOOK_CLEARANCE]
-    if clearance <= model.par[Par.TWO_BLOCK] or (data.sim[Sim.HOIST_TRIPPED] > 0.0
-                                                 and clearance <= model.par[Par.TWO_BLOCK] + HOIST_RESET):
+    # tripped: stays so until the hook is HOIST_RESET below the trip point (the rollout keeps the switch)
+    if data.sim[Sim.HOOK_CLEARANCE] <= model.par[Par.TWO_BLOCK] or data.sim[Sim.HOIST_TRIPPED] > 0.0:
         return 1.0
     if paid_out(model, data, y) >= model.par[Par.ROPE_MAX]:
         return -1.0
@@ -256,17 +255,6 @@ def drive_step(model, data, y, h):
     drv[Drive.MOTOR_HI] = top
     drv[Drive.MOTOR_LO] = 0.0 if sign > 0.0 else -top
     return False
-
-
-@njit(**KERNEL, inline="always")
-def boom_root(model):
-    """The boom's root element rfe(4,0), the one the luffing pin psi turns (eq. 23); -1 without a crane."""
-    i_psi = int(model.par[Par.I_PSI])
-    if i_psi >= 0:
-        for b in range(model.body_parent.shape[0]):
-            if model.body_nrot[b] > 0 and model.body_coord[b, 0] == i_psi:
-                return b
-    return -1
 
 
 @njit(**KERNEL, inline="always")
@@ -450,7 +438,7 @@ def outputs_into(model, data, t, y, h, ydot, out):
     # the boom's angle above the horizontal of {0}: its root element's axis x (the boom's axis, eq. 23)
     # in {0}, so the base's roll and pitch and the deflections below the luffing pin count; an
     # inclinometer at the boom heel reads it (the chord to the head would add the boom's own sag)
-    root = boom_root(model)
+    root = int(par[Par.BOOM_ROOT])
     if root >= 0:
         Rb = data.R
         out[O_BOOM] = math.atan2(Rb[root, 2, 0], math.sqrt(Rb[root, 0, 0] ** 2 + Rb[root, 1, 0] ** 2))
