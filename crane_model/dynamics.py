@@ -799,6 +799,69 @@ def rope_and_contact_forces(model, data, y, nq, ns):
     F[i_drum] += torque
 
 
+@njit(**KERNEL, inline="always")
+def drum_axis(model, data):
+    """The body b carrying the hoist drum and the drum's axis e in {0}, positive in the hauling-in sense of
+    its angle: the rope leaves over the drum's top toward the frame apex (reference-crane.md), so hauling in
+    turns the top backwards, about -y of the king frame {2}."""
+    b = model.point_body[Point.DRUM]
+    return b, -data.R[b, 0, 1], -data.R[b, 1, 1], -data.R[b, 2, 1]
+
+
+@njit(**KERNEL, inline="always")
+def drum_spin(model, data, y, nq, ns):
+    """The hoist drum's spin in the Lagrange equations.  Its kinetic energy is 1/2 J s^2 with the absolute
+    spin s = theta' + w_b . e (w_b the angular velocity of the king frame b that carries it, e its axis),
+    not the relative 1/2 J theta'^2: the drum row and the structure rows couple through d_c = Jw_c . e,
+
+        drum:      J (theta'' + sum d_c q''_c) = Q_d - J (alpha_b . e)                 (alpha_b at q'' = 0)
+        structure: A q'' + J d_c (theta'' + sum d_k q''_k) = F_c - J d_c (alpha_b . e) - J s Jw_c . (w_b x e)
+
+    (the projection Jw_c . dH/dt of the drum's angular momentum H = J s e; e turns with b).  F[drum]
+    becomes the drum row's right-hand side Q_d - J alpha_b . e.  A kinematic drum (theta'' prescribed: the
+    hoist held, or driven at its demand) takes the theta'' terms to the right and adds J d d^T to A; a
+    dynamic one (motor or slipping brake) is eliminated: A keeps the structure's inertia and F_c loses
+    d_c Q_d (``evaluate`` then finds theta'' = F[drum] / J - d . q'').  So the drum's reaction on the king
+    frame, and through the structure on the base, is its inertia torque -dH/dt."""
+    par = model.par
+    J = par[Par.DRUM_INERTIA]
+    i_drum = ns + Coord.DRUM
+    b, ex, ey, ez = drum_axis(model, data)
+    w0, w1, w2 = data.w[b, 0], data.w[b, 1], data.w[b, 2]
+    spin = y[nq + i_drum] + w0 * ex + w1 * ey + w2 * ez
+    alpha_e = data.al[b, 0] * ex + data.al[b, 1] * ey + data.al[b, 2] * ez
+    gx, gy, gz = w1 * ez - w2 * ey, w2 * ex - w0 * ez, w0 * ey - w1 * ex  # w_b x e
+    F = data.F
+    A = data.A
+    drive = data.F[i_drum]  # Q_d: the rope's and the motor's (or brake's) torque
+    F[i_drum] = drive - J * alpha_e
+    dynamic = data.drv[Drive.DRUM_DYNAMIC] > 0.0
+    theta_dd = data.drv[Drive.ACC_DRUM]
+    n = model.body_nchain[b]
+    for i in range(n):
+        ci = model.body_chain[b, i]
+        di = data.Jw[b, 0, ci] * ex + data.Jw[b, 1, ci] * ey + data.Jw[b, 2, ci] * ez
+        gyro = J * spin * (data.Jw[b, 0, ci] * gx + data.Jw[b, 1, ci] * gy + data.Jw[b, 2, ci] * gz)
+        if dynamic:
+            F[ci] -= di * drive + gyro
+        else:
+            F[ci] -= J * di * (theta_dd + alpha_e) + gyro
+            for j in range(n):
+                cj = model.body_chain[b, j]
+                A[ci, cj] += J * di * (data.Jw[b, 0, cj] * ex + data.Jw[b, 1, cj] * ey + data.Jw[b, 2, cj] * ez)
+
+
+@njit(**KERNEL, inline="always")
+def drum_relative_acceleration(model, data, qdd, ns):
+    """theta'' of a dynamic drum from the structure's q'': F[drum] / J - sum d_c q''_c (``drum_spin``)."""
+    b, ex, ey, ez = drum_axis(model, data)
+    acc = data.F[ns + Coord.DRUM] / model.par[Par.DRUM_INERTIA]
+    for i in range(model.body_nchain[b]):
+        c = model.body_chain[b, i]
+        acc -= (data.Jw[b, 0, c] * ex + data.Jw[b, 1, c] * ey + data.Jw[b, 2, c] * ez) * qdd[c]
+    return acc
+
+
 
 
 @njit(**KERNEL, inline="always")
@@ -848,6 +911,7 @@ def mass_and_rhs(model, data, t, y):
     if model.par[Par.HAS_CRANE] > 0.0:
         attachment_points(model, data, ns)
         rope_and_contact_forces(model, data, y, nq, ns)
+        drum_spin(model, data, y, nq, ns)
 
 
 @njit(**KERNEL)
@@ -870,7 +934,9 @@ def evaluate(model, data, t, y, ydot):
     else:
         for k in range(3):
             qdd[i_load + k] = 0.0
-    if drv[Drive.DRUM_DYNAMIC] > 0.0:
+    if drv[Drive.DRUM_DYNAMIC] > 0.0 and model.par[Par.HAS_CRANE] > 0.0:
+        qdd[ns + Coord.DRUM] = drum_relative_acceleration(model, data, qdd, ns)
+    elif drv[Drive.DRUM_DYNAMIC] > 0.0:
         qdd[ns + Coord.DRUM] = data.F[ns + Coord.DRUM] / model.par[Par.DRUM_INERTIA]
     else:
         qdd[ns + Coord.DRUM] = drv[Drive.ACC_DRUM]

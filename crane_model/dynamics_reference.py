@@ -338,4 +338,53 @@ def reference_mass_and_rhs(model: CraneModel, data: D.SimData, t: float,
                                         drv[Drive.MOTOR_LO], drv[Drive.MOTOR_HI])
     else:
         F[model.i_drum] += drv[Drive.BRAKE_TORQUE]
+    _drum_spin(model, data, elements[k.point_body[Point.DRUM]], T0, T0d, T0dd, q, qd, qdd_prescribed, A, F)
     return A, F
+
+
+DRUM_AXIS = (0.0, -1.0, 0.0)  # in the king frame {2}: hauling in turns the drum's top backwards
+
+
+def _drum_spin(model: CraneModel, data: D.SimData, king: _Element, T0, T0d, T0dd, q, qd, qdd_prescribed,
+               A: np.ndarray, F: np.ndarray) -> None:
+    """The hoist drum as one more element of eq. (9): T = 0T T-bar_king Trans(drum) Rot(e, theta), its
+    pseudo-inertia that of the polar moment J about e alone (mass and transverse inertia are the king
+    frame's), over the king frame's coordinates and theta.  Its trace terms give the full rows of the
+    coordinates (structure and drum); the kinematic drum's prescribed theta'' then goes to the right-hand
+    side, and a dynamic drum is eliminated from the structure rows (Schur complement), which is the form
+    the fast kernels assemble (``dynamics.drum_spin``)."""
+    k = model.kernel
+    ns, i_drum = model.n_struct, model.i_drum
+    axis = np.array(DRUM_AXIS)
+    factor = trans4(data.point_local[Point.DRUM]) @ rot4(axis, q[i_drum])
+    om = skew4(axis)
+    coords = [*king.coords, i_drum]
+    d1 = {c: king.d1[c] @ factor for c in king.coords}
+    d1[i_drum] = king.value @ factor @ om
+    d2 = {(a, b): king.d2[a, b] @ factor for a in king.coords for b in king.coords}
+    for c in king.coords:
+        d2[c, i_drum] = d2[i_drum, c] = king.d1[c] @ factor @ om
+    d2[i_drum, i_drum] = king.value @ factor @ om @ om
+    H = pseudo_inertia(0.0, np.zeros(3), k.par[Par.DRUM_INERTIA] * np.outer(axis, axis))
+    value = king.value @ factor
+    Tbar_dot = sum((d1[c] * qd[c] for c in coords), np.zeros((4, 4)))
+    inner = sum((d2[a, b] * qd[a] * qd[b] for a in coords for b in coords), np.zeros((4, 4)))
+    inner = inner + sum((d1[c] * qdd_prescribed[c] for c in king.coords if c >= ns), np.zeros((4, 4)))
+    rest = T0 @ inner + 2.0 * T0d @ Tbar_dot + T0dd @ value
+    rows = [c for c in coords if c < ns or c == i_drum]
+    T_r = {r: T0 @ d1[r] for r in rows}
+    M = {(a, b): np.trace(T_r[a] @ H @ T_r[b].T) for a in rows for b in rows}
+    for r in rows:
+        F[r] -= np.trace(T_r[r] @ H @ rest.T)  # e_k of eq. (9); no mass, no weight
+    structure = [r for r in rows if r != i_drum]
+    for a in structure:
+        for b in structure:
+            A[a, b] += M[a, b]
+    if data.drv[Drive.DRUM_DYNAMIC] > 0:  # eliminated: theta'' = (F_drum - sum M_drum,c q''_c) / M_drum,drum
+        for a in structure:
+            for b in structure:
+                A[a, b] -= M[a, i_drum] * M[i_drum, b] / M[i_drum, i_drum]
+            F[a] -= M[a, i_drum] * F[i_drum] / M[i_drum, i_drum]
+    else:  # prescribed theta''
+        for a in structure:
+            F[a] -= M[a, i_drum] * data.drv[Drive.ACC_DRUM]

@@ -77,8 +77,10 @@ INPUTS: tuple[Signal, ...] = (
 # winch, which no output shows, and the load's acceleration follows from the rope force alone.  The base
 # inputs are taken up when the next step starts (Simulator._load_base_inputs), so they change no output
 # before a step.  tests/crane_model/test_signals.py checks every input against every output.
-_SLEW = ("slew_speed_cmd",)
-# the hoist drum's reaction torque (rope torque less J alpha, the drive's acceleration at once) reaches the base
+# the base wrench carries the elements' inertia at once: the slew drive's acceleration, and the hoist drum's
+# (its inertia torque -J (theta'' + ...) e on the king frame; a kinematic drum's theta'' and a motor's
+# torque follow the hook demand within the step, dynamics.drum_spin)
+_BASE_WRENCH_INPUTS = ("slew_speed_cmd", "hoist_speed_cmd")
 
 OUTPUTS: tuple[Signal, ...] = (
     Signal("hoist_rope_force", "N", "force of the hoist rope system on the hook (all falls), S_L of eq. (34); 0 when slack"),
@@ -103,15 +105,15 @@ OUTPUTS: tuple[Signal, ...] = (
     Signal("boom_head_y", "m", "boom head sheave position y"),
     Signal("boom_head_z", "m", "boom head sheave position z"),
     Signal("pedestal_top_tilt", "rad", "inclination of the pedestal's upper plane"),
-    Signal("base_force_x", "N", "force the crane exerts on its base at the pedestal foot, x", depends_on=_SLEW),
-    Signal("base_force_y", "N", "force the crane exerts on its base at the pedestal foot, y", depends_on=_SLEW),
-    Signal("base_force_z", "N", "force the crane exerts on its base at the pedestal foot, z", depends_on=_SLEW),
+    Signal("base_force_x", "N", "force the crane exerts on its base at the pedestal foot, x", depends_on=_BASE_WRENCH_INPUTS),
+    Signal("base_force_y", "N", "force the crane exerts on its base at the pedestal foot, y", depends_on=_BASE_WRENCH_INPUTS),
+    Signal("base_force_z", "N", "force the crane exerts on its base at the pedestal foot, z", depends_on=_BASE_WRENCH_INPUTS),
     Signal("base_torque_x", "N.m", "moment the crane exerts on its base about the pedestal foot, x",
-           depends_on=_SLEW),
+           depends_on=_BASE_WRENCH_INPUTS),
     Signal("base_torque_y", "N.m", "moment the crane exerts on its base about the pedestal foot, y",
-           depends_on=_SLEW),
+           depends_on=_BASE_WRENCH_INPUTS),
     Signal("base_torque_z", "N.m", "moment the crane exerts on its base about the pedestal foot, z",
-           depends_on=_SLEW),
+           depends_on=_BASE_WRENCH_INPUTS),
     Signal("energy_total", "J", "kinetic + potential (gravity, sdes, ropes, deck) energy of the crane and load"),
     Signal("base_heave", "m", "vertical position of the crane base (the pedestal foot), as a motion reference unit measures it"),
     Signal("base_heave_rate", "m/s", "vertical velocity of the crane base (the pedestal foot)"),
@@ -120,9 +122,11 @@ OUTPUTS: tuple[Signal, ...] = (
     # added after the others (issue 14), so the FMU's value references and the CSV columns before them stay
     Signal("boom_luff_angle", "rad", "luffing coordinate psi: the boom's angle relative to the king frame (eq. 23)"),
     *(Signal(f"base_force_local_{a}", "N", f"base_force_* in the base's own axes {{A}} (moving with it), {a}",
-             depends_on=_SLEW) for a in "xyz"),
+             depends_on=_BASE_WRENCH_INPUTS) for a in "xyz"),
+    # about the base's own z the drum's torque has no part: its axis lies in the king frame's x-y plane,
+    # square to the pedestal, whose torsion (a flexible one's sde) carries the rest
     *(Signal(f"base_torque_local_{a}", "N.m", f"base_torque_* in the base's own axes {{A}} (moving with it), {a}",
-             depends_on=_SLEW) for a in "xyz"),
+             depends_on=_BASE_WRENCH_INPUTS if a != "z" else _BASE_WRENCH_INPUTS[:1]) for a in "xyz"),
 )
 
 PARAMETERS: tuple[Signal, ...] = (

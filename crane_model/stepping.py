@@ -19,6 +19,7 @@ from .dynamics import (
     com_motion,
     deck_contact,
     deck_stick_offset,
+    drum_axis,
     evaluate,
 )
 from .jit import KERNEL
@@ -540,7 +541,20 @@ def outputs_into(model, data, t, y, h, ydot, out):
             # the stick spring's elastic energy f^2 / 2k (capped at mu N while sliding)
             sfx, sfy, sfz = data.scal[Scal.DECK_STICK_X], data.scal[Scal.DECK_STICK_Y], data.scal[Scal.DECK_STICK_Z]
             potential += 0.5 * (sfx * sfx + sfy * sfy + sfz * sfz) / par[Par.DECK_STICK_STIFFNESS]
-        kinetic += 0.5 * par[Par.DRUM_INERTIA] * y[nq + ns + Coord.DRUM] ** 2
+        # the hoist drum's spin s = theta' + w_b . e (dynamics.drum_spin): its kinetic energy 1/2 J s^2 and
+        # its inertia torque -dH/dt = -J (s' e + s w_b x e) on the king frame, which pass to the base
+        jd = par[Par.DRUM_INERTIA]
+        b, e0, e1, e2 = drum_axis(model, data)
+        w0, w1, w2 = data.w[b, 0], data.w[b, 1], data.w[b, 2]
+        spin = y[nq + ns + Coord.DRUM] + w0 * e0 + w1 * e1 + w2 * e2
+        spin_rate = qdd[ns + Coord.DRUM] + data.al[b, 0] * e0 + data.al[b, 1] * e1 + data.al[b, 2] * e2
+        for k in range(model.body_nchain[b]):
+            c = model.body_chain[b, k]
+            spin_rate += (data.Jw[b, 0, c] * e0 + data.Jw[b, 1, c] * e1 + data.Jw[b, 2, c] * e2) * qdd[c]
+        mx -= jd * (spin_rate * e0 + spin * (w1 * e2 - w2 * e1))
+        my -= jd * (spin_rate * e1 + spin * (w2 * e0 - w0 * e2))
+        mz -= jd * (spin_rate * e2 + spin * (w0 * e1 - w1 * e0))
+        kinetic += 0.5 * jd * spin * spin
     out[O_FORCE_X] = fx
     out[O_FORCE_X + 1] = fy
     out[O_FORCE_X + 2] = fz

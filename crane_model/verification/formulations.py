@@ -11,8 +11,8 @@ import numpy as np
 
 from .. import dynamics as D
 from ..compile import compile_model
-from ..dynamics_reference import reference_mass_and_rhs
-from ..layout import BaseMotion, Drive, Sim
+from ..dynamics_reference import DRUM_AXIS, reference_mass_and_rhs, rot4
+from ..layout import BaseMotion, Drive, Par, Point, Sim
 from ..simulate import SimState, Simulator
 from ..spec import load_spec
 from .core import CheckResult, Figure, Series, table
@@ -155,6 +155,7 @@ def _momenta(sim: Simulator, states: list[tuple[float, np.ndarray]], h: float, f
         loads.append(y[il : il + 3].copy())
     mass = sim.data.mass.copy()
     m_load = sim.params["load_mass"]
+    spins = _drum_spin_momenta(sim, states, h)
     P, H = [], []
     for k in range(1, len(states) - 1):
         v = (cs[k + 1] - cs[k - 1]) / (2 * h)
@@ -165,10 +166,31 @@ def _momenta(sim: Simulator, states: list[tuple[float, np.ndarray]], h: float, f
         r = cs[k] - foot
         P.append((mass[:, None] * v).sum(axis=0) + m_load * v_load)
         H.append((np.cross(r, mass[:, None] * v) + np.einsum("bij,bj->bi", Is[k], w)).sum(axis=0)
-                 + np.cross(loads[k] - foot, m_load * v_load))
+                 + np.cross(loads[k] - foot, m_load * v_load) + spins[k - 1])
     gravity_moment = [np.cross(c - foot, mass[:, None] * np.array([0.0, 0.0, -1.0])).sum(axis=0)
                       + np.cross(ld - foot, [0.0, 0.0, -m_load]) for c, ld in zip(cs, loads, strict=True)]
     return np.array(P), np.array(H), np.array(gravity_moment), float(mass.sum() + m_load)
+
+
+def _drum_spin_momenta(sim: Simulator, states: list[tuple[float, np.ndarray]], h: float) -> list[np.ndarray]:
+    """The hoist drum's angular momentum J (Omega . e) e at the inner states (its polar inertia J about its
+    axis e; its mass is the king frame's), Omega from the drum's orientation R_king Rot(e, theta) by central
+    differences like the elements' (the axis as in the trace formulas, ``dynamics_reference.DRUM_AXIS``)."""
+    model = sim.model
+    king = int(model.kernel.point_body[Point.DRUM])
+    axis = np.array(DRUM_AXIS)
+    orientations = []
+    for t, y in states:
+        sim.geometry(y, t)
+        orientations.append(sim.data.R[king] @ rot4(axis, y[model.i_drum])[:3, :3])
+    J = model.kernel.par[Par.DRUM_INERTIA]
+    spins = []
+    for k in range(1, len(states) - 1):
+        W = (orientations[k + 1] - orientations[k - 1]) @ orientations[k].T / (2 * h)  # [Omega]x
+        omega = np.array([W[2, 1] - W[1, 2], W[0, 2] - W[2, 0], W[1, 0] - W[0, 1]]) / 2
+        e = orientations[k] @ axis  # the axis turns with the king frame only
+        spins.append(J * (omega @ e) * e)
+    return spins
 
 
 MOMENTUM_STEPS = (4e-3, 2e-3, 1e-3)  # s between the sampled states; RK4 itself at 0.1 ms
@@ -178,14 +200,16 @@ MOMENTUM_SPAN = 2.0  # s of motion
 # first order: residual 38 N at t = 0 falling to 2 N by 50 ms at h = 1 ms
 MOMENTUM_SETTLE = 0.1
 SLEW_SPEED = 0.05  # rad/s: centripetal and Coriolis terms in every element's momentum
+HOOK_SPEED = 0.3  # m/s hoisting demand: the drum turns at 1 rad/s and accelerates
 
 
 def _momentum_residual(h: float) -> tuple[float, float, float, float, np.ndarray, np.ndarray]:
-    # the drum held: the swing pulls the rope beyond the default brake, and a slipping drum's spin (J alpha
-    # about its axis) is momentum the model does not count (the brake's stick and slip is its own check)
-    spec = load_spec(overrides={"hoist": {"brake_torque_ratio": 100.0}})
+    # hoisting on the torque drive from the nominal drum speed: the motor's characteristic is smooth there
+    # (between its clips), the drum accelerates under motor and rope, and its spin (the slewing king frame
+    # turns its axis) is part of the momentum
+    spec = load_spec()
     model = compile_model(spec, "K1W1J1")
-    sim = Simulator(model, load_start="hanging", base_motion="none", hoist_drive="kinematic", internal_step=1e-4)
+    sim = Simulator(model, load_start="hanging", base_motion="none", hoist_drive="torque", internal_step=1e-4)
     state = sim.get_state()
     y = state.y.copy()
     rng = np.random.default_rng(5)
@@ -195,8 +219,9 @@ def _momentum_residual(h: float) -> tuple[float, float, float, float, np.ndarray
     y[model.i_load + 1] += 0.2
     y[model.nq : model.nq + model.n_struct] += 2e-3 * rng.standard_normal(model.n_struct)
     y[model.nq + model.i_slew] = SLEW_SPEED  # slewing at the demanded speed: the drive holds it, no ramp
+    y[model.nq + model.i_drum] = spec.hoist_rope.reeving * HOOK_SPEED / spec.hoist.drum_radius  # nominal: motor at M_n
     sim.set_state(SimState(0.0, y, state.inputs, state.base_in))
-    sim.set_inputs(slew_speed_cmd=SLEW_SPEED)
+    sim.set_inputs(slew_speed_cmd=SLEW_SPEED, hoist_speed_cmd=HOOK_SPEED)
     g = spec.environment.gravity
     n = int(round(MOMENTUM_SPAN / h))
     states, wrench = [(0.0, sim.y.copy())], []
@@ -235,11 +260,13 @@ def momentum_balance() -> CheckResult:
     return CheckResult(
         title="Momentum balance of the base wrench",
         checked="base force and moment about the pedestal foot (outputs base_force_*, base_torque_*) of K1W1J1 in "
-                "motion (the load swinging in both directions, random sde rates, slewing at 0.05 rad/s; fixed base; "
+                "motion (the load swinging in both directions, random sde rates, slewing at 0.05 rad/s, hoisting at "
+                "0.3 m/s on the torque drive so the drum accelerates under motor and rope; fixed base; "
                 "2 s, RK4 at 0.1 ms; compared from 0.1 s on, after the stiff frame mode the start rings has died out)",
         reference="Newton-Euler for crane + load as one system: wrench on the base = weights - d/dt(momentum), the "
                   "momenta from the elements' positions and orientations alone, differentiated by central "
-                  "differences over h = 4, 2, 1 ms",
+                  "differences over h = 4, 2, 1 ms; the drum's spin J (Omega . e) e from its orientation "
+                  "likewise (without it the moment residual stalls at 2.3e3 N m)",
         tolerance="the residual falls like h^2 (ratio 3 to 5 per halving: the central differences' order) and "
                   "is below 1e-3 of the wrench's dynamic part at h = 1 ms",
         measured=f"residual at 1 ms: force {res_f:.2e} N ({res_f / dyn_f:.1e} of the dynamic part), moment "

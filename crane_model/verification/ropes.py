@@ -192,9 +192,11 @@ def lift_off_at_weight() -> CheckResult:
         title="Lift-off at the load's weight",
         checked="the hook force at which a 10 t load leaves the deck under a slow pull (0.05 m/s)",
         reference=f"statics: the deck lets go when the rope carries the weight m g = {weight:.1f} N",
-        tolerance="the last row on the deck below m g, the first one off at or above m g (1e-3 relative: the "
-                  "2 ms row spacing); the load leaves once and stays off",
+        tolerance="m g between the hook forces of the last row on the deck and the first one off, widened by one "
+                  "row's rise of the force (2 ms) on either side: the deck lets go when its spring-damper force "
+                  "reaches zero, with the load accelerating upward a little above m g (by m a_z); the load leaves "
+                  "once and stays off",
         measured=f"hook force {before:.1f} N on the deck, {at:.1f} N at lift-off (t = {hist['time'][lift]:.3f} s)",
-        passed=once and before < weight <= at * (1 + 1e-3),
+        passed=once and before < at and before - (at - before) < weight <= at + (at - before),
         values={"before": before, "at": at, "weight": weight, "once": float(once)},
     )

@@ -139,3 +139,27 @@ def test_fast_equals_reference_with_deck_contact_friction_and_a_slipping_brake()
         A_ref, F_ref = reference_mass_and_rhs(model, data, t, y)
         np.testing.assert_allclose(data.A[:ns, :ns], A_ref, rtol=1e-9, atol=1e-9 * np.abs(A_ref).max())
         np.testing.assert_allclose(data.F, F_ref, rtol=1e-9, atol=1e-9 * np.abs(F_ref).max())
+
+
+@pytest.mark.parametrize("slew", [0.0, math.pi / 2])
+def test_the_drum_motor_pushes_the_base_with_its_torque_about_the_drum_axis(slew):
+    """Rigid crane (K0W0J0: no coordinate moves the king frame), load on the deck with the rope slack: the
+    motor's torque M spins up the drum alone (J theta'' = M), so the drum's inertia torque -J theta'' e on
+    the king frame, i.e. the stator's reaction -M e, is all that changes in the base wrench when the hoist
+    demand switches the motor on.  The drum axis e is -y of the king frame (hauling in turns the drum's top
+    backwards), so slewed by 0 the base gets +M about y, slewed by 90 deg -M about x."""
+    model = cm.compile_model(cm.load_spec(), "K0W0J0")
+    sim = cm.Simulator(model, load_start="deck", base_motion="none", hoist_drive="torque",
+                       initial_slew_angle=slew)
+    held = sim.outputs()
+    assert held["hoist_drum_speed"] == 0.0
+    sim.set_inputs(hoist_speed_cmd=0.7)
+    driven = sim.outputs()
+    torque = sim.data.scal[Scal.MOTOR_TORQUE]
+    assert sim.data.scal[Scal.HOIST_TENSION] == 0.0 and torque > 1e4  # slack rope; the motor at full torque
+    expected = {"x": -torque * math.sin(slew), "y": torque * math.cos(slew), "z": 0.0}
+    for axis in "xyz":
+        assert driven[f"base_force_{axis}"] == pytest.approx(held[f"base_force_{axis}"], abs=1e-6)
+        # round-off of moments of ~1e7 N m: 1e-9 of them
+        change = driven[f"base_torque_{axis}"] - held[f"base_torque_{axis}"]
+        assert change == pytest.approx(expected[axis], abs=1e-9 * abs(held["base_torque_y"]) + 1e-9 * torque)

@@ -56,7 +56,8 @@ def test_load_stays_on_deck_until_the_hook_force_exceeds_its_weight():
     assert check.passed, check.failure()
     v = check.values
     assert v["once"] == 1.0
-    assert v["before"] < 1e4 * G <= v["at"] * (1 + 1e-3)
+    rise = v["at"] - v["before"]  # the force's rise over one 2 ms row, some 27 N
+    assert 0 < rise < 1e-3 * 1e4 * G and v["before"] - rise < 1e4 * G <= v["at"] + rise
 
 
 def _luffing_statics(overrides, name="K0W0J0"):

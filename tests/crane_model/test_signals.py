@@ -28,9 +28,16 @@ def test_dependencies_name_inputs_and_only_outputs_have_them():
 
 # declared, but carried by a spring in a flexible pedestal: about the base's own z axis (the pedestal's
 # axis, along which the first sde sits above the foot) the moment at the foot is the torsion sde's,
-# whatever the slewing acceleration; on a rigid pedestal (K0) the slew drive's reaction reaches the
-# base at once, so the declaration holds for the product (the FMU declares one set for every model)
+# whatever the slewing acceleration; on a rigid pedestal (K0) the slew drive's reaction reaches the base at
+# once, so the declaration holds for the product (the FMU declares one set for every model)
 SPRING_CARRIED = {("base_torque_local_z", "slew_speed_cmd")}
+# declared, but a pure moment on a rigid pedestal: the drum's inertia torque reaches a rigid pedestal's
+# foot as a moment (the drum's mass is the king frame's), and only through the structure's accelerations,
+# a flexible pedestal's, as forces too
+PURE_MOMENT = {(f"base_force{frame}_{a}", "hoist_speed_cmd") for frame in ("", "_local") for a in "xyz"}
+# not declared, and zero but for round-off: the drum's axis lies in the king frame's x-y plane, square to the
+# base's own z on a rigid pedestal, and a flexible pedestal's torsion sde carries that moment
+SQUARE_TO_IT = {("base_torque_local_z", "hoist_speed_cmd")}
 
 
 @pytest.mark.parametrize("discretization, hoist_drive, load_start", [("K1W1J1", "torque", "hanging"),
@@ -53,7 +60,9 @@ def test_exactly_the_declared_outputs_follow_each_input_at_once(discretization, 
         after = sim.outputs()
         assert sim.t == state.t
         for name in OUTPUT_NAMES:
-            if (name, sig.name) in SPRING_CARRIED and model.discretization.pedestal > 0:
+            if ((name, sig.name) in SPRING_CARRIED and model.discretization.pedestal > 0
+                    or (name, sig.name) in PURE_MOMENT and model.discretization.pedestal == 0
+                    or (name, sig.name) in SQUARE_TO_IT):
                 assert abs(after[name] - before[name]) < 1e-12 * abs(before[name]), (name, sig.name)
             elif (name, sig.name) in declared:
                 assert abs(after[name] - before[name]) > 1e-9 * max(1.0, abs(before[name])), (name, sig.name)

@@ -61,7 +61,7 @@ def test_outputs_declare_their_direct_dependencies(fmu_path):
     md = read_model_description(str(fmu_path))
     declared = {u.variable.name: sorted(v.name for v in u.dependencies) for u in md.outputs}
     assert declared == {s.name: sorted(s.depends_on) for s in OUTPUTS}
-    assert declared["base_force_x"] == ["slew_speed_cmd"] and declared["load_az"] == []
+    assert declared["base_force_x"] == ["hoist_speed_cmd", "slew_speed_cmd"] and declared["load_az"] == []
     assert all(v.causality == "input" for u in md.outputs for v in u.dependencies)
 
 
