@@ -1,6 +1,7 @@
 """The physics checks behind ``crane-sim verify``: every independent reference the tests compare the
 model with (beam theory, spring-mass, pendulum, energy balance, momentum balance, a second
-formulation, Table 1, the RK4 order), as functions that return a :class:`CheckResult`.
+formulation, Table 1, the RK4 order, the brake's and the deck's Coulomb laws), as functions that
+return a :class:`CheckResult`.
 
 The tests assert the same results (``result(name)``), so the report and the tests cannot disagree.
 
@@ -18,11 +19,11 @@ import functools
 from collections.abc import Callable, Iterable
 
 from ..errors import InputError
-from . import beam, energy, formulations, modes, ropes, table1
+from . import beam, drives, energy, formulations, modes, ropes, table1
 from .core import Check, CheckResult, Figure, Series, run_check
 
-# The checks in the report's order: structure, ropes and load, modes, energy and the integrator,
-# the equations and the base wrench, the equivalent pedestal.
+# The checks in the report's order: structure, ropes and load, the drum's brake and the deck's friction,
+# modes, energy and the integrator, the equations and the base wrench, the equivalent pedestal.
 CHECKS: tuple[Check, ...] = (
     beam.beam_frequencies,
     beam.beam_tip_deflection,
@@ -32,6 +33,9 @@ CHECKS: tuple[Check, ...] = (
     ropes.pendulum_period,
     ropes.slack_rope,
     ropes.lift_off_at_weight,
+    drives.brake_stick_and_slip,
+    drives.deck_coulomb_friction,
+    drives.drum_motor_reaction,
     modes.sway_modes_are_the_pendulum,
     modes.structural_mode_free_vibration,
     energy.energy_conserved_without_damping,
