@@ -82,9 +82,17 @@ def requirements() -> list[str]:
     return [found.get(name, FALLBACK_BOUNDS[name]) for name in RUNTIME_DEPENDENCIES]
 
 
-def build_fmu(out_dir: str | Path = ".") -> Path:
-    """Write ``OffshoreCrane.fmu`` into ``out_dir``; returns its path."""
+def build_fmu(out_dir: str | Path = ".", model: str = "crane") -> Path:
+    """Write ``OffshoreCrane.fmu`` (``model`` "crane") or ``Vessel.fmu`` ("vessel", fmu/vessel_build.py)
+    into ``out_dir``; returns its path."""
     from pythonfmu.builder import FmuBuilder  # the build tool, not needed at run time
+
+    if model == "vessel":
+        from .vessel_build import build_vessel_fmu
+
+        return build_vessel_fmu(out_dir)
+    if model != "crane":
+        raise ValueError(f"model {model!r}: expected crane or vessel")
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

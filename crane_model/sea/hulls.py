@@ -42,6 +42,7 @@ OMEGA = np.linspace(0.2, 2.0, 24)
 HEADINGS_DEG = np.arange(0.0, 360.0, 30.0)
 ROLL_DAMPING_RATIO = 0.05
 
+CAPYTAINE_ORDER = ("Surge", "Sway", "Heave", "Roll", "Pitch", "Yaw")
 HULLS = {
     # name: length, beam, draught, zg (above waterline), kxx, kyy, kzz, panel size
     "psv": dict(length=80.0, beam=18.0, draught=6.0, zg=0.5, radii=(6.3, 20.0, 20.8), panel=2.0),
@@ -93,14 +94,67 @@ def compute(name: str, n_jobs: int = 1):
     return dataset
 
 
+def radiation(name: str, n_jobs: int = 1):
+    """Capytaine's radiation coefficients of the hull ``name`` about its centre of gravity: added mass
+    and radiation damping (6 x 6) at omega = infinity (A_inf) and on OMEGA, and the hydrostatic
+    stiffness, as the time-domain vessel (crane_model.sea.vessel_motion) reads them."""
+    cpt = require_extra("capytaine")
+    xr = require_extra("xarray")
+    body, _ = _body(name, HULLS[name])
+    omegas = np.concatenate([OMEGA, [np.inf]])
+    test_matrix = xr.Dataset(coords={"omega": omegas, "radiating_dof": list(body.dofs), "water_depth": [np.inf],
+                                     "rho": [RHO], "g": [G]})
+    dataset = cpt.BEMSolver().fill_dataset(test_matrix, body, n_jobs=n_jobs, progress_bar=False)
+    order = list(CAPYTAINE_ORDER)
+
+    def matrix(da):
+        return np.asarray(da.sel(radiating_dof=order, influenced_dof=order).transpose(
+            "omega", "influenced_dof", "radiating_dof").values, dtype=float)
+
+    added, damping = matrix(dataset["added_mass"]), matrix(dataset["radiation_damping"])
+    stiffness = np.asarray(body.hydrostatic_stiffness.sel(radiating_dof=order, influenced_dof=order)
+                           .transpose("influenced_dof", "radiating_dof").values, dtype=float)
+    return omegas, added, damping, stiffness
+
+
+def write_radiation_toml(name: str, path: Path, n_jobs: int = 1) -> None:
+    """Write ``radiation(name)`` as TOML (matrices row by row: influenced dof, radiating dof)."""
+    omegas, added, damping, stiffness = radiation(name, n_jobs)
+    hull = HULLS[name]
+
+    def rows(m):
+        return "[\n" + "".join("  [" + ", ".join(f"{v:.6e}" for v in row) + "],\n" for row in m) + "]"
+
+    lines = [f"# {name}: radiation coefficients about the centre of gravity (0, 0, {hull['zg']:g}) m, computed with",
+             "# Capytaine by `python -m crane_model.sea.hulls --radiation` (crane_model/sea/hulls.py); SI units,",
+             "# rows the influenced dof, columns the radiating dof, order surge, sway, heave, roll, pitch, yaw",
+             f'name = "{name}"', f"omega = [{', '.join(f'{w:.6g}' for w in omegas[:-1])}]",
+             f"hydrostatic_stiffness = {rows(stiffness)}", f"added_mass_infinite = {rows(added[-1])}"]
+    for i, w in enumerate(omegas[:-1]):
+        lines += ["[[frequency]]", f"omega = {w:.6g}", f"added_mass = {rows(added[i])}",
+                  f"radiation_damping = {rows(damping[i])}"]
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m crane_model.sea.hulls", description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path(__file__).with_name("data"))
     parser.add_argument("--hulls", nargs="*", default=list(HULLS), choices=list(HULLS))
     parser.add_argument("--netcdf", action="store_true", help="also write Capytaine's dataset (NAME.nc)")
     parser.add_argument("--jobs", type=int, default=1)
+    parser.add_argument("--radiation", action="store_true",
+                        help="write the radiation coefficients (NAME_radiation.toml) instead of the RAOs")
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
+    if args.radiation:
+        for name in args.hulls:
+            start = time.perf_counter()
+            try:
+                write_radiation_toml(name, args.out / f"{name}_radiation.toml", args.jobs)
+            except ImportError as error:
+                parser.error(str(error))
+            print(f"{name}: {time.perf_counter() - start:.1f} s -> {args.out / (name + '_radiation.toml')}")
+        return 0
     for name in args.hulls:
         start = time.perf_counter()
         try:

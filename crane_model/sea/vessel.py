@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from crane_model.errors import InputError
+from ..errors import InputError
 
 G = 9.81
 DOFS = ("surge", "sway", "heave", "roll", "pitch", "yaw")

@@ -46,7 +46,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from crane_model.errors import InputError
+from ..errors import InputError
 
 G = 9.81
 SPECTRA = ("jonswap", "pierson_moskowitz")

@@ -1,0 +1,268 @@
+"""The crane's vessel as an FMI 2.0 co-simulation slave (pythonfmu): a thin shell over
+``crane_model.sea.vessel_motion`` (issue 15, part 5). Nothing here computes physics.
+
+Variables: parameters ``vessel`` (a built-in hull), ``hs``, ``tp``, ``heading`` (the waves' direction
+of travel in the crane's frame {0}), ``seed``, ``n_components``, ``internal_step`` and the ballast
+wrench ``ballast_force_local_*`` / ``ballast_torque_local_*`` (the crane's static base wrench the
+vessel is trimmed for); inputs the crane's base wrench in the vessel's axes under the crane FMU's
+output names (``base_force_local_*``, ``base_torque_local_*``); outputs the pedestal foot's motion
+under the crane FMU's input names (``base_x`` ... ``base_yaw_ddot``), so an SSP connects the two
+name to name. The outputs are the state at the end of the step (the wrench is held over a step):
+they depend on no input directly.
+
+Our linux64 library (fmu/native/fmi2_python.c) calls ``fmi2_instantiate`` below; the bridge is the
+crane FMU's (``offshore_crane.Fmi2Bridge``, with Integer variables added), so both FMUs answer FMI
+calls alike. Inside a built FMU the bundled core and the crane slave module are found through the
+marker files ``fmu/vessel_build.py`` writes.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from pythonfmu import DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
+from pythonfmu.enums import Fmi2Status
+
+HERE = Path(__file__).resolve().parent
+CRANE_MODULE_MARKER = "crane_slave_module.txt"  # inside a built FMU: the crane slave module's name
+
+
+def _import_crane_slave():
+    marker = HERE / CRANE_MODULE_MARKER
+    if marker.exists():
+        if str(HERE) not in sys.path:
+            sys.path.insert(0, str(HERE))
+        return importlib.import_module(marker.read_text(encoding="utf-8").strip())
+    return importlib.import_module("fmu.offshore_crane")
+
+
+crane_slave = _import_crane_slave()
+cm = crane_slave.cm
+vm = importlib.import_module(cm.__name__ + ".sea.vessel_motion")
+OK, DISCARD, ERROR = crane_slave.OK, crane_slave.DISCARD, crane_slave.ERROR
+_answers, Refused = crane_slave._answers, crane_slave.Refused
+
+MODEL_NAME = "Vessel"
+COMMUNICATION_STEP = 0.01
+STOP_TIME = 100.0
+BALLAST = tuple(name.replace("base_", "ballast_") for name in vm.WRENCH_INPUTS)
+# name: (unit, description, start, minimum, maximum)
+REALS = {
+    "hs": ("m", "significant wave height (JONSWAP, DNV-RP-C205's gamma); 0 = calm water", 0.0, 0.0, 30.0),
+    "tp": ("s", "spectral peak period", 10.0, 1.0, 40.0),
+    "heading": ("rad", "direction the waves travel toward, counter-clockwise from the x axis of the crane's frame "
+                       "{0} (= the vessel's at rest): pi = head seas", math.pi, -2 * math.pi, 2 * math.pi),
+    "internal_step": ("s", "RK4 step of the vessel", 0.01, 1e-4, 1.0),
+    **{name: ("N" if "force" in name else "N.m",
+              f"the crane's static base wrench the vessel is trimmed (ballasted) for, vessel axes at the foot: "
+              f"{name.rsplit('_', 1)[1]}", 0.0, -1e9, 1e9) for name in BALLAST},
+}
+INTEGERS = {"seed": ("seed of the wave realisation's phases and frequencies", 1, 0, 2**31 - 1),
+            "n_components": ("harmonic components of the wave realisation", 200, 1, 5000)}
+
+
+def _unit_of(output: str) -> str:
+    linear = output.split("_")[1] in ("x", "y", "z")
+    base = "m" if linear else "rad"
+    return base + ("/s2" if output.endswith("_ddot") else "/s" if output.endswith("_dot") else "")
+
+
+class Vessel(Fmi2Slave):
+    """FMI 2.0 co-simulation slave of the crane's vessel (crane_model.sea.vessel_motion)."""
+
+    author = "offshore-crane-sim"
+    description = "6-DOF crane vessel in waves, linear seakeeping, two-way coupled to the crane's base wrench"
+    license = "MIT"
+    version = cm.__version__
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=STOP_TIME, step_size=COMMUNICATION_STEP)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.modelName = MODEL_NAME
+        self.sim = None
+        self.start_time = 0.0
+        self.params: dict[str, Any] = {"vessel": "crane_vessel", **{k: v[2] for k, v in REALS.items()},
+                                       **{k: v[1] for k, v in INTEGERS.items()}}
+        self.inputs: dict[str, float] = {name: 0.0 for name in vm.WRENCH_INPUTS}
+        self.outputs: dict[str, float] = {name: 0.0 for name in vm.OUTPUT_NAMES}
+        self._changed: set[str] = set()  # the crane's protocol (offshore_crane.Fmi2Bridge); inputs need no check
+        self._units: dict[str, str] = {}
+        self._limits: dict[str, tuple[float, float]] = {}
+        store = self.params
+        self._param(String("vessel", causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
+                           description=f"the hull: {', '.join(vm.VESSELS)}", getter=lambda: store["vessel"],
+                           setter=lambda v: store.__setitem__("vessel", v)))
+        for name, (unit, text, _, lo, hi) in REALS.items():
+            self._param(Real(name, causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
+                             description=text, getter=lambda n=name: store[n],
+                             setter=lambda v, n=name: store.__setitem__(n, v)), unit, (lo, hi))
+        for name, (text, _, lo, hi) in INTEGERS.items():
+            self._param(Integer(name, causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
+                                description=text, getter=lambda n=name: store[n],
+                                setter=lambda v, n=name: store.__setitem__(n, v)), "", (lo, hi))
+        for name in vm.WRENCH_INPUTS:
+            self._param(Real(name, causality=Fmi2Causality.input, variability=Fmi2Variability.continuous,
+                             description=f"the crane's base wrench in the vessel's axes (the crane FMU's output "
+                                         f"{name})", getter=lambda n=name: self.inputs[n],
+                             setter=lambda v, n=name: self.inputs.__setitem__(n, v)),
+                        "N" if "force" in name else "N.m")
+        for name in vm.OUTPUT_NAMES:
+            self._param(Real(name, causality=Fmi2Causality.output, variability=Fmi2Variability.continuous,
+                             description=f"pedestal foot: the crane FMU's input {name}",
+                             getter=lambda n=name: self.outputs[n]), _unit_of(name))
+        self._output_vrs = [vr for vr, v in self.vars.items() if v.causality == Fmi2Causality.output]
+
+    def _param(self, var, unit: str = "", limits: tuple[float, float] | None = None) -> None:
+        self.register_variable(var)
+        if unit:
+            self._units[var.name] = unit
+        if limits:
+            self._limits[var.name] = limits
+
+    def to_xml(self, model_options: dict[str, str] | None = None):
+        from xml.etree.ElementTree import Element, SubElement
+
+        root = super().to_xml(model_options or {})
+        units = sorted(set(self._units.values()))
+        unit_defs = Element("UnitDefinitions")
+        for unit in units:
+            base = crane_slave.BASE_UNITS[unit]
+            SubElement(SubElement(unit_defs, "Unit", name=unit), "BaseUnit", {k: str(v) for k, v in base.items()})
+        root.insert(list(root).index(root.find("CoSimulation")) + 1, unit_defs)
+        variables = root.find("ModelVariables")
+        output_indices = []
+        for index, element in enumerate(variables, start=1):
+            name = element.get("name")
+            if element.get("causality") == "output":
+                output_indices.append(index)
+            if element.get("causality") == "parameter":
+                element.set("initial", "exact")
+            typed = element.find("Real")
+            if typed is None:
+                typed = element.find("Integer")
+            if typed is None:
+                continue
+            if name in self._units:
+                typed.set("unit", self._units[name])
+            if name in self._limits:
+                lo, hi = self._limits[name]
+                typed.set("min", repr(lo) if typed.tag == "Real" else str(int(lo)))
+                typed.set("max", repr(hi) if typed.tag == "Real" else str(int(hi)))
+        structure = root.find("ModelStructure")
+        for unknown in structure.find("Outputs"):
+            unknown.set("dependencies", "")  # the state at the step's end: no direct feedthrough
+        initial = SubElement(structure, "InitialUnknowns")
+        for index in output_indices:
+            SubElement(initial, "Unknown", index=str(index))
+        return root
+
+    # --- life cycle (the crane slave's protocol, which Fmi2Bridge calls)
+    def setup_experiment(self, start_time: float, stop_time: float | None, tolerance: float | None) -> None:
+        self.start_time = start_time
+
+    def exit_initialization_mode(self) -> None:
+        self._initialize()
+
+    def _check_params(self) -> None:
+        p = self.params
+        if p["vessel"] not in vm.VESSELS:
+            raise cm.InputError(f"parameter `vessel` is {p['vessel']!r}; expected one of {', '.join(vm.VESSELS)}")
+        for name, (lo, hi) in self._limits.items():
+            if name in p and not (isinstance(p[name], (int, float)) and lo <= p[name] <= hi):
+                raise cm.InputError(f"parameter `{name}` is {p[name]!r}; expected {lo:g} <= {name} <= {hi:g}")
+
+    def _initialize(self) -> None:
+        self._check_params()
+        p = self.params
+        sim = vm.VesselMotion(p["vessel"], hs=p["hs"], tp=p["tp"], heading=p["heading"], seed=int(p["seed"]),
+                              n_components=int(p["n_components"]), start_time=self.start_time,
+                              ballast=[p[name] for name in BALLAST], internal_step=p["internal_step"])
+        self.sim = sim
+        self.outputs.update(sim.outputs())
+
+    def do_step(self, current_time: float, step_size: float) -> bool:
+        return self.step(current_time, step_size) == OK
+
+    def step(self, current_time: float, step_size: float) -> int:
+        sim = self.sim
+        if sim is None:
+            self.log("do_step before initialization", Fmi2Status.error)
+            return ERROR
+        if not (math.isfinite(current_time) and math.isfinite(step_size) and step_size > 0):
+            self.log(f"step refused: got the communication point {current_time!r} and step {step_size!r}",
+                     Fmi2Status.error)
+            return ERROR
+        if abs(current_time - sim.t) > 1e-9 * max(1.0, abs(sim.t)):
+            self.log(f"step from t = {current_time!r} refused: the vessel is at t = {sim.t!r}", Fmi2Status.error)
+            return ERROR
+        wrench = [float(self.inputs[name]) for name in vm.WRENCH_INPUTS]
+        if not all(math.isfinite(w) for w in wrench):
+            self.log(f"step at t = {current_time!r} discarded: the wrench input is not finite ({wrench})",
+                     Fmi2Status.error)
+            return DISCARD
+        saved = sim.get_state()
+        try:
+            sim.step(step_size, wrench)
+        except cm.CraneError as exc:
+            sim.set_state(saved)
+            self.log(f"step at t = {current_time!r} discarded, state unchanged: {exc}", Fmi2Status.error)
+            return DISCARD
+        self.outputs.update(sim.outputs())
+        return OK
+
+    def _get_fmu_state(self) -> dict[str, Any]:
+        return {"sim": None if self.sim is None else self.sim.get_state(), "params": dict(self.params),
+                "inputs": dict(self.inputs), "outputs": dict(self.outputs), "changed": set(),
+                "start_time": self.start_time}
+
+    def _set_fmu_state(self, state: dict[str, Any]) -> None:
+        if state["sim"] is not None:
+            self.sim.set_state(state["sim"])
+        self.params.update(state["params"])
+        self.inputs.update(state["inputs"])
+        self.outputs.update(state["outputs"])
+        self.start_time = state["start_time"]
+
+
+class VesselBridge(crane_slave.Fmi2Bridge):
+    """The crane FMU's bridge to our C library around a Vessel, with its Integer parameters."""
+
+    def __init__(self, instance_name: str, resources: str, visible: bool):
+        self._kwargs = {"instance_name": instance_name, "resources": resources, "visible": bool(visible)}
+        self.slave = Vessel(**self._kwargs)
+        kinds = {**crane_slave.KIND_OF, Integer: "Integer"}
+        self._kind = {vr: kinds[type(v)] for vr, v in self.slave.vars.items()}
+        self._variable = dict(self.slave.vars)
+
+    @_answers
+    def exit_initialization_mode(self):
+        try:
+            self.slave._initialize()
+        except Exception as exc:  # noqa: BLE001 - reported as a bad parameter, the instance stays as it was
+            raise Refused(f"{MODEL_NAME} initialization failed: {exc}") from exc
+        return OK, None
+
+    @_answers
+    def reset(self):
+        self.slave = Vessel(**self._kwargs)
+        return OK, None
+
+    @_answers
+    def get_integer(self, vrs: list[int]):
+        self._check(vrs, "Integer")
+        return OK, self.slave.get_integer(vrs)
+
+    @_answers
+    def set_integer(self, vrs: list[int], values: list[int]):
+        self._check(vrs, "Integer", setting=True)
+        self.slave.set_integer(vrs, values)
+        return OK, None
+
+
+def fmi2_instantiate(instance_name: str, resources: str, visible: int, logging_on: int) -> VesselBridge:
+    """The C library's fmi2Instantiate: a new vessel."""
+    return VesselBridge(instance_name, resources, bool(visible))
