@@ -89,6 +89,7 @@ class Vessel(Fmi2Slave):
                                        **{k: v[1] for k, v in INTEGERS.items()}}
         self.inputs: dict[str, float] = {name: 0.0 for name in vm.WRENCH_INPUTS}
         self.outputs: dict[str, float] = {name: 0.0 for name in vm.OUTPUT_NAMES}
+        self._provisional_key: tuple | None = None
         self._changed: set[str] = set()  # the crane's protocol (offshore_crane.Fmi2Bridge); inputs need no check
         self._units: dict[str, str] = {}
         self._limits: dict[str, tuple[float, float]] = {}
@@ -175,14 +176,34 @@ class Vessel(Fmi2Slave):
             if name in p and not (isinstance(p[name], (int, float)) and lo <= p[name] <= hi):
                 raise cm.InputError(f"parameter `{name}` is {p[name]!r}; expected {lo:g} <= {name} <= {hi:g}")
 
+    def get_real(self, vrs: list[int]) -> list[float]:
+        if self.sim is None:
+            self._provisional_outputs()
+        return super().get_real(vrs)
+
+    def _provisional_outputs(self) -> None:
+        """In Initialization Mode the outputs are the start of the motion the parameters set so far
+        give (FMI 2.0: initial unknowns), so that a master can hand the crane its starting pose before
+        the crane computes its static state; parameters still out of range leave them as they are."""
+        key = tuple(sorted(self.params.items())) + (self.start_time,)
+        if key == self._provisional_key:
+            return
+        self._provisional_key = key
+        try:
+            self.outputs.update(self._motion().outputs())
+        except cm.CraneError:
+            pass
+
     def _initialize(self) -> None:
+        self.sim = self._motion()
+        self.outputs.update(self.sim.outputs())
+
+    def _motion(self):
         self._check_params()
         p = self.params
-        sim = vm.VesselMotion(p["vessel"], hs=p["hs"], tp=p["tp"], heading=p["heading"], seed=int(p["seed"]),
-                              n_components=int(p["n_components"]), start_time=self.start_time,
-                              ballast=[p[name] for name in BALLAST], internal_step=p["internal_step"])
-        self.sim = sim
-        self.outputs.update(sim.outputs())
+        return vm.VesselMotion(p["vessel"], hs=p["hs"], tp=p["tp"], heading=p["heading"], seed=int(p["seed"]),
+                               n_components=int(p["n_components"]), start_time=self.start_time,
+                               ballast=[p[name] for name in BALLAST], internal_step=p["internal_step"])
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         return self.step(current_time, step_size) == OK

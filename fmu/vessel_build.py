@@ -128,6 +128,7 @@ def system_structure_ssd(crane_parameters: dict | None = None, vessel_parameters
              '<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"',
              '    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"',
              '    xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"',
+             '    xmlns:osp="http://opensimulationplatform.com/SSP/OSPAnnotations"',
              '    version="1.0" name="crane_on_vessel"',
              '    generationTool="offshore-crane-sim (crane-sim build-fmu --model vessel --ssp)">',
              '  <ssd:System name="crane_on_vessel"',
@@ -152,11 +153,11 @@ def system_structure_ssd(crane_parameters: dict | None = None, vessel_parameters
     for a, ca, b, cb in _connections():
         lines.append(f'      <ssd:Connection startElement="{a}" startConnector="{ca}" endElement="{b}" '
                      f'endConnector="{cb}"/>')
+    # libcosim's SSP loader (src/cosim/ssp/ssp_parser.cpp) takes its algorithm from this annotation
     lines += ['    </ssd:Connections>', '  </ssd:System>',
-              '  <ssd:DefaultExperiment startTime="0.0" stopTime="' + repr(float(stop)) + '">',
-              '    <ssd:Annotations><ssc:Annotation type="org.open-simulation-platform">',
-              f'      <osp:FixedStepMaster xmlns:osp="http://opensimulationplatform.com/SSP/OSPAnnotations" '
-              f'description="FixedStepAlgorithm" stepSize="{float(step)!r}"/>',
+              f'  <ssd:DefaultExperiment startTime="0.0" stopTime="{float(stop)!r}">',
+              '    <ssd:Annotations><ssc:Annotation type="com.opensimulationplatform">',
+              f'      <osp:Algorithm><osp:FixedStepAlgorithm baseStepSize="{float(step)!r}"/></osp:Algorithm>',
               '    </ssc:Annotation></ssd:Annotations>',
               '  </ssd:DefaultExperiment>',
               '</ssd:SystemStructureDescription>']
@@ -192,7 +193,7 @@ def osp_system_structure(crane_parameters: dict | None = None, vessel_parameters
     """OspSystemStructure.xml for libcosim: the same system as the SSD, the FMUs beside it."""
     values = _values(crane_parameters or CRANE_PARAMETERS, vessel_parameters or VESSEL_PARAMETERS)
     lines = ['<?xml version="1.0" encoding="utf-8"?>',
-             '<!-- the crane on its vessel, coupled two-way (crane-sim build-fmu --model vessel --ssp) -->',
+             '<!-- the crane on its vessel, coupled two-way: written by fmu/vessel_build.py -->',
              '<OspSystemStructure xmlns="http://opensimulationplatform.com/MSMI/OSPSystemStructure" version="0.1">',
              '  <StartTime>0.0</StartTime>', f'  <BaseStepSize>{float(step)!r}</BaseStepSize>',
              '  <Algorithm>fixedStep</Algorithm>', '  <Simulators>']
