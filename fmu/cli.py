@@ -21,6 +21,11 @@ def add_build_fmu(sub) -> argparse.ArgumentParser:
                                         "bundled inside; resources/requirements.txt lists what the host's Python "
                                         "needs.")
     parser.add_argument("--out", default=".", metavar="DIR", help="output directory (default: %(default)s)")
+    parser.add_argument("--model", choices=("crane", "vessel"), default="crane",
+                        help="crane: OffshoreCrane.fmu; vessel: Vessel.fmu, the crane's vessel (default: %(default)s)")
+    parser.add_argument("--ssp", action="store_true",
+                        help="with --model vessel: build both FMUs and write crane_on_vessel.ssp and "
+                             "OspSystemStructure.xml (the crane coupled two-way to its vessel)")
     parser.set_defaults(func=cmd_build_fmu)
     return parser
 
@@ -28,8 +33,15 @@ def add_build_fmu(sub) -> argparse.ArgumentParser:
 def cmd_build_fmu(args: argparse.Namespace) -> int:
     from .build import build_fmu  # pythonfmu: an ImportError names the `fmu` extra
 
+    if args.ssp and args.model != "vessel":
+        return error("build-fmu: --ssp builds the crane-on-vessel system: give --model vessel")
     try:
-        path = build_fmu(args.out)
+        if args.ssp:
+            from .vessel_build import build_system
+
+            path = build_system(args.out)
+        else:
+            path = build_fmu(args.out, model=args.model)
     except (OSError, ValueError, RuntimeError) as err:  # RuntimeError: no C compiler, or it failed
         return error(f"build-fmu: {err}")
     print(f"wrote {path}")

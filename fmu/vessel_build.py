@@ -97,7 +97,8 @@ def ballast(crane_parameters: dict | None = None) -> dict[str, float]:
     ``crane_parameters`` (default CRANE_PARAMETERS), from the core's static state."""
     sim = crane_model.build_simulator(crane_parameters or CRANE_PARAMETERS)
     wrench = vm.crane_wrench(sim.outputs())
-    return {name: float(w) for name, w in zip(vessel.BALLAST, wrench, strict=True)}
+    # to 0.1 N and 0.1 N m: the example's files stay the same where the static solve's last bits differ
+    return {name: round(float(w), 1) + 0.0 for name, w in zip(vessel.BALLAST, wrench, strict=True)}
 
 
 def _connections() -> list[tuple[str, str, str, str]]:
@@ -225,3 +226,20 @@ def build_system(out_dir: str | Path = ".") -> Path:
         z.write(crane_fmu, f"resources/{crane_fmu.name}")
         z.write(vessel_fmu, f"resources/{vessel_fmu.name}")
     return target
+
+
+def write_example(folder: str | Path = EXAMPLE) -> list[Path]:
+    """Write the example's SystemStructure.ssd and OspSystemStructure.xml (examples/ssp)."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name, text in (("SystemStructure.ssd", system_structure_ssd()), ("OspSystemStructure.xml",
+                                                                          osp_system_structure())):
+        (folder / name).write_text(text, encoding="utf-8")
+        written.append(folder / name)
+    return written
+
+
+if __name__ == "__main__":  # python -m fmu.vessel_build: rewrite examples/ssp's two system files
+    for path in write_example():
+        print(f"wrote {path}")
