@@ -117,7 +117,7 @@ def _core(stop: float) -> tuple[dict[str, float], float]:
     vessel = VesselMotion(params["vessel"], hs=params["hs"], tp=params["tp"], heading=params["heading"],
                           seed=params["seed"], ballast=ballast)
     sim = cm.build_simulator(vessel_build.CRANE_PARAMETERS, inputs=vessel.outputs())
-    run = couple(sim, vessel, stop, vessel_build.STEP)
+    couple(sim, vessel, stop, vessel_build.STEP)
     out = vessel.outputs()
     return {n: out[n] for n in NAMES}, float(crane_wrench(sim.outputs())[2])
 

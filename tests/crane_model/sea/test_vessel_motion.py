@@ -266,3 +266,26 @@ def test_in_waves_the_two_way_run_differs_from_the_one_way_run_as_the_crane_mass
               f"mismatch with the lumped crane {mismatch / rms:.2%}")
         assert rms > 1e-3 * motion  # the crane changes the motion measurably
         assert mismatch < 0.10 * rms
+
+
+def test_the_jacobi_coupling_is_stable_and_first_order_in_the_communication_step():
+    """libcosim's master (and ``couple``) is Jacobi with a zero-order hold: an error first order in
+    the step h. Runs at h = 0.05, 0.1 and 0.2 s: the differences between successive ones halve as h
+    does (ratio 2 for a first-order error, 2.55 measured at 0.1/0.2/0.4 s where the waves' 3 s
+    components are sampled 15 times; 1.6 to 2.6 allowed), and the roll stays bounded."""
+    params = {**CRANE, "load_mass": 10000.0}
+    ballast = crane_wrench(cm.build_simulator(params).outputs())
+    sea = {"hs": 2.0, "tp": 9.0, "heading": 2.0944, "seed": 1, "n_components": 80}
+    rolls = {}
+    for step in (0.05, 0.1, 0.2):
+        vessel = VesselMotion(ballast=ballast, **sea)
+        sim = cm.build_simulator(params, inputs=vessel.outputs())
+        run = couple(sim, vessel, 40.0, step)
+        every = round(0.2 / step)  # compare at the common points, every 0.2 s
+        rolls[step] = run.vessel_output("base_roll")[::every]
+    d1 = np.sqrt(np.mean((rolls[0.1] - rolls[0.05]) ** 2))
+    d2 = np.sqrt(np.mean((rolls[0.2] - rolls[0.1]) ** 2))
+    print(f"roll RMS {np.sqrt(np.mean(rolls[0.05] ** 2)):.4g} rad; successive differences {d1:.3g}, {d2:.3g}, "
+          f"ratio {d2 / d1:.2f}")
+    assert 1.6 < d2 / d1 < 2.6
+    assert np.max(np.abs(rolls[0.2])) < 2 * np.max(np.abs(rolls[0.05]))
