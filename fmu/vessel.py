@@ -74,10 +74,8 @@ def _unit_of(output: str) -> str:
 class Vessel(Fmi2Slave):
     """FMI 2.0 co-simulation slave of the crane's vessel (crane_model.sea.vessel_motion)."""
 
-    author = "offshore-crane-sim"
+    author, license, version = crane_slave.OffshoreCrane.author, crane_slave.OffshoreCrane.license, cm.__version__
     description = "6-DOF crane vessel in waves, linear seakeeping, two-way coupled to the crane's base wrench"
-    license = "MIT"
-    version = cm.__version__
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=STOP_TIME, step_size=COMMUNICATION_STEP)
 
     def __init__(self, **kwargs):

@@ -111,12 +111,13 @@ def _values(crane_parameters: dict, vessel_parameters: dict) -> dict[str, dict[s
     return {"crane": dict(crane_parameters), "vessel": {**vessel_parameters, **ballast(crane_parameters)}}
 
 
-def _ssp_value(value: object) -> str:
+def _typed_value(value: object, prefix: str = "") -> str:
+    """A value element of SSP's ssv (``prefix`` "ssv:") or of the OSP format (no prefix)."""
     if isinstance(value, str):
-        return f"<ssv:String value={quoteattr(value)}/>"
+        return f"<{prefix}String value={quoteattr(value)}/>"
     if isinstance(value, int) and not isinstance(value, bool):
-        return f'<ssv:Integer value="{value}"/>'
-    return f'<ssv:Real value="{float(value)!r}"/>'
+        return f'<{prefix}Integer value="{value}"/>'
+    return f'<{prefix}Real value="{float(value)!r}"/>'
 
 
 def system_structure_ssd(crane_parameters: dict | None = None, vessel_parameters: dict | None = None,
@@ -145,7 +146,7 @@ def system_structure_ssd(crane_parameters: dict | None = None, vessel_parameters
         lines.append('        <ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues>')
         lines.append('          <ssv:ParameterSet version="1.0" name="start"><ssv:Parameters>')
         for name, value in values[element].items():
-            lines.append(f'            <ssv:Parameter name="{name}">{_ssp_value(value)}</ssv:Parameter>')
+            lines.append(f'            <ssv:Parameter name="{name}">{_typed_value(value, "ssv:")}</ssv:Parameter>')
         lines.append('          </ssv:Parameters></ssv:ParameterSet>')
         lines.append('        </ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>')
         lines.append('      </ssd:Component>')
@@ -180,14 +181,6 @@ def _kinds() -> dict[str, dict[str, tuple[str, str]]]:
     return {"crane": crane, "vessel": ves}
 
 
-def _osp_value(value: object) -> str:
-    if isinstance(value, str):
-        return f"<String value={quoteattr(value)}/>"
-    if isinstance(value, int) and not isinstance(value, bool):
-        return f'<Integer value="{value}"/>'
-    return f'<Real value="{float(value)!r}"/>'
-
-
 def osp_system_structure(crane_parameters: dict | None = None, vessel_parameters: dict | None = None,
                          step: float = STEP, crane_fmu: str = "OffshoreCrane.fmu",
                          vessel_fmu: str = "Vessel.fmu") -> str:
@@ -202,7 +195,7 @@ def osp_system_structure(crane_parameters: dict | None = None, vessel_parameters
         lines.append(f'    <Simulator name="{element}" source="{source}" stepSize="{float(step)!r}">')
         lines.append('      <InitialValues>')
         for name, value in values[element].items():
-            lines.append(f'        <InitialValue variable="{name}">{_osp_value(value)}</InitialValue>')
+            lines.append(f'        <InitialValue variable="{name}">{_typed_value(value)}</InitialValue>')
         lines += ['      </InitialValues>', '    </Simulator>']
     lines += ['  </Simulators>', '  <Connections>']
     for a, ca, b, cb in _connections():
