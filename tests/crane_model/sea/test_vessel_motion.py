@@ -66,7 +66,7 @@ def test_a_constant_wrench_at_the_foot_sinks_and_heels_the_vessel_by_force_over_
     F y_f / (Delta g GM_T) and -F x_f / (Delta g GM_L) (first order; the damped motion settles). The
     weight stays vertical: in the vessel's axes, as the crane gives its wrench, it is R^T (0, 0, F)."""
     force = -2.0e6
-    vessel = VesselMotion(hs=0.0)
+    vessel = VesselMotion(hs=0.0, internal_step=0.1)  # omega h <= 0.07 for the 8.7 s pitch period
     for _ in range(300):
         local = euler_rotation(*vessel.y[3:6]).T @ np.array([0.0, 0.0, force])
         vessel.step(1.0, [*local, 0, 0, 0])
