@@ -177,7 +177,7 @@ def test_slewing_the_load_90_deg_in_calm_water_heels_the_vessel_by_m_g_r_over_de
     sin(theta): the heeling moment M = -g sum m_i rho_i sin(theta). The vessel heels by
     M / (Delta g GM), where Delta g GM is the hull's Delta g GM_T less the crane's weights times their
     heights above G (they rise with the heel: the load counts at the boom head, where it hangs from),
-    4.8e7 less than 3.35e9 N m/rad (1.4 %). The trim changes likewise by -g sum m_i rho_i
+    6.7e7 less than 3.35e9 N m/rad (2.0 %). The trim changes likewise by -g sum m_i rho_i
     (cos(theta) - 1) / (Delta g GM_L). Within 5 %, as the issue asks; expected closer (the boom's
     elastic sag and the load's swing, averaged over two roll periods, are all it leaves out)."""
     load = 10000.0
@@ -231,7 +231,7 @@ def _rigid_topside(parts) -> tuple[np.ndarray, np.ndarray]:
 
 
 def test_in_waves_the_two_way_run_differs_from_the_one_way_run_as_the_crane_mass_predicts():
-    """The crane (243 t, 0.6 % of Delta; in roll +2.5 % inertia, -1.4 % restoring) changes the
+    """The crane (233 t with the 100 kg load, 0.6 % of Delta; in roll +2.1 % inertia, -1.8 % restoring) changes the
     vessel's motion: the prediction is the vessel with the crane lumped in as a rigid body
     (_rigid_topside: M + M_crane, C + C_gravity, the same waves, the same start), so the two-way run
     less the one-way run should be that prediction less the one-way run. What the lumped crane leaves
