@@ -240,7 +240,8 @@ class VesselMotion:
         pos, vel, _ = self.steady_motion(self.t)
         self.y = np.concatenate([pos, vel])
         self.wrench = self._wrench(ballast, "ballast")
-        self._acc = self._rhs(self.t, self.y, self._load(self.wrench))[6:]
+        self._excitation_time, self._excitation_value = math.nan, np.zeros(6)
+        self._acc = self._rhs(self.y, self._load(self.wrench), self._excitation_at(self.t))[6:]
 
     # --- the model
     @staticmethod
@@ -269,11 +270,18 @@ class VesselMotion:
         return (np.real(e @ self._motion), np.real((iw * e) @ self._motion),
                 np.real((iw**2 * e) @ self._motion))
 
-    def _rhs(self, t: float, y: np.ndarray, wrench_g: np.ndarray) -> np.ndarray:
+    def _excitation_at(self, t: float) -> np.ndarray:
+        """excitation(t), kept for the last time asked: a step starts where the last one ended."""
+        if t != self._excitation_time:
+            self._excitation_time, self._excitation_value = t, self.excitation(t)
+        return self._excitation_value
+
+    def _rhs(self, y: np.ndarray, wrench_g: np.ndarray, wave: np.ndarray) -> np.ndarray:
+        """The state's derivative with the crane's wrench (about G, vessel axes) and the excitation."""
         x, v = y[:6], y[6:]
         rot = euler_rotation(*x[3:])
-        crane = np.concatenate([rot @ wrench_g[:3], rot @ wrench_g[3:]])  # eq. in earth axes
-        force = self.excitation(t) - self.m.damping @ v - self.m.stiffness @ x + crane - self.ballast
+        crane = np.concatenate([rot @ wrench_g[:3], rot @ wrench_g[3:]])  # into earth axes
+        force = wave - self.m.damping @ v - self.m.stiffness @ x + crane - self.ballast
         return np.concatenate([v, self._inv @ force])
 
     def step(self, dt: float, wrench: Any = None) -> None:
@@ -285,17 +293,20 @@ class VesselMotion:
         n = max(1, math.ceil(dt / self.internal_step - 1e-9))
         h = dt / n
         t, y = self.t, self.y
-        for _ in range(n):
-            k1 = self._rhs(t, y, wg)
-            k2 = self._rhs(t + h / 2, y + h / 2 * k1, wg)
-            k3 = self._rhs(t + h / 2, y + h / 2 * k2, wg)
-            k4 = self._rhs(t + h, y + h * k3, wg)
+        f0 = self._excitation_at(t)
+        for i in range(n):
+            t1 = self.t + dt * (i + 1) / n
+            fm, f1 = self.excitation(t + h / 2), self._excitation_at(t1)  # the two middle stages share one
+            k1 = self._rhs(y, wg, f0)
+            k2 = self._rhs(y + h / 2 * k1, wg, fm)
+            k3 = self._rhs(y + h / 2 * k2, wg, fm)
+            k4 = self._rhs(y + h * k3, wg, f1)
             y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-            t += h
+            t, f0 = t1, f1
         if not np.all(np.isfinite(y)):
             raise InputError(f"the vessel's motion diverged at t = {t:.6g} s")
-        self.t, self.y, self.wrench = self.t + dt, y, w
-        self._acc = self._rhs(self.t, y, wg)[6:]
+        self.t, self.y, self.wrench = t, y, w
+        self._acc = self._rhs(y, wg, f1)[6:]
 
     # --- outputs
     def foot_motion(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
