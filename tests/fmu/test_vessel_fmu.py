@@ -51,6 +51,42 @@ def test_the_vessel_fmu_validates_and_moves_as_the_core(vessel_fmu):
         assert result[name] == pytest.approx([r[name] for r in rows], rel=1e-9, abs=1e-13)
 
 
+def test_the_vessel_fmu_state_is_restored_exactly(vessel_fmu, tmp_path):
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    description = read_model_description(str(vessel_fmu))
+    vr = {v.name: v.valueReference for v in description.modelVariables}
+    fmu = FMU2Slave(guid=description.guid, unzipDirectory=extract(str(vessel_fmu), unzipdir=str(tmp_path / "x")),
+                    modelIdentifier=description.coSimulation.modelIdentifier, instanceName="vessel")
+    fmu.instantiate()
+    try:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.setReal([vr["hs"], vr["heading"]], [3.0, 1.0])
+        fmu.setInteger([vr["seed"]], [4])
+        fmu.exitInitializationMode()
+        outputs = [vr[n] for n in OUTPUT_NAMES]
+
+        def run(t0: float, n: int) -> list[list[float]]:
+            rows = []
+            for k in range(n):
+                fmu.setReal([vr["base_force_local_z"]], [-1.0e6 * math.sin(0.3 * (t0 + k * 0.01))])
+                fmu.doStep(currentCommunicationPoint=t0 + k * 0.01, communicationStepSize=0.01)
+                rows.append(fmu.getReal(outputs))
+            return rows
+
+        run(0.0, 50)
+        state = fmu.getFMUstate()
+        first = run(0.5, 50)
+        fmu.setFMUstate(state)
+        assert run(0.5, 50) == first  # bit for bit
+        fmu.freeFMUstate(state)
+        fmu.terminate()
+    finally:
+        fmu.freeInstance()
+
+
 def test_a_bad_vessel_parameter_fails_initialisation_naming_it(vessel_fmu):
     with pytest.raises(Exception, match="ExitInitializationMode"):
         simulate_fmu(str(vessel_fmu), stop_time=0.1, step_size=0.01, start_values={"vessel": "tanker"})
