@@ -43,6 +43,9 @@ def _import_crane_slave():
 crane_slave = _import_crane_slave()
 cm = crane_slave.cm
 vm = importlib.import_module(cm.__name__ + ".sea.vessel_motion")
+# the built-in hulls' data, read now: a host that loads the FMU again imports this module's cached copy,
+# whose files it deleted with the first extraction (as the crane slave's built-in spec)
+vm.preload()
 OK, DISCARD, ERROR = crane_slave.OK, crane_slave.DISCARD, crane_slave.ERROR
 _answers, Refused = crane_slave._answers, crane_slave.Refused
 

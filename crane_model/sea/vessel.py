@@ -29,6 +29,7 @@ imported inside the functions that need them, through ``require_extra``, which n
 from __future__ import annotations
 
 import csv
+import functools
 import importlib
 import math
 import tomllib
@@ -130,7 +131,7 @@ def load_raos(source: Any, *, reference_point: Any = None, name: str | None = No
     if isinstance(source, str) and source == "fixed":
         return fixed()
     if isinstance(source, str) and source in BUILT_IN:
-        return read_raos_csv(DATA / f"{source}.csv")
+        return built_in_raos(source)
     if hasattr(source, "data_vars"):  # an xarray Dataset
         return raos_from_capytaine(source, name=name or "", reference_point=reference_point)
     path = Path(source)
@@ -202,6 +203,13 @@ def _from_rows(rows: list[dict[str, Any]], where: str, name: str, reference_poin
                     np.zeros(3) if reference_point is None else reference_point, name)
     except InputError as error:
         raise InputError(f"{where}: {error}") from None
+
+
+@functools.cache
+def built_in_raos(name: str) -> Raos:
+    """A built-in vessel's RAO table, read once per process: a host that loads an FMU again imports the
+    bundled package's cached copy, whose files it may have deleted with the first extraction."""
+    return read_raos_csv(DATA / f"{name}.csv")
 
 
 def read_raos_csv(path: str | Path) -> Raos:

@@ -49,6 +49,7 @@ co-simulation master gives it); the outputs are the state and the acceleration a
 
 from __future__ import annotations
 
+import functools
 import math
 import tomllib
 from dataclasses import dataclass, field
@@ -122,6 +123,23 @@ def read_radiation(path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return a_inf, omega, damping
 
 
+@functools.cache
+def built_in_radiation(name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The radiation coefficients in data/``name``, read once per process (``vessel.built_in_raos``);
+    read-only, as they are shared."""
+    arrays = read_radiation(DATA / name)
+    for a in arrays:
+        a.flags.writeable = False
+    return arrays
+
+
+def preload() -> None:
+    """Read every built-in vessel's data now (an FMU slave does at import, while its files exist)."""
+    for spec in VESSELS.values():
+        built_in_radiation(spec.radiation)
+        load_raos(spec.raos)
+
+
 @dataclass
 class VesselMatrices:
     """M, A_inf, B, C (6 x 6, SI, about G) of a vessel spec (module docstring)."""
@@ -145,7 +163,7 @@ def matrices(spec: VesselSpec) -> VesselMatrices:
     """The model's matrices of ``spec`` (module docstring)."""
     delta = spec.displacement
     mass = np.diag([delta, delta, delta, *(delta * k**2 for k in spec.radii)])
-    a_inf, omega, radiation = read_radiation(DATA / spec.radiation)
+    a_inf, omega, radiation = built_in_radiation(spec.radiation)
     stiffness = np.zeros((6, 6))
     stiffness[2, 2] = RHO * G * spec.length * spec.beam
     stiffness[3, 3] = delta * G * spec.gm_t
