@@ -1,0 +1,343 @@
+"""Build the native ``OffshoreCrane.fmu``: the core's kernels as object code, a C FMI 2.0 layer, no Python.
+
+What goes in:
+
+- ``modelDescription.xml``: the pythonfmu slave's own (``offshore_crane.OffshoreCrane.to_xml``, from
+  the signal table ``crane_model/signals.py``), so names, value references, causalities, units and
+  start values are those of the pythonfmu FMU by construction; only the generation tool, the guid
+  and the capabilities differ (no execution tool needed, FMU state serialisable).
+- ``binaries/linux64/OffshoreCrane.so``: ``native/fmi2_native.c`` linked with the object code of
+  ``crane_model.native_entry``'s cfunc.  That object is compiled in a process of its own
+  (``_OBJECT_SCRIPT``): numba compiles the cfunc and every kernel it calls (the core's own
+  ``stepping.rollout``, ``stepping.outputs``, the set-up kernels of ``crane_model/init_kernels.py``)
+  for the target CPU; we take the cfunc library's final LLVM module (every callee linked in),
+  replace numba's C wrapper, whose error path calls into the Python C API, by a plain one (the
+  kernels never raise: a failed call returns -1000), and let llvmlite emit position-independent
+  object code.  ``cc`` links it with ``-Wl,--no-undefined``: the library needs libc and libm only.
+- ``resources/models/<KxWyJz>-<pedestal model>.img``: the compiled models (``compile_model``, Python,
+  at build time) of the built-in spec (or ``--spec``) for the discretizations asked for, both
+  pedestal models, as flat images (``native_entry.case_image``).
+- ``sources/``: the C layer and the generated variable table, for reference.
+
+Target CPU (``cpu``): numba compiles for the host by default.  The default here is
+``x86-64-v3`` (AVX2 and FMA: Intel Haswell 2013 and AMD Excavator 2015 on), which runs on any
+x86-64 machine of the last decade and lets LLVM fuse multiply-adds as the host's JIT does; ``host``
+is this machine's CPU (may not load elsewhere), ``x86-64`` the 2003 baseline (SSE2 only).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+import uuid
+import zipfile
+from pathlib import Path
+from xml.dom import minidom
+from xml.etree.ElementTree import tostring
+
+NATIVE_DIR = Path(__file__).resolve().parent / "native"
+C_SOURCE = NATIVE_DIR / "fmi2_native.c"
+DEFAULT_DISCRETIZATIONS = ("K0W0J0", "K1W1J1", "K3W3J3", "K5W5J5")  # the paper's section-3 cases
+PEDESTAL_MODELS = ("rfem", "equivalent")
+CPUS = ("x86-64-v3", "host", "x86-64")
+DEFAULT_CPU = "x86-64-v3"
+CPU_FEATURES = {"x86-64-v3": "", "x86-64": ""}  # the CPU name implies its features
+KERNEL_FAILED = -1000  # crane_kernel's answer when the kernel reported an error (never, as written)
+
+# run in a fresh process: numba compiles for the CPU given in NUMBA_CPU_NAME
+_OBJECT_SCRIPT = r"""
+import json, re, sys
+import llvmlite.binding as ll
+from numba.core.registry import cpu_target
+import crane_model
+from crane_model import native_entry
+from crane_model.build import model_for
+
+out, digest_file, KERNEL_FAILED = sys.argv[1], sys.argv[2], int(sys.argv[3])
+model = model_for(crane_model.load_spec(), "K1W1J1")
+entry = native_entry.make_entry(model)
+ir = entry.inspect_llvm()
+wrapper = entry.native_name
+# numba's C wrapper: calls the native function and, on an error status, the Python C API
+start = ir.index(f'define i32 @{wrapper}(') if f'define i32 @{wrapper}(' in ir else ir.index(f'define i32 @"{wrapper}"(')
+end = ir.index("\n}\n", start) + 3
+body = ir[start:end]
+native = re.search(r'call i32 @("?[^"(]+"?)\(ptr nonnull %\.\d+, ptr nonnull %excinfo', body).group(1)
+ir = ir[:start] + ir[end:]
+args = "i32 %op, ptr %mp, ptr %ms, ptr %dp, ptr %ds, ptr %args, ptr %work, ptr %info, ptr %mat"
+ir += f'''
+define i32 @crane_kernel({args}) {{
+entry:
+  %ret = alloca i32, align 4
+  store i32 0, ptr %ret, align 4
+  %exc = alloca ptr, align 8
+  store ptr null, ptr %exc, align 8
+  %st = call i32 @{native}(ptr %ret, ptr %exc, i32 %op, ptr %mp, ptr %ms, ptr %dp, ptr %ds, ptr %args, ptr %work, ptr %info, ptr %mat)
+  %ok = icmp eq i32 %st, 0
+  %v = load i32, ptr %ret, align 4
+  %r = select i1 %ok, i32 %v, i32 {KERNEL_FAILED}
+  ret i32 %r
+}}
+'''
+module = ll.parse_assembly(ir)
+module.verify()
+triple, cpu, features = cpu_target.target_context.codegen().magic_tuple()
+machine = ll.Target.from_triple(module.triple).create_target_machine(cpu=cpu, features=features, opt=3, reloc="pic",
+                                                                     codemodel="default")
+with open(out, "wb") as f:
+    f.write(machine.emit_object(module))
+with open(digest_file, "w") as f:
+    json.dump({"digest": native_entry.layout_digest(model), "cpu": cpu, "features": features}, f)
+"""
+
+
+def _c_string(text: str) -> str:
+    return json.dumps(text)  # a JSON string is a valid C string literal for these texts (no \u beyond ASCII)
+
+
+def _c_number(value: float) -> str:
+    if math.isinf(value):
+        return "INFINITY" if value > 0 else "-INFINITY"
+    return repr(float(value))
+
+
+def variable_header(description_xml: str, digest: str, cases: list[str], spec_name: str) -> str:
+    """``crane_variables.h``: the FMU's variables (value reference, kind, causality, range, start)
+    from the model description and the signal table, and the constants the C layer shares with
+    the kernels (indices of ``layout``, ``init_kernels``, ``native_entry``, ``stepping``)."""
+    import crane_model.discretization as disc
+    from crane_model import init_kernels as IK
+    from crane_model import native_entry as NE
+    from crane_model import simulate, stepping
+    from crane_model.dynamics import SimData
+    from crane_model.layout import N_SIM, Sim
+    from crane_model.model import KernelData
+    from crane_model.signals import BY_NAME, INPUT_NAMES, LIMIT_MESSAGES, OUTPUT_NAMES, PARAMETER_NAMES, OUTPUTS
+
+    from . import offshore_crane
+
+    root = minidom.parseString(description_xml)
+    rows = []
+    vrs = []
+    kinds = {"Real": "K_REAL", "Boolean": "K_BOOLEAN", "String": "K_STRING", "Integer": "K_INTEGER"}
+    choice_lists = []
+    for sv in root.getElementsByTagName("ScalarVariable"):
+        name = sv.getAttribute("name")
+        vr = int(sv.getAttribute("valueReference"))
+        causality = sv.getAttribute("causality")
+        typed = next(n for n in sv.childNodes if n.nodeType == n.ELEMENT_NODE)
+        sig = BY_NAME[name]
+        index = {"parameter": PARAMETER_NAMES, "input": INPUT_NAMES, "output": OUTPUT_NAMES}[causality].index(name)
+        start = sig.default if sig.kind == "real" else (1.0 if sig.default is True else 0.0)
+        start_string = sig.default if sig.kind == "string" else ""
+        choices = "NULL"
+        if sig.choices:
+            choices = f"CHOICES_{len(choice_lists)}"
+            choice_lists.append(f"static const char *const {choices}[] = {{{', '.join(map(_c_string, sig.choices))}}};")
+        vrs.append(vr)
+        rows.append(f"    {{{_c_string(name)}, {kinds[typed.tagName]}, C_{causality.upper()}, {index}, "
+                    f"{_c_number(float(start) if sig.kind != 'string' else 0.0)}, {_c_string(str(start_string))}, "
+                    f"{_c_number(sig.minimum)}, {_c_number(sig.maximum)}, {_c_string(sig.unit)}, {len(sig.choices)}, "
+                    f"{choices}, {_c_string(sig.expected())}}},")
+    order = sorted(range(len(vrs)), key=vrs.__getitem__)
+    if [vrs[i] for i in order] != list(range(len(vrs))):
+        raise ValueError("the model description's value references are not 0 .. n-1")
+    rows = [rows[i] for i in order]
+    feed = [1 if name in offshore_crane.FEEDTHROUGH else 0 for name in INPUT_NAMES]
+    by_name = {sv.getAttribute("name"): int(sv.getAttribute("valueReference"))
+               for sv in root.getElementsByTagName("ScalarVariable")}
+    input_vr = [by_name[name] for name in INPUT_NAMES]
+    limits = [f"    {{{OUTPUT_NAMES.index(name)}, {_c_number(value)}, {_c_string(text)}}},"
+              for (name, value), text in LIMIT_MESSAGES.items()]
+    status_text = ["", *[stepping.STATUS_TEXT[k] for k in range(1, max(stepping.STATUS_TEXT) + 1)]]
+    n_model, n_data = len(KernelData._fields), len(SimData._fields)
+    lines = [
+        "/* generated by fmu/native_build.py from crane_model/signals.py and the model description: do not edit */",
+        "#pragma once",
+        f"#define MODEL_NAME {_c_string(offshore_crane.MODEL_NAME)}",
+        f"#define LAYOUT_DIGEST {_c_string(digest)}",
+        f"#define IMAGE_VERSION {NE.IMAGE_VERSION}",
+        f"#define CARRIED_SPEC {_c_string(spec_name)}",
+        f"#define CARRIED_CASES {_c_string(', '.join(cases))}",
+        f"#define N_VARIABLES {len(rows)}",
+        f"#define N_PARAMS {len(PARAMETER_NAMES)}",
+        f"#define N_INPUTS {len(INPUT_NAMES)}",
+        f"#define N_OUTPUTS {len(OUTPUT_NAMES)}",
+        f"#define N_MODEL_ARRAYS {n_model}",
+        f"#define N_DATA_ARRAYS {n_data}",
+        f"#define N_SETUP {IK.N_SETUP}",
+        f"#define N_INFO {IK.N_INFO}",
+        f"#define N_SIM {N_SIM}",
+        f"#define SIM_TIME {int(Sim.TIME)}",
+        f"#define D_SIM {SimData._fields.index('sim')}",
+        f"#define D_Y {SimData._fields.index('y')}",
+        f"#define D_INPUTS {SimData._fields.index('inputs')}",
+        f"#define OP_SETUP {NE.OP_SETUP}",
+        f"#define OP_ADVANCE {NE.OP_ADVANCE}",
+        f"#define OP_OUTPUTS {NE.OP_OUTPUTS}",
+        f"#define MAX_SDES {disc.MAX_SDES}",
+        f"#define MAX_TIME {_c_number(simulate.MAX_TIME)}",
+        f"#define MAX_SUBSTEPS {offshore_crane.MAX_SUBSTEPS}",
+        f"#define NEWTON_ITERATIONS {IK.MAX_ITERATIONS}",
+        f"#define STEP_OUTPUT_NOT_FINITE {stepping.OUTPUT_NOT_FINITE}",
+        f"#define N_STEP_STATUS {len(status_text)}",
+        *(f"#define P_{name.upper()} {i}" for i, name in enumerate(PARAMETER_NAMES)),
+        *(f"#define S_{m.name} {int(m)}" for m in IK.Setup),
+        *(f"#define I_{m.name} {int(m)}" for m in IK.Info),
+        *(f"#define INIT_{m.name} {int(m)}" for m in IK.InitStatus),
+        "enum { K_REAL, K_BOOLEAN, K_STRING, K_INTEGER };",
+        "enum { C_PARAMETER, C_INPUT, C_OUTPUT };",
+        "typedef struct {",
+        "    const char *name;",
+        "    int kind, causality, index;",
+        "    double start;",
+        "    const char *start_string;",
+        "    double min, max;",
+        "    const char *unit;",
+        "    int n_choices;",
+        "    const char *const *choices;",
+        "    const char *allowed;",
+        "} Variable;",
+        *choice_lists,
+        "static const Variable VARIABLES[N_VARIABLES] = {",
+        *rows,
+        "};",
+        f"static const int INPUT_VR[N_INPUTS] = {{{', '.join(map(str, input_vr))}}};",
+        f"static const unsigned char FEEDTHROUGH[N_INPUTS] = {{{', '.join(map(str, feed))}}};",
+        "typedef struct { int output; double value; const char *text; } LimitMessage;",
+        f"#define N_LIMIT_MESSAGES {len(limits)}",
+        "static const LimitMessage LIMIT_MESSAGES[N_LIMIT_MESSAGES] = {",
+        *limits,
+        "};",
+        f"static const char *const STEP_STATUS_TEXT[N_STEP_STATUS] = {{{', '.join(map(_c_string, status_text))}}};",
+    ]
+    assert len(OUTPUTS) == len(OUTPUT_NAMES)
+    return "\n".join(lines) + "\n"
+
+
+def model_description(guid: str) -> str:
+    """The pythonfmu slave's model description (the same variables, value references and units),
+    with this FMU's guid, generation tool and capabilities."""
+    from . import offshore_crane
+
+    slave = offshore_crane.OffshoreCrane(instance_name="build", resources="", visible=False)
+    root = slave.to_xml({"needsExecutionTool": "false", "canGetAndSetFMUstate": "true",
+                         "canSerializeFMUstate": "true"})
+    root.set("guid", guid)
+    root.set("generationTool", "offshore-crane-sim native (numba kernels compiled ahead of time)")
+    root.attrib.pop("generationDateAndTime", None)  # a build of the same sources gives the same file
+    return minidom.parseString(tostring(root, encoding="unicode")).toprettyxml(indent="  ", encoding="UTF-8").decode()
+
+
+def compile_kernels(work: Path, cpu: str = DEFAULT_CPU, log=print) -> tuple[Path, dict]:
+    """The kernels' object code for ``cpu`` (module docstring), compiled in a process of its own."""
+    if cpu not in CPUS:
+        raise ValueError(f"`cpu`: not a target, got {cpu!r}; expected one of: {', '.join(CPUS)}")
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_DISABLE_JIT", "NUMBA_CPU_NAME", "NUMBA_CPU_FEATURES")}
+    if cpu != "host":
+        env["NUMBA_CPU_NAME"] = cpu
+        env["NUMBA_CPU_FEATURES"] = CPU_FEATURES[cpu]
+    obj = work / "crane_kernels.o"
+    meta = work / "kernels.json"
+    started = time.perf_counter()
+    run = subprocess.run([sys.executable, "-c", _OBJECT_SCRIPT, str(obj), str(meta), str(KERNEL_FAILED)], env=env, capture_output=True,
+                         text=True, timeout=1800)
+    if run.returncode != 0:
+        raise RuntimeError(f"compiling the kernels to object code failed:\n{run.stderr[-4000:]}")
+    log(f"kernels compiled for {cpu} in {time.perf_counter() - started:.1f} s")
+    return obj, json.loads(meta.read_text())
+
+
+def link_library(work: Path, obj: Path, guid: str) -> Path:
+    """``OffshoreCrane.so``: the C layer and the kernels' object, only the fmi2 functions exported."""
+    exports = work / "exports.map"
+    exports.write_text("{ global: fmi2*; local: *; };\n")
+    out = work / "OffshoreCrane.so"
+    compiler = os.environ.get("CC", "cc")
+    command = [compiler, "-shared", "-fPIC", "-O2", "-std=c11", "-D_POSIX_C_SOURCE=200809L", "-Wall", "-Wextra",
+               "-Werror", "-Wno-format-truncation", f"-I{work}", f'-DFMU_GUID="{guid}"', "-o", str(out),
+               str(C_SOURCE), str(obj), f"-Wl,--version-script={exports}", "-Wl,--no-undefined", "-lm"]
+    try:
+        run = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    except FileNotFoundError as exc:
+        raise RuntimeError(f"building the native FMU needs a C compiler: {compiler!r} not found (set CC)") from exc
+    if run.returncode != 0:
+        raise RuntimeError(f"linking the native FMU failed:\n{' '.join(command)}\n{run.stderr}")
+    return out
+
+
+def _parse_cases(discretizations: tuple[str, ...]) -> list[str]:
+    from crane_model.discretization import parse_discretization
+
+    names = []
+    for text in discretizations:
+        d = parse_discretization(text)
+        for pedestal in PEDESTAL_MODELS:
+            k = 1 if pedestal == "equivalent" else d.pedestal
+            name = f"K{k}W{d.frame}J{d.boom}-{pedestal}"
+            if name not in names:
+                names.append(name)
+    return names
+
+
+def build_native_fmu(out_dir: str | Path = ".", *, discretizations: tuple[str, ...] = DEFAULT_DISCRETIZATIONS,
+                     spec_file: str | None = None, cpu: str = DEFAULT_CPU, log=print) -> Path:
+    """Write the native ``OffshoreCrane.fmu`` into ``out_dir``; returns its path."""
+    import crane_model
+    from crane_model import native_entry
+    from crane_model.build import model_for, spec_for
+
+    from .build import FMU_NAME
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    spec = spec_for(spec_file or "")
+    spec_name = Path(spec_file).name if spec_file else "the built-in reference crane"
+    cases = _parse_cases(tuple(discretizations))
+    started = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="offshore_crane_native_") as tmp:
+        work = Path(tmp)
+        obj, meta = compile_kernels(work, cpu, log)
+        images = {}
+        for name in cases:
+            disc_name, pedestal = name.split("-")
+            model = model_for(spec, disc_name, pedestal)
+            if native_entry.layout_digest(model) != meta["digest"]:
+                raise RuntimeError("the compiled kernels and the model images disagree on the arrays' layout")
+            images[f"resources/models/{name}.img"] = native_entry.case_image(model)
+        digest = hashlib.sha256()
+        for blob in (obj.read_bytes(), C_SOURCE.read_bytes(), *images.values()):
+            digest.update(hashlib.sha256(blob).digest())
+        guid = str(uuid.UUID(digest.hexdigest()[:32]))
+        description = model_description(guid)
+        header = variable_header(description, meta["digest"], cases, spec_name)
+        (work / "crane_variables.h").write_text(header)
+        library = link_library(work, obj, guid)
+        target = out_dir / FMU_NAME
+        if target.exists():
+            target.unlink()
+        files = {
+            "modelDescription.xml": description.encode(),
+            "binaries/linux64/OffshoreCrane.so": library.read_bytes(),
+            f"sources/{C_SOURCE.name}": C_SOURCE.read_bytes(),
+            "sources/crane_variables.h": header.encode(),
+            "resources/native.json": json.dumps({
+                "crane_model": crane_model.__version__, "cpu": meta["cpu"], "cases": cases, "spec": spec_name,
+                "layout_digest": meta["digest"]}, indent=1).encode(),
+            **images,
+        }
+        with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as z:
+            for name, data in files.items():
+                z.writestr(name, data)
+    log(f"native FMU built in {time.perf_counter() - started:.1f} s: {', '.join(cases)}")
+    return target
+
+
+__all__ = ["CPUS", "DEFAULT_CPU", "DEFAULT_DISCRETIZATIONS", "build_native_fmu", "compile_kernels", "link_library",
+           "model_description", "variable_header"]
