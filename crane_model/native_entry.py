@@ -8,7 +8,8 @@ time to object code (numba's own compiled IR of ``stepping.rollout``, ``stepping
 ``crane_kernel(op, model_ptrs, model_shapes, data_ptrs, data_shapes, args, work, info, mat) -> int32``
 rebuilds the model's :class:`~crane_model.model.KernelData` (read-only arrays, as
 ``compile_model`` makes them, so numba picks the very specialisations the core compiled) and the
-simulation's :class:`~crane_model.dynamics.SimData` from the pointers (views of the memory, as ``numba.carray`` makes), then
+simulation's :class:`~crane_model.dynamics.SimData` from the pointers (views of the memory, as
+``numba.carray`` makes them), then
 
 - ``OP_SETUP``: ``init_kernels.setup_simulation(model, data, args[:N_SETUP], mat, work, info)``
   (``args[N_SETUP]`` the length of ``work``, ``mat`` 2 nq x 2 nq);

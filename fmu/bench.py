@@ -141,3 +141,108 @@ def format_row(row: dict[str, Any]) -> str:
     return (f"FMU co-simulation (FMPy), section-3 lift, {row['case']}, {row['t_end']:g} s, 10 ms communication / "
             f"1 ms RK4 step: core {row['core_wall']:.3f} s, FMU {row['fmu_wall']:.3f} s, FMU speed "
             f"{row['ratio']:.2f} x core (target {row['target']:g}) {row['status']}\n")
+
+
+# --- the native FMU (fmu/native_build.py): start-up in fresh processes, step cost, build time
+
+NATIVE_MASTER = Path(__file__).resolve().parents[1] / "tests" / "fmu" / "native_master.c"
+NATIVE_CASES = ("K1W1J1", "K3W3J3")
+STARTUP_TARGET_MS = 50.0
+STEP_TARGET = 1.10  # native step cost / core step cost
+
+
+def _core_step_us(case: str, t_end: float) -> float:
+    """``Simulator.advance`` per 10 ms communication step of the section-3 lift (statics excluded)."""
+    sim = cm.build_simulator({**_params(), "discretization": case}, inputs={"hoist_speed_cmd": 0.7})
+    n = round(t_end / COMM_STEP)
+    start = time.perf_counter()
+    for _ in range(n):
+        sim.advance(sim.t + COMM_STEP)
+    return 1e6 * (time.perf_counter() - start) / n
+
+
+def run_native_bench(t_end: float = 40.0, repeat: int = 5, starts: int = 10, cpu: str | None = None,
+                     log=None) -> list[dict[str, Any]]:
+    """Rows: the native build's time, instantiate + initialise + first step in ``starts`` fresh C
+    processes (median), and the step cost of each case against the core's (best of ``repeat``)."""
+    import re
+    import subprocess
+    import zipfile
+
+    from .native_build import DEFAULT_CPU, build_native_fmu
+
+    cpu = cpu or DEFAULT_CPU
+    rows: list[dict[str, Any]] = []
+    with tempfile.TemporaryDirectory(prefix="crane_native_bench_") as tmp:
+        tmp = Path(tmp)
+        started = time.perf_counter()
+        fmu = build_native_fmu(tmp, discretizations=NATIVE_CASES, cpu=cpu, log=lambda msg: None)
+        rows.append({"what": "build", "cpu": cpu, "seconds": time.perf_counter() - started})
+        root = tmp / "unzipped"
+        with zipfile.ZipFile(fmu) as z:
+            z.extractall(root)
+        guid = re.search(r'guid="([^"]+)"', (root / "modelDescription.xml").read_text()).group(1)
+        vr = dict(re.findall(r'name="([^"]+)" valueReference="(\d+)"', (root / "modelDescription.xml").read_text()))
+        master = tmp / "native_master"
+        subprocess.run(["cc", "-O2", "-o", str(master), str(NATIVE_MASTER), "-ldl"], check=True)
+        base = [str(master), str(root / "binaries/linux64/OffshoreCrane.so"), (root / "resources").as_uri(), guid]
+        settings = ["--set", f"{vr['hoist_speed_cmd']}=0.7",
+                    "--set", f"{vr['initial_boom_angle']}={_params()['initial_boom_angle']!r}"]
+
+        def native(case: str, end: float) -> dict[str, float]:
+            run = subprocess.run([*base, repr(end), repr(COMM_STEP), *settings, "--str",
+                                  f"{vr['discretization']}={case}", "--time"], capture_output=True, text=True,
+                                 check=True)
+            return {k: float(v) for k, v in re.findall(r"(startup_ms|step_us) (\S+)", run.stdout)}
+
+        for case in NATIVE_CASES:
+            startup = statistics.median(native(case, COMM_STEP)["startup_ms"] for _ in range(starts))
+            rows.append({"what": "startup", "case": case, "ms": startup, "starts": starts,
+                         "status": "PASS" if startup < STARTUP_TARGET_MS else "FAIL"})
+            _core_step_us(case, 1.0)  # warm-up (numba cache)
+            core = min(_core_step_us(case, t_end) for _ in range(repeat))
+            step = min(native(case, t_end)["step_us"] for _ in range(repeat))
+            rows.append({"what": "step", "case": case, "core_us": core, "native_us": step, "ratio": step / core,
+                         "status": "PASS" if step / core <= STEP_TARGET else "FAIL"})
+            if log is not None:
+                log(f"native {case}: start-up {startup:.2f} ms, step {step:.1f} us against the core's {core:.1f} us")
+    return rows
+
+
+def format_native_rows(rows: list[dict[str, Any]], t_end: float, repeat: int) -> str:
+    out = []
+    for row in rows:
+        if row["what"] == "build":
+            out.append(f"Native FMU build (--native, {row['cpu']}, cases {', '.join(NATIVE_CASES)}, numba cache "
+                       f"warm): {row['seconds']:.1f} s\n")
+        elif row["what"] == "startup":
+            out.append(f"Native FMU start-up, {row['case']}: dlopen + instantiate + initialise (statics, stability "
+                       f"limit) + first 10 ms step in a fresh C process, median of {row['starts']}: "
+                       f"{row['ms']:.2f} ms (target {STARTUP_TARGET_MS:g}) {row['status']}\n")
+        else:
+            out.append(f"Native FMU step, section-3 lift, {row['case']}, {t_end:g} s, 10 ms communication / 1 ms RK4: "
+                       f"fmi2DoStep {row['native_us']:.1f} us against Simulator.advance {row['core_us']:.1f} us "
+                       f"(best of {repeat}): {row['ratio']:.2f} x core (target <= {STEP_TARGET:g}) {row['status']}\n")
+    return "".join(out)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m fmu.bench --native [--t-end S] [--repeat N] [--cpu CPU]``: the native FMU's rows."""
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="python -m fmu.bench")
+    parser.add_argument("--native", action="store_true", help="the native FMU's rows (start-up, step, build)")
+    parser.add_argument("--t-end", type=float, default=40.0)
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--cpu", default=None)
+    args = parser.parse_args(argv)
+    if args.native:
+        rows = run_native_bench(args.t_end, args.repeat, cpu=args.cpu, log=lambda msg: print(msg, flush=True))
+        print(format_native_rows(rows, args.t_end, args.repeat), end="")
+    else:
+        print(format_row(run_fmu_bench(args.t_end, args.repeat, log=print)), end="")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

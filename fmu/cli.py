@@ -12,6 +12,7 @@ import argparse
 import sys
 
 from crane_model.cli import PROG, error
+from crane_model.errors import CraneError
 
 
 def add_build_fmu(sub) -> argparse.ArgumentParser:
@@ -21,6 +22,16 @@ def add_build_fmu(sub) -> argparse.ArgumentParser:
                                         "bundled inside; resources/requirements.txt lists what the host's Python "
                                         "needs.")
     parser.add_argument("--out", default=".", metavar="DIR", help="output directory (default: %(default)s)")
+    parser.add_argument("--native", action="store_true",
+                        help="a native FMU: the core's kernels compiled to object code with a C FMI layer; its "
+                             "binary needs neither Python nor numba (linux64)")
+    parser.add_argument("--discretizations", default=None, metavar="LIST",
+                        help="--native: the KxWyJz models the FMU carries, comma-separated, each with both pedestal "
+                             "models (default: K0W0J0,K1W1J1,K3W3J3,K5W5J5)")
+    parser.add_argument("--spec", default=None, metavar="FILE",
+                        help="--native: the crane spec TOML compiled in (default: the built-in reference crane)")
+    parser.add_argument("--cpu", default=None, metavar="CPU",
+                        help="--native: the target CPU, x86-64-v3 (default; AVX2 and FMA), host or x86-64")
     parser.set_defaults(func=cmd_build_fmu)
     return parser
 
@@ -28,9 +39,24 @@ def add_build_fmu(sub) -> argparse.ArgumentParser:
 def cmd_build_fmu(args: argparse.Namespace) -> int:
     from .build import build_fmu  # pythonfmu: an ImportError names the `fmu` extra
 
+    native_only = {"--discretizations": args.discretizations, "--spec": args.spec, "--cpu": args.cpu}
+    if not args.native and any(v is not None for v in native_only.values()):
+        given = next(k for k, v in native_only.items() if v is not None)
+        return error(f"build-fmu: `{given}` is an option of --native builds")
     try:
-        path = build_fmu(args.out)
+        if args.native:
+            from . import native_build
+
+            path = native_build.build_native_fmu(
+                args.out, spec_file=args.spec, cpu=args.cpu or native_build.DEFAULT_CPU,
+                discretizations=tuple(d.strip() for d in args.discretizations.split(",") if d.strip())
+                if args.discretizations else native_build.DEFAULT_DISCRETIZATIONS,
+                log=lambda msg: print(f"{PROG}: build-fmu: {msg}", file=sys.stderr))
+        else:
+            path = build_fmu(args.out)
     except (OSError, ValueError, RuntimeError) as err:  # RuntimeError: no C compiler, or it failed
+        return error(f"build-fmu: {err}")
+    except CraneError as err:  # a bad --spec or --discretizations
         return error(f"build-fmu: {err}")
     print(f"wrote {path}")
     return 0

@@ -65,7 +65,8 @@ entry = native_entry.make_entry(model)
 ir = entry.inspect_llvm()
 wrapper = entry.native_name
 # numba's C wrapper: calls the native function and, on an error status, the Python C API
-start = ir.index(f'define i32 @{wrapper}(') if f'define i32 @{wrapper}(' in ir else ir.index(f'define i32 @"{wrapper}"(')
+head = f'define i32 @{wrapper}(' if f'define i32 @{wrapper}(' in ir else f'define i32 @"{wrapper}"('
+start = ir.index(head)
 end = ir.index("\n}\n", start) + 3
 body = ir[start:end]
 native = re.search(r'call i32 @("?[^"(]+"?)\(ptr nonnull %\.\d+, ptr nonnull %excinfo', body).group(1)
@@ -78,7 +79,7 @@ entry:
   store i32 0, ptr %ret, align 4
   %exc = alloca ptr, align 8
   store ptr null, ptr %exc, align 8
-  %st = call i32 @{native}(ptr %ret, ptr %exc, i32 %op, ptr %mp, ptr %ms, ptr %dp, ptr %ds, ptr %args, ptr %work, ptr %info, ptr %mat)
+  %st = call i32 @{native}(ptr %ret, ptr %exc, {args})
   %ok = icmp eq i32 %st, 0
   %v = load i32, ptr %ret, align 4
   %r = select i1 %ok, i32 %v, i32 {KERNEL_FAILED}
@@ -118,7 +119,7 @@ def variable_header(description_xml: str, digest: str, cases: list[str], spec_na
     from crane_model.dynamics import SimData
     from crane_model.layout import N_SIM, Sim
     from crane_model.model import KernelData
-    from crane_model.signals import BY_NAME, INPUT_NAMES, LIMIT_MESSAGES, OUTPUT_NAMES, PARAMETER_NAMES, OUTPUTS
+    from crane_model.signals import BY_NAME, INPUT_NAMES, LIMIT_MESSAGES, OUTPUT_NAMES, OUTPUTS, PARAMETER_NAMES
 
     from . import offshore_crane
 
@@ -239,15 +240,16 @@ def compile_kernels(work: Path, cpu: str = DEFAULT_CPU, log=print) -> tuple[Path
     """The kernels' object code for ``cpu`` (module docstring), compiled in a process of its own."""
     if cpu not in CPUS:
         raise ValueError(f"`cpu`: not a target, got {cpu!r}; expected one of: {', '.join(CPUS)}")
-    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_DISABLE_JIT", "NUMBA_CPU_NAME", "NUMBA_CPU_FEATURES")}
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("NUMBA_DISABLE_JIT", "NUMBA_CPU_NAME", "NUMBA_CPU_FEATURES")}
     if cpu != "host":
         env["NUMBA_CPU_NAME"] = cpu
         env["NUMBA_CPU_FEATURES"] = CPU_FEATURES[cpu]
     obj = work / "crane_kernels.o"
     meta = work / "kernels.json"
     started = time.perf_counter()
-    run = subprocess.run([sys.executable, "-c", _OBJECT_SCRIPT, str(obj), str(meta), str(KERNEL_FAILED)], env=env, capture_output=True,
-                         text=True, timeout=1800)
+    run = subprocess.run([sys.executable, "-c", _OBJECT_SCRIPT, str(obj), str(meta), str(KERNEL_FAILED)], env=env,
+                         capture_output=True, text=True, timeout=1800)
     if run.returncode != 0:
         raise RuntimeError(f"compiling the kernels to object code failed:\n{run.stderr[-4000:]}")
     log(f"kernels compiled for {cpu} in {time.perf_counter() - started:.1f} s")

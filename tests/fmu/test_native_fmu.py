@@ -1,0 +1,247 @@
+"""The native FMU (``crane-sim build-fmu --native``): a C host, FMPy and libcosim against the core.
+
+The FMU is built once per session for this machine's CPU (``cpu="host"``: its kernels come from
+the numba cache the core's tests fill, so the build costs seconds, not a fresh compile); the
+default x86-64-v3 build differs only in the target handed to LLVM.  The C master
+(``native_master.c``) is compiled with the system ``cc``.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import crane_model as cm
+from crane_model.signals import OUTPUTS
+
+pytest.importorskip("pythonfmu")  # the model description is the pythonfmu slave's (build time only)
+if shutil.which("cc") is None:
+    pytest.skip("no C compiler", allow_module_level=True)
+
+from fmu.native_build import build_native_fmu  # noqa: E402
+
+MASTER = Path(__file__).with_name("native_master.c")
+DT = 0.01
+LIFT = cm.SCENARIOS["paper_section3"]
+LIFT_END = LIFT.t_end  # the whole 40 s section-3 lift: the native run costs 0.3 s, the core's 1 s
+REAL_OUTPUTS = [s.name for s in OUTPUTS if s.kind == "real"]
+# the native FMU and the core run the same compiled kernels from set-ups that agree to rounding
+# (Gaussian elimination against LAPACK's in Newton's last step): measured 1e-12 relative over the lift
+TOLERANCE = 1e-9
+
+
+@pytest.fixture(scope="session")
+def native(tmp_path_factory) -> dict:
+    out = tmp_path_factory.mktemp("native_fmu")
+    fmu = build_native_fmu(out, discretizations=("K1W1J1",), cpu="host", log=lambda msg: None)
+    root = out / "unzipped"
+    with zipfile.ZipFile(fmu) as z:
+        z.extractall(root)
+    description = (root / "modelDescription.xml").read_text()
+    master = out / "native_master"
+    subprocess.run(["cc", "-O2", "-Wall", "-Werror", "-o", str(master), str(MASTER), "-ldl"], check=True,
+                   capture_output=True, timeout=120)
+    return {
+        "fmu": fmu, "root": root, "master": master, "so": root / "binaries" / "linux64" / "OffshoreCrane.so",
+        "guid": re.search(r'guid="([^"]+)"', description).group(1),
+        "vr": {n: int(v) for n, v in re.findall(r'name="([^"]+)" valueReference="(\d+)"', description)},
+        "description": description,
+    }
+
+
+def _lift_settings(native: dict, **extra: float) -> list[str]:
+    vr = native["vr"]
+    settings = {"hoist_speed_cmd": 0.7, "initial_boom_angle": LIFT.params["initial_boom_angle"], **extra}
+    args = []
+    for name, value in settings.items():
+        args += ["--set", f"{vr[name]}={value!r}"]
+    return args
+
+
+def master(native: dict, t_end: float, *args: str, check: bool = True) -> subprocess.CompletedProcess:
+    outputs = ",".join(str(native["vr"][n]) for n in REAL_OUTPUTS)
+    run = subprocess.run([str(native["master"]), str(native["so"]), (native["root"] / "resources").as_uri(),
+                          native["guid"], repr(t_end), repr(DT), "--out", outputs, *args],
+                         capture_output=True, text=True, timeout=300)
+    if check:
+        assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    return run
+
+
+def rows(run: subprocess.CompletedProcess, tag: str = "A") -> np.ndarray:
+    return np.array([[float(x) for x in line.split()[1:]] for line in run.stdout.splitlines()
+                     if line.startswith(tag + " ")])
+
+
+def core_lift(t_end: float, **params: float) -> np.ndarray:
+    """The core's Simulator advanced as the FMU steps, with the lift's parameters and commands."""
+    hoist = params.pop("hoist_speed_cmd", 0.7)
+    sim = cm.build_simulator({"initial_boom_angle": LIFT.params["initial_boom_angle"], **params},
+                             inputs={"hoist_speed_cmd": hoist})
+    out = [[sim.t, *(sim.outputs()[n] for n in REAL_OUTPUTS)]]
+    for _ in range(round(t_end / DT)):
+        values = sim.advance(sim.t + DT, rollback=True)
+        out.append([sim.t, *(values[n] for n in REAL_OUTPUTS)])
+    return np.array(out)
+
+
+@pytest.fixture(scope="session")
+def lift(native) -> np.ndarray:
+    return rows(master(native, LIFT_END, *_lift_settings(native)))
+
+
+def test_the_lift_parameters_are_the_fmu_defaults():
+    """The C master sets only the hoist command and the boom angle: the rest of section 3 is the default."""
+    defaults = {p.name: p.default for p in cm.signals.PARAMETERS}
+    for name, value in LIFT.params.items():
+        if name != "initial_boom_angle":
+            assert defaults[name] == value, name
+    assert LIFT.schedule == ((0.0, {"hoist_speed_cmd": 0.7}),)
+
+
+def test_binary_needs_no_python_and_no_numba(native):
+    ldd = subprocess.run(["ldd", str(native["so"])], capture_output=True, text=True, check=True).stdout
+    assert "python" not in ldd.lower()
+    libraries = {line.split()[0] for line in ldd.splitlines() if line.strip()}
+    assert all(re.match(r"(linux-vdso|libc\.|libm\.|/lib64/ld-linux)", lib) for lib in libraries), libraries
+    undefined = subprocess.run(["nm", "-D", "--undefined-only", str(native["so"])], capture_output=True, text=True,
+                               check=True).stdout.split()
+    assert not [s for s in undefined if s.startswith(("Py", "_Py", "numba", "NRT"))], undefined
+    exported = subprocess.run(["nm", "-D", "--defined-only", str(native["so"])], capture_output=True, text=True,
+                              check=True).stdout.split()[2::3]
+    assert exported and all(name.startswith("fmi2") for name in exported), exported
+
+
+def test_model_description_is_the_pythonfmu_one(native):
+    """Same variables, value references, causalities, units and starts as the pythonfmu FMU's
+    description (both come from offshore_crane.OffshoreCrane.to_xml); state serialisable."""
+    from fmu import offshore_crane
+
+    slave = offshore_crane.OffshoreCrane(instance_name="x", resources="", visible=False)
+    reference = slave.to_xml({"canGetAndSetFMUstate": "true"})
+    from xml.etree.ElementTree import fromstring
+
+    ours = fromstring(native["description"].encode())
+    assert [v.attrib for v in ours.find("ModelVariables")] == [v.attrib for v in reference.find("ModelVariables")]
+    assert [[c.attrib for c in v] for v in ours.find("ModelVariables")] == \
+        [[c.attrib for c in v] for v in reference.find("ModelVariables")]
+    cosim = ours.find("CoSimulation").attrib
+    assert cosim["canSerializeFMUstate"] == "true" and cosim["needsExecutionTool"] == "false"
+    assert cosim["modelIdentifier"] == "OffshoreCrane"
+
+
+def test_c_master_runs_the_section3_lift_as_the_core(native, lift):
+    core = core_lift(LIFT_END)
+    assert lift.shape == core.shape
+    # relative to each output's largest value over the lift: a torque about the vertical, near 0, is a
+    # sum of terms of 1e5 N m and carries their rounding
+    scale = np.maximum(1.0, np.max(np.abs(core), axis=0))
+    worst = np.max(np.abs(lift - core) / scale, axis=0)
+    assert np.all(worst <= TOLERANCE), dict(zip(["t", *REAL_OUTPUTS], worst, strict=True))
+    eta = lift[:, 1 + REAL_OUTPUTS.index("dynamic_coefficient")]
+    assert eta.max() > 1.1  # the lift happened: the load left the deck with a dynamic overshoot
+
+
+def test_two_instances_in_one_process_are_independent(native, lift):
+    vr = native["vr"]
+    run = master(native, 5.0, *_lift_settings(native), "--twin", f"{vr['hoist_speed_cmd']}=0.3")
+    a, b = rows(run, "A"), rows(run, "B")
+    assert np.array_equal(a, lift[: len(a)])  # bit for bit the single instance's rows
+    alone = rows(master(native, 5.0, *_lift_settings(native, hoist_speed_cmd=0.3)))
+    assert np.array_equal(b, alone[1:])
+
+
+def test_get_and_set_state_are_exact(native):
+    run = master(native, 8.0, *_lift_settings(native), "--getset", "3.0")
+    first, second = run.stdout.split("pass 2\n")
+    one = rows(subprocess.CompletedProcess([], 0, first))
+    two = rows(subprocess.CompletedProcess([], 0, second))
+    assert len(two) == round(5.0 / DT)
+    assert np.array_equal(one[-len(two):], two)
+
+
+def test_a_serialised_state_continues_bit_for_bit_in_another_process(native, lift, tmp_path):
+    state = tmp_path / "state.bin"
+    master(native, 12.0, *_lift_settings(native), "--save", "6.0", str(state))
+    resumed = rows(master(native, 12.0, *_lift_settings(native), "--load", str(state)))
+    start = round(6.0 / DT)
+    assert resumed[0, 0] == pytest.approx(6.0)
+    assert np.array_equal(resumed[:, 1:], lift[start : start + len(resumed), 1:])
+
+
+@pytest.mark.parametrize(("settings", "message"), [
+    ({"--set": ("load_mass", -5.0)}, "`load_mass`: out of range, got -5"),
+    ({"--str": ("discretization", "K2W2J2")}, "carries no compiled model K2W2J2-rfem"),
+    ({"--str": ("discretization", "K1X1J1")}, "`discretization`: not of the form KxWyJz"),
+    ({"--str": ("spec_file", "other.toml")}, "crane-sim build-fmu --native --spec FILE"),
+    ({"--str": ("base_motion", "wild")}, "`base_motion`: not allowed"),
+    ({"--set": ("internal_step", 0.05)}, "`internal_step`: too large for RK4 stability"),
+])
+def test_a_bad_parameter_fails_initialisation_with_a_message(native, settings, message):
+    (option, (name, value)), = settings.items()
+    run = master(native, 1.0, option, f"{native['vr'][name]}={value}", check=False)
+    assert run.returncode == 3 and "init_status 3" in run.stdout, run.stdout + run.stderr  # fmi2Error, no crash
+    assert message in run.stderr, run.stderr
+
+
+def test_starts_in_milliseconds(native):
+    run = master(native, 0.1, *_lift_settings(native), "--time")
+    startup = float(re.search(r"startup_ms (\S+)", run.stdout).group(1))
+    assert startup < 500.0  # target 50 ms (fmu/bench.py --native: 1-2 ms); generous for a loaded machine
+
+
+def test_fmpy_validates_and_simulates_it(native):
+    fmpy = pytest.importorskip("fmpy")
+    from fmpy.validation import validate_fmu
+
+    assert validate_fmu(str(native["fmu"])) == []
+    result = fmpy.simulate_fmu(str(native["fmu"]), stop_time=2.0, output_interval=DT, step_size=DT,
+                               start_values={"hoist_speed_cmd": 0.7,
+                                             "initial_boom_angle": LIFT.params["initial_boom_angle"]},
+                               output=["load_z", "hoist_rope_force"])
+    assert len(result) == round(2.0 / DT) + 1
+    core = core_lift(2.0)
+    for name in ("load_z", "hoist_rope_force"):
+        assert np.allclose(result[name], core[:, 1 + REAL_OUTPUTS.index(name)], rtol=TOLERANCE, atol=TOLERANCE)
+
+
+COSIM_SCRIPT = r"""
+import sys
+from libcosimpy.CosimExecution import CosimExecution
+from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+from libcosimpy.CosimObserver import CosimObserver
+from libcosimpy.CosimSlave import CosimLocalSlave
+
+log_output_level(CosimLogLevel.ERROR)
+ex = CosimExecution.from_step_size(step_size=10_000_000)  # 10 ms
+observer = CosimObserver.create_last_value()
+ex.add_observer(observer)
+i = ex.add_local_slave(CosimLocalSlave(fmu_path=sys.argv[1], instance_name="crane"))
+refs = {v.name.decode(): v.reference for v in ex.slave_variables(i)}
+ex.real_initial_value(i, refs["hoist_speed_cmd"], 0.7)
+ex.real_initial_value(i, refs["initial_boom_angle"], float(sys.argv[2]))
+assert ex.simulate_until(target_time=3_000_000_000)
+print(*observer.last_real_values(i, [refs["load_z"], refs["hoist_rope_force"]]))
+"""
+
+
+def test_libcosim_runs_it(native, lift, tmp_path):
+    pytest.importorskip("libcosimpy")
+    script = tmp_path / "cosim.py"
+    script.write_text(COSIM_SCRIPT)
+    run = subprocess.run([sys.executable, str(script), str(native["fmu"]), repr(LIFT.params["initial_boom_angle"])],
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-3000:]
+    z, force = (float(x) for x in run.stdout.split())
+    at = round(3.0 / DT)
+    assert z == pytest.approx(lift[at, 1 + REAL_OUTPUTS.index("load_z")], rel=TOLERANCE)
+    assert force == pytest.approx(lift[at, 1 + REAL_OUTPUTS.index("hoist_rope_force")], rel=TOLERANCE, abs=1e-6)
+    assert math.isfinite(z)
