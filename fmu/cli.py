@@ -30,6 +30,8 @@ def add_build_fmu(sub) -> argparse.ArgumentParser:
                              "models (default: K0W0J0,K1W1J1,K3W3J3,K5W5J5)")
     parser.add_argument("--spec", default=None, metavar="FILE",
                         help="--native: the crane spec TOML compiled in (default: the built-in reference crane)")
+    parser.add_argument("--fmi-version", type=int, choices=(2, 3), default=2,
+                        help="the FMI version (default: %(default)s); 3 with --native: the same FMU as FMI 3.0")
     parser.add_argument("--cpu", default=None, metavar="CPU",
                         help="--native: the target CPU, x86-64-v3 (default; AVX2 and FMA), host or x86-64")
     parser.set_defaults(func=cmd_build_fmu)
@@ -48,10 +50,12 @@ def cmd_build_fmu(args: argparse.Namespace) -> int:
             from . import native_build
 
             path = native_build.build_native_fmu(
-                args.out, spec_file=args.spec, cpu=args.cpu or native_build.DEFAULT_CPU,
+                args.out, spec_file=args.spec, cpu=args.cpu or native_build.DEFAULT_CPU, fmi_version=args.fmi_version,
                 discretizations=tuple(d.strip() for d in args.discretizations.split(",") if d.strip())
                 if args.discretizations else native_build.DEFAULT_DISCRETIZATIONS,
                 log=lambda msg: print(f"{PROG}: build-fmu: {msg}", file=sys.stderr))
+        elif args.fmi_version != 2:
+            return error("build-fmu: --fmi-version 3 is built from the native layer here: add --native")
         else:
             path = build_fmu(args.out)
     except (OSError, ValueError, RuntimeError) as err:  # RuntimeError: no C compiler, or it failed

@@ -43,11 +43,14 @@ from xml.etree.ElementTree import tostring
 
 NATIVE_DIR = Path(__file__).resolve().parent / "native"
 C_SOURCE = NATIVE_DIR / "fmi2_native.c"
+C_SOURCE_FMI3 = NATIVE_DIR / "fmi3_native.c"  # includes C_SOURCE
+BINARY_DIR = {2: "binaries/linux64", 3: "binaries/x86_64-linux"}  # FMI 2.0's and FMI 3.0's platform names
 DEFAULT_DISCRETIZATIONS = ("K0W0J0", "K1W1J1", "K3W3J3", "K5W5J5")  # the paper's section-3 cases
 PEDESTAL_MODELS = ("rfem", "equivalent")
 CPUS = ("x86-64-v3", "host", "x86-64")
 DEFAULT_CPU = "x86-64-v3"
 CPU_FEATURES = {"x86-64-v3": "", "x86-64": ""}  # the CPU name implies its features
+GENERATION_TOOL = "offshore-crane-sim native (numba kernels compiled ahead of time)"
 KERNEL_FAILED = -1000  # crane_kernel's answer when the kernel reported an error (never, as written)
 
 # run in a fresh process: numba compiles for the CPU given in NUMBA_CPU_NAME
@@ -167,6 +170,7 @@ def variable_header(description_xml: str, digest: str, cases: list[str], spec_na
         f"#define CARRIED_SPEC {_c_string(spec_name)}",
         f"#define CARRIED_CASES {_c_string(', '.join(cases))}",
         f"#define N_VARIABLES {len(rows)}",
+        "#define TIME_VR N_VARIABLES  /* FMI 3.0's independent variable, after the signal table's */",
         f"#define N_PARAMS {len(PARAMETER_NAMES)}",
         f"#define N_INPUTS {len(INPUT_NAMES)}",
         f"#define N_OUTPUTS {len(OUTPUT_NAMES)}",
@@ -231,7 +235,7 @@ def model_description(guid: str) -> str:
     root = slave.to_xml({"needsExecutionTool": "false", "canGetAndSetFMUstate": "true",
                          "canSerializeFMUstate": "true"})
     root.set("guid", guid)
-    root.set("generationTool", "offshore-crane-sim native (numba kernels compiled ahead of time)")
+    root.set("generationTool", GENERATION_TOOL)
     root.attrib.pop("generationDateAndTime", None)  # a build of the same sources gives the same file
     return minidom.parseString(tostring(root, encoding="unicode")).toprettyxml(indent="  ", encoding="UTF-8").decode()
 
@@ -256,15 +260,16 @@ def compile_kernels(work: Path, cpu: str = DEFAULT_CPU, log=print) -> tuple[Path
     return obj, json.loads(meta.read_text())
 
 
-def link_library(work: Path, obj: Path, guid: str) -> Path:
-    """``OffshoreCrane.so``: the C layer and the kernels' object, only the fmi2 functions exported."""
+def link_library(work: Path, obj: Path, guid: str, fmi_version: int = 2) -> Path:
+    """``OffshoreCrane.so``: the C layer and the kernels' object, only the fmi2 (or fmi3) functions exported."""
     exports = work / "exports.map"
-    exports.write_text("{ global: fmi2*; local: *; };\n")
+    exports.write_text(f"{{ global: fmi{fmi_version}*; local: *; }};\n")
+    source = C_SOURCE if fmi_version == 2 else C_SOURCE_FMI3
     out = work / "OffshoreCrane.so"
     compiler = os.environ.get("CC", "cc")
     command = [compiler, "-shared", "-fPIC", "-O2", "-std=c11", "-D_POSIX_C_SOURCE=200809L", "-Wall", "-Wextra",
                "-Werror", "-Wno-format-truncation", f"-I{work}", f'-DFMU_GUID="{guid}"', "-o", str(out),
-               str(C_SOURCE), str(obj), f"-Wl,--version-script={exports}", "-Wl,--no-undefined", "-lm"]
+               str(source), str(obj), f"-Wl,--version-script={exports}", "-Wl,--no-undefined", "-lm"]
     try:
         run = subprocess.run(command, capture_output=True, text=True, timeout=300)
     except FileNotFoundError as exc:
@@ -289,8 +294,11 @@ def _parse_cases(discretizations: tuple[str, ...]) -> list[str]:
 
 
 def build_native_fmu(out_dir: str | Path = ".", *, discretizations: tuple[str, ...] = DEFAULT_DISCRETIZATIONS,
-                     spec_file: str | None = None, cpu: str = DEFAULT_CPU, log=print) -> Path:
-    """Write the native ``OffshoreCrane.fmu`` into ``out_dir``; returns its path."""
+                     spec_file: str | None = None, cpu: str = DEFAULT_CPU, fmi_version: int = 2, log=print) -> Path:
+    """Write the native ``OffshoreCrane.fmu`` (FMI 2.0, or 3.0 with ``fmi_version=3``) into ``out_dir``;
+    returns its path."""
+    if fmi_version not in BINARY_DIR:
+        raise ValueError(f"`fmi_version`: not an FMI version, got {fmi_version!r}; expected 2 or 3")
     import crane_model
     from crane_model import native_entry
     from crane_model.build import model_for, spec_for
@@ -314,23 +322,31 @@ def build_native_fmu(out_dir: str | Path = ".", *, discretizations: tuple[str, .
                 raise RuntimeError("the compiled kernels and the model images disagree on the arrays' layout")
             images[f"resources/models/{name}.img"] = native_entry.case_image(model)
         digest = hashlib.sha256()
-        for blob in (obj.read_bytes(), C_SOURCE.read_bytes(), *images.values()):
+        for blob in (obj.read_bytes(), C_SOURCE.read_bytes(), C_SOURCE_FMI3.read_bytes(), *images.values(),
+                     str(fmi_version).encode()):
             digest.update(hashlib.sha256(blob).digest())
         guid = str(uuid.UUID(digest.hexdigest()[:32]))
-        description = model_description(guid)
+        description = model_description(guid)  # FMI 2.0's: the value references of both versions
         header = variable_header(description, meta["digest"], cases, spec_name)
         (work / "crane_variables.h").write_text(header)
-        library = link_library(work, obj, guid)
+        library = link_library(work, obj, guid, fmi_version)
+        sources = {f"sources/{C_SOURCE.name}": C_SOURCE.read_bytes()}
+        if fmi_version == 3:
+            from .fmi3_description import model_description_fmi3
+
+            description = model_description_fmi3(guid, generation_tool=GENERATION_TOOL)
+            sources[f"sources/{C_SOURCE_FMI3.name}"] = C_SOURCE_FMI3.read_bytes()
         target = out_dir / FMU_NAME
         if target.exists():
             target.unlink()
         files = {
             "modelDescription.xml": description.encode(),
-            "binaries/linux64/OffshoreCrane.so": library.read_bytes(),
-            f"sources/{C_SOURCE.name}": C_SOURCE.read_bytes(),
+            f"{BINARY_DIR[fmi_version]}/OffshoreCrane.so": library.read_bytes(),
+            **sources,
             "sources/crane_variables.h": header.encode(),
             "resources/native.json": json.dumps({
-                "crane_model": crane_model.__version__, "cpu": meta["cpu"], "cases": cases, "spec": spec_name,
+                "crane_model": crane_model.__version__, "fmi_version": fmi_version, "cpu": meta["cpu"],
+                "cases": cases, "spec": spec_name,
                 "layout_digest": meta["digest"]}, indent=1).encode(),
             **images,
         }

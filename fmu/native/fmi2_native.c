@@ -18,7 +18,8 @@
  * copies of the instance's variables and of the simulation's whole data, so a restored state
  * continues bit for bit; serialised, they are the same bytes with a header.
  *
- * Built by fmu/native_build.py with -DFMU_GUID="..." and crane_variables.h in the include path.
+ * Built by fmu/native_build.py with -DFMU_GUID="..." and crane_variables.h in the include path;
+ * fmi3_native.c includes this file and adds the FMI 3.0 functions over the same instances.
  */
 #include <math.h>
 #include <stdarg.h>
@@ -120,6 +121,7 @@ struct Instance {
     char *name;
     void *env;
     fmi2CallbackLogger logger;
+    void (*logger3)(void *env, int status, const char *category, const char *message);  /* FMI 3.0's */
     int logging_on;
     char *resources;
     Vars v;                      /* v.data is the live data block */
@@ -152,6 +154,10 @@ static const char *state_name(int machine)
  * the format with every '%' doubled, so both kinds of host show it as it is. */
 static void log_message(const Instance *inst, fmi2Status status, const char *category, const char *text)
 {
+    if (inst->logger3 != NULL) {  /* FMI 3.0: the message is text, not a format */
+        inst->logger3(inst->env, (int)status, category, text);
+        return;
+    }
     if (inst->logger == NULL) return;
     char format[4096];
     size_t o = 0;

@@ -245,3 +245,77 @@ def test_libcosim_runs_it(native, lift, tmp_path):
     assert z == pytest.approx(lift[at, 1 + REAL_OUTPUTS.index("load_z")], rel=TOLERANCE)
     assert force == pytest.approx(lift[at, 1 + REAL_OUTPUTS.index("hoist_rope_force")], rel=TOLERANCE, abs=1e-6)
     assert math.isfinite(z)
+
+
+# --- FMI 3.0 from the same native layer (--fmi-version 3)
+
+
+@pytest.fixture(scope="session")
+def native3(tmp_path_factory) -> Path:
+    return build_native_fmu(tmp_path_factory.mktemp("native_fmu3"), discretizations=("K1W1J1",), cpu="host",
+                            fmi_version=3, log=lambda msg: None)
+
+
+def test_fmi3_has_the_fmi2_variables(native, native3):
+    from xml.etree.ElementTree import fromstring
+
+    with zipfile.ZipFile(native3) as z:
+        ours = fromstring(z.read("modelDescription.xml"))
+        assert "binaries/x86_64-linux/OffshoreCrane.so" in z.namelist()
+    assert ours.get("fmiVersion") == "3.0"
+    fmi3 = {v.get("name"): (int(v.get("valueReference")), v.get("causality"), v.get("unit"))
+            for v in ours.find("ModelVariables")}
+    fmi2 = fromstring(native["description"].encode())
+    for v in fmi2.find("ModelVariables"):
+        typed = next(iter(v))
+        expected = (int(v.get("valueReference")), v.get("causality"), typed.get("unit"))
+        assert fmi3[v.get("name")] == expected, v.get("name")
+    assert fmi3["time"][1] == "independent"
+
+
+def test_fmi3_validates_and_simulates_as_the_core(native3):
+    fmpy = pytest.importorskip("fmpy")
+    from fmpy.validation import validate_fmu
+
+    assert validate_fmu(str(native3)) == []
+    result = fmpy.simulate_fmu(str(native3), stop_time=2.0, output_interval=DT, step_size=DT,
+                               start_values={"hoist_speed_cmd": 0.7,
+                                             "initial_boom_angle": LIFT.params["initial_boom_angle"]},
+                               output=["load_z", "hoist_rope_force", "base_force_z"])
+    core = core_lift(2.0)
+    for name in ("load_z", "hoist_rope_force", "base_force_z"):
+        assert np.allclose(result[name], core[:, 1 + REAL_OUTPUTS.index(name)], rtol=TOLERANCE, atol=TOLERANCE)
+
+
+def test_fmi3_serialised_state_continues_bit_for_bit_in_another_instance(native3, tmp_path):
+    pytest.importorskip("fmpy")
+    from fmpy import extract, read_model_description
+    from fmpy.fmi3 import FMU3Slave
+
+    md = read_model_description(str(native3))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    unzipped = extract(str(native3), unzipdir=str(tmp_path / "fmu"))
+    outputs = [vr[n] for n in REAL_OUTPUTS]
+
+    def start(name):
+        fmu = FMU3Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="OffshoreCrane", instanceName=name)
+        fmu.instantiate()
+        fmu.enterInitializationMode(startTime=0.0)
+        fmu.setFloat64([vr["hoist_speed_cmd"], vr["initial_boom_angle"]], [0.7, LIFT.params["initial_boom_angle"]])
+        fmu.exitInitializationMode()
+        return fmu
+
+    a = start("a")
+    for k in range(300):
+        a.doStep(k * DT, DT)
+    blob = a.serializeFMUState(a.getFMUState())
+    b = start("b")
+    b.setFMUState(b.deserializeFMUState(blob))
+    assert b.getFloat64([vr["time"]]) == pytest.approx([3.0])
+    for k in range(300, 500):
+        a.doStep(k * DT, DT)
+        b.doStep(k * DT, DT)
+        assert a.getFloat64(outputs) == b.getFloat64(outputs)
+    for fmu in (a, b):
+        fmu.terminate()
+        fmu.freeInstance()

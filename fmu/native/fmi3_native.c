@@ -1,0 +1,561 @@
+/* FMI 3.0 co-simulation entry points of the native OffshoreCrane.fmu (--fmi-version 3).
+ *
+ * Written for this project from the FMI 3.0 standard (section 2.2 common functions, section 4
+ * co-simulation).  The instances are those of the FMI 2.0 layer (fmi2_native.c, included below:
+ * the same variables, checks, kernels, FMU states and messages); each FMI 3.0 function maps to the
+ * FMI 2.0 one of the same meaning.  FMI 3.0 differs where it must:
+ * - the independent variable `time` (value reference TIME_VR, after the signal table's);
+ * - fmi3EnterInitializationMode carries the experiment's start time (fmi2SetupExperiment's);
+ * - no event mode, no intermediate update, no clocks: those calls answer fmi3Error;
+ * - the types FMI 3.0 adds (Float32, Int8..UInt64, Binary, Clock) have no variables here: a value
+ *   reference of them is refused as in FMI 2.0 for an unknown one.
+ */
+#include <stdbool.h>
+
+#include "fmi2_native.c"
+
+#define FMI3_EXPORT __attribute__((visibility("default")))
+
+typedef void *fmi3Instance;
+typedef void *fmi3InstanceEnvironment;
+typedef void *fmi3FMUState;
+typedef unsigned int fmi3ValueReference;
+typedef bool fmi3Boolean;
+typedef char fmi3Char;
+typedef const fmi3Char *fmi3String;
+typedef unsigned char fmi3Byte;
+typedef const fmi3Byte *fmi3Binary;
+typedef bool fmi3Clock;
+typedef int fmi3Status;  /* fmi3OK .. fmi3Fatal: the numbers of fmi2Status */
+typedef void (*fmi3LogMessageCallback)(fmi3InstanceEnvironment, fmi3Status, fmi3String, fmi3String);
+typedef void (*fmi3IntermediateUpdateCallback)(fmi3InstanceEnvironment, double, fmi3Boolean, fmi3Boolean, fmi3Boolean,
+                                               fmi3Boolean, fmi3Boolean *, double *);
+
+FMI3_EXPORT const char *fmi3GetVersion(void) { return "3.0"; }
+
+FMI3_EXPORT fmi3Status fmi3SetDebugLogging(fmi3Instance c, fmi3Boolean loggingOn, size_t nCategories,
+                                           const fmi3String categories[])
+{
+    return fmi2SetDebugLogging(c, loggingOn, nCategories, categories);
+}
+
+FMI3_EXPORT fmi3Instance fmi3InstantiateCoSimulation(
+    fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath, fmi3Boolean visible,
+    fmi3Boolean loggingOn, fmi3Boolean eventModeUsed, fmi3Boolean earlyReturnAllowed,
+    const fmi3ValueReference requiredIntermediateVariables[], size_t nRequiredIntermediateVariables,
+    fmi3InstanceEnvironment instanceEnvironment, fmi3LogMessageCallback logMessage,
+    fmi3IntermediateUpdateCallback intermediateUpdate)
+{
+    (void)earlyReturnAllowed;
+    (void)requiredIntermediateVariables;
+    (void)intermediateUpdate;
+    Instance probe;
+    memset(&probe, 0, sizeof probe);
+    probe.name = (char *)(instanceName ? instanceName : "?");
+    probe.env = instanceEnvironment;
+    probe.logger3 = (void (*)(void *, int, const char *, const char *))logMessage;
+    if (eventModeUsed) {
+        logf_error(&probe, "fmi3InstantiateCoSimulation: this FMU has no event mode (hasEventMode = false)");
+        return NULL;
+    }
+    if (nRequiredIntermediateVariables != 0) {
+        logf_error(&probe, "fmi3InstantiateCoSimulation: this FMU provides no intermediate update");
+        return NULL;
+    }
+    if (instantiationToken == NULL || strcmp(instantiationToken, FMU_GUID) != 0) {
+        logf_error(&probe, "fmi3InstantiateCoSimulation: instantiation token %s does not match this FMU's %s",
+                   instantiationToken ? instantiationToken : "NULL", FMU_GUID);
+        return NULL;
+    }
+    if (resourcePath == NULL) {
+        logf_error(&probe, "fmi3InstantiateCoSimulation: no resource path");
+        return NULL;
+    }
+    if (instanceName == NULL || instanceName[0] == '\0') {
+        logf_error(&probe, "fmi3InstantiateCoSimulation: the instance name must not be empty");
+        return NULL;
+    }
+    Instance *inst = fmi2Instantiate(instanceName, fmi2CoSimulation, FMU_GUID, resourcePath, NULL, visible, loggingOn);
+    if (inst == NULL) {
+        logf_error(&probe, "fmi3InstantiateCoSimulation: out of memory");
+        return NULL;
+    }
+    inst->env = instanceEnvironment;
+    inst->logger3 = probe.logger3;
+    return inst;
+}
+
+FMI3_EXPORT fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
+                                                      fmi3String resourcePath, fmi3Boolean visible,
+                                                      fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
+                                                      fmi3LogMessageCallback logMessage)
+{
+    (void)instantiationToken;
+    (void)resourcePath;
+    (void)visible;
+    (void)loggingOn;
+    if (logMessage) logMessage(instanceEnvironment, fmi2Error, "logStatusError",
+                               "fmi3InstantiateModelExchange: this FMU is for co-simulation only");
+    (void)instanceName;
+    return NULL;
+}
+
+FMI3_EXPORT fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3String instantiationToken,
+                                                           fmi3String resourcePath, fmi3Boolean visible,
+                                                           fmi3Boolean loggingOn,
+                                                           fmi3InstanceEnvironment instanceEnvironment,
+                                                           fmi3LogMessageCallback logMessage, void *clockUpdate,
+                                                           void *lockPreemption, void *unlockPreemption)
+{
+    (void)instanceName;
+    (void)instantiationToken;
+    (void)resourcePath;
+    (void)visible;
+    (void)loggingOn;
+    (void)clockUpdate;
+    (void)lockPreemption;
+    (void)unlockPreemption;
+    if (logMessage) logMessage(instanceEnvironment, fmi2Error, "logStatusError",
+                               "fmi3InstantiateScheduledExecution: this FMU is for co-simulation only");
+    return NULL;
+}
+
+FMI3_EXPORT void fmi3FreeInstance(fmi3Instance c) { fmi2FreeInstance(c); }
+
+FMI3_EXPORT fmi3Status fmi3EnterInitializationMode(fmi3Instance c, fmi3Boolean toleranceDefined, double tolerance,
+                                                   double startTime, fmi3Boolean stopTimeDefined, double stopTime)
+{
+    fmi3Status s = fmi2SetupExperiment(c, toleranceDefined, tolerance, startTime, stopTimeDefined, stopTime);
+    return s != fmi2OK ? s : (fmi3Status)fmi2EnterInitializationMode(c);
+}
+
+FMI3_EXPORT fmi3Status fmi3ExitInitializationMode(fmi3Instance c) { return fmi2ExitInitializationMode(c); }
+FMI3_EXPORT fmi3Status fmi3Terminate(fmi3Instance c) { return fmi2Terminate(c); }
+FMI3_EXPORT fmi3Status fmi3Reset(fmi3Instance c) { return fmi2Reset(c); }
+
+static fmi3Status refuse(fmi3Instance c, const char *what)
+{
+    Instance *inst = (Instance *)c;
+    if (inst == NULL) return fmi2Error;
+    logf_error(inst, "%s", what);
+    return fmi2Error;
+}
+
+FMI3_EXPORT fmi3Status fmi3EnterEventMode(fmi3Instance c)
+{
+    return refuse(c, "fmi3EnterEventMode: this FMU has no event mode (hasEventMode = false)");
+}
+
+FMI3_EXPORT fmi3Status fmi3EnterStepMode(fmi3Instance c)
+{
+    return refuse(c, "fmi3EnterStepMode: this FMU has no event mode; it is in step mode after initialization");
+}
+
+static int scalars(Instance *inst, const char *call, size_t nvr, size_t nValues)
+{
+    if (nvr == nValues) return 1;
+    logf_error(inst, "%s: %zu values for %zu value references; every variable here is a scalar", call, nValues, nvr);
+    return 0;
+}
+
+FMI3_EXPORT fmi3Status fmi3GetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, double values[],
+                                      size_t nValues)
+{
+    Instance *inst = (Instance *)c;
+    if (inst == NULL) return fmi2Error;
+    if (!scalars(inst, "fmi3GetFloat64", nvr, nValues)) return fmi2Error;
+    for (size_t i = 0; i < nvr; i++) {  /* the independent variable: one at a time, the rest at once */
+        if (vr[i] != TIME_VR) continue;
+        fmi3Status s = fmi2OK;
+        for (size_t k = 0; k < nvr && s == fmi2OK; k++) {
+            if (vr[k] == TIME_VR) {
+                if (!allowed(inst, "fmi3GetFloat64", ANY_LIVE)) return fmi2Error;
+                values[k] = inst->v.machine & INITIALIZED ? DATA(inst, D_SIM)[SIM_TIME] : inst->v.start_time;
+            } else {
+                s = fmi2GetReal(c, &vr[k], 1, &values[k]);
+            }
+        }
+        return s;
+    }
+    return fmi2GetReal(c, vr, nvr, values);
+}
+
+FMI3_EXPORT fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr,
+                                      const double values[], size_t nValues)
+{
+    Instance *inst = (Instance *)c;
+    if (inst == NULL) return fmi2Error;
+    if (!scalars(inst, "fmi3SetFloat64", nvr, nValues)) return fmi2Error;
+    for (size_t i = 0; i < nvr; i++)
+        if (vr[i] == TIME_VR) return refuse(c, "fmi3SetFloat64: `time` is the independent variable: it cannot be set");
+    return fmi2SetReal(c, vr, nvr, values);
+}
+
+FMI3_EXPORT fmi3Status fmi3GetBoolean(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3Boolean values[],
+                                      size_t nValues)
+{
+    Instance *inst = (Instance *)c;
+    if (inst == NULL) return fmi2Error;
+    if (!scalars(inst, "fmi3GetBoolean", nvr, nValues)) return fmi2Error;
+    fmi2Boolean one;
+    for (size_t i = 0; i < nvr; i++) {
+        fmi3Status s = fmi2GetBoolean(c, &vr[i], 1, &one);
+        if (s != fmi2OK) return s;
+        values[i] = one != fmi2False;
+    }
+    return fmi2OK;
+}
+
+FMI3_EXPORT fmi3Status fmi3SetBoolean(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr,
+                                      const fmi3Boolean values[], size_t nValues)
+{
+    Instance *inst = (Instance *)c;
+    if (inst == NULL) return fmi2Error;
+    if (!scalars(inst, "fmi3SetBoolean", nvr, nValues)) return fmi2Error;
+    for (size_t i = 0; i < nvr; i++) {
+        fmi2Boolean one = values[i];
+        fmi3Status s = fmi2SetBoolean(c, &vr[i], 1, &one);
+        if (s != fmi2OK) return s;
+    }
+    return fmi2OK;
+}
+
+FMI3_EXPORT fmi3Status fmi3GetString(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3String values[],
+                                     size_t nValues)
+{
+    Instance *inst = (Instance *)c;
+    if (inst == NULL) return fmi2Error;
+    if (!scalars(inst, "fmi3GetString", nvr, nValues)) return fmi2Error;
+    return fmi2GetString(c, vr, nvr, values);
+}
+
+FMI3_EXPORT fmi3Status fmi3SetString(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr,
+                                     const fmi3String values[], size_t nValues)
+{
+    Instance *inst = (Instance *)c;
+    if (inst == NULL) return fmi2Error;
+    if (!scalars(inst, "fmi3SetString", nvr, nValues)) return fmi2Error;
+    return fmi2SetString(c, vr, nvr, values);
+}
+
+/* the types without variables here: any value reference is refused, as an unknown one */
+#define NO_VARIABLES(Type, T)                                                                                      \
+    FMI3_EXPORT fmi3Status fmi3Get##Type(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, T values[],    \
+                                         size_t nValues)                                                           \
+    {                                                                                                              \
+        (void)values;                                                                                              \
+        (void)nValues;                                                                                             \
+        return nvr == 0 ? fmi2OK : refuse(c, "fmi3Get" #Type ": no variable of this type");                        \
+        (void)vr;                                                                                                  \
+    }                                                                                                              \
+    FMI3_EXPORT fmi3Status fmi3Set##Type(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr,                \
+                                         const T values[], size_t nValues)                                         \
+    {                                                                                                              \
+        (void)values;                                                                                              \
+        (void)nValues;                                                                                             \
+        (void)vr;                                                                                                  \
+        return nvr == 0 ? fmi2OK : refuse(c, "fmi3Set" #Type ": no variable of this type");                        \
+    }
+NO_VARIABLES(Float32, float)
+NO_VARIABLES(Int8, int8_t)
+NO_VARIABLES(UInt8, uint8_t)
+NO_VARIABLES(Int16, int16_t)
+NO_VARIABLES(UInt16, uint16_t)
+NO_VARIABLES(Int32, int32_t)
+NO_VARIABLES(UInt32, uint32_t)
+NO_VARIABLES(Int64, int64_t)
+NO_VARIABLES(UInt64, uint64_t)
+
+FMI3_EXPORT fmi3Status fmi3GetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, size_t valueSizes[],
+                                     fmi3Binary values[], size_t nValues)
+{
+    (void)vr;
+    (void)valueSizes;
+    (void)values;
+    (void)nValues;
+    return nvr == 0 ? fmi2OK : refuse(c, "fmi3GetBinary: no variable of this type");
+}
+
+FMI3_EXPORT fmi3Status fmi3SetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr,
+                                     const size_t valueSizes[], const fmi3Binary values[], size_t nValues)
+{
+    (void)vr;
+    (void)valueSizes;
+    (void)values;
+    (void)nValues;
+    return nvr == 0 ? fmi2OK : refuse(c, "fmi3SetBinary: no variable of this type");
+}
+
+FMI3_EXPORT fmi3Status fmi3GetClock(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3Clock values[])
+{
+    (void)vr;
+    (void)values;
+    return nvr == 0 ? fmi2OK : refuse(c, "fmi3GetClock: this FMU has no clocks");
+}
+
+FMI3_EXPORT fmi3Status fmi3SetClock(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr,
+                                    const fmi3Clock values[])
+{
+    (void)vr;
+    (void)values;
+    return nvr == 0 ? fmi2OK : refuse(c, "fmi3SetClock: this FMU has no clocks");
+}
+
+FMI3_EXPORT fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance c, fmi3ValueReference vr, size_t *n)
+{
+    (void)vr;
+    (void)n;
+    return refuse(c, "fmi3GetNumberOfVariableDependencies: the dependencies are in the model description");
+}
+
+FMI3_EXPORT fmi3Status fmi3GetVariableDependencies(fmi3Instance c, fmi3ValueReference dependent,
+                                                   size_t elementIndicesOfDependent[], fmi3ValueReference independents[],
+                                                   size_t elementIndicesOfIndependents[], int dependencyKinds[],
+                                                   size_t nDependencies)
+{
+    (void)dependent;
+    (void)elementIndicesOfDependent;
+    (void)independents;
+    (void)elementIndicesOfIndependents;
+    (void)dependencyKinds;
+    (void)nDependencies;
+    return refuse(c, "fmi3GetVariableDependencies: the dependencies are in the model description");
+}
+
+/* --- FMU states: FMI 2.0's */
+FMI3_EXPORT fmi3Status fmi3GetFMUState(fmi3Instance c, fmi3FMUState *state) { return fmi2GetFMUstate(c, state); }
+FMI3_EXPORT fmi3Status fmi3SetFMUState(fmi3Instance c, fmi3FMUState state) { return fmi2SetFMUstate(c, state); }
+FMI3_EXPORT fmi3Status fmi3FreeFMUState(fmi3Instance c, fmi3FMUState *state) { return fmi2FreeFMUstate(c, state); }
+
+FMI3_EXPORT fmi3Status fmi3SerializedFMUStateSize(fmi3Instance c, fmi3FMUState state, size_t *size)
+{
+    return fmi2SerializedFMUstateSize(c, state, size);
+}
+
+FMI3_EXPORT fmi3Status fmi3SerializeFMUState(fmi3Instance c, fmi3FMUState state, fmi3Byte serializedState[],
+                                             size_t size)
+{
+    return fmi2SerializeFMUstate(c, state, (fmi2Byte *)serializedState, size);
+}
+
+FMI3_EXPORT fmi3Status fmi3DeserializeFMUState(fmi3Instance c, const fmi3Byte serializedState[], size_t size,
+                                               fmi3FMUState *state)
+{
+    return fmi2DeSerializeFMUstate(c, (const fmi2Byte *)serializedState, size, state);
+}
+
+FMI3_EXPORT fmi3Status fmi3GetDirectionalDerivative(fmi3Instance c, const fmi3ValueReference unknowns[],
+                                                    size_t nUnknowns, const fmi3ValueReference knowns[], size_t nKnowns,
+                                                    const double seed[], size_t nSeed, double sensitivity[],
+                                                    size_t nSensitivity)
+{
+    (void)unknowns;
+    (void)nUnknowns;
+    (void)knowns;
+    (void)nKnowns;
+    (void)seed;
+    (void)nSeed;
+    (void)sensitivity;
+    (void)nSensitivity;
+    return refuse(c, "fmi3GetDirectionalDerivative: not provided (providesDirectionalDerivatives = false)");
+}
+
+FMI3_EXPORT fmi3Status fmi3GetAdjointDerivative(fmi3Instance c, const fmi3ValueReference unknowns[], size_t nUnknowns,
+                                                const fmi3ValueReference knowns[], size_t nKnowns, const double seed[],
+                                                size_t nSeed, double sensitivity[], size_t nSensitivity)
+{
+    (void)unknowns;
+    (void)nUnknowns;
+    (void)knowns;
+    (void)nKnowns;
+    (void)seed;
+    (void)nSeed;
+    (void)sensitivity;
+    (void)nSensitivity;
+    return refuse(c, "fmi3GetAdjointDerivative: not provided (providesAdjointDerivatives = false)");
+}
+
+FMI3_EXPORT fmi3Status fmi3EnterConfigurationMode(fmi3Instance c)
+{
+    return refuse(c, "fmi3EnterConfigurationMode: this FMU has no structural parameters");
+}
+
+FMI3_EXPORT fmi3Status fmi3ExitConfigurationMode(fmi3Instance c)
+{
+    return refuse(c, "fmi3ExitConfigurationMode: this FMU has no structural parameters");
+}
+
+FMI3_EXPORT fmi3Status fmi3GetOutputDerivatives(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr,
+                                                const int32_t orders[], double values[], size_t nValues)
+{
+    (void)vr;
+    (void)nvr;
+    (void)orders;
+    (void)values;
+    (void)nValues;
+    return refuse(c, "fmi3GetOutputDerivatives: not provided (maxOutputDerivativeOrder = 0)");
+}
+
+FMI3_EXPORT fmi3Status fmi3DoStep(fmi3Instance c, double currentCommunicationPoint, double communicationStepSize,
+                                  fmi3Boolean noSetFMUStatePriorToCurrentPoint, fmi3Boolean *eventHandlingNeeded,
+                                  fmi3Boolean *terminateSimulation, fmi3Boolean *earlyReturn,
+                                  double *lastSuccessfulTime)
+{
+    fmi3Status s = fmi2DoStep(c, currentCommunicationPoint, communicationStepSize, noSetFMUStatePriorToCurrentPoint);
+    Instance *inst = (Instance *)c;
+    if (eventHandlingNeeded) *eventHandlingNeeded = false;
+    if (terminateSimulation) *terminateSimulation = false;
+    if (earlyReturn) *earlyReturn = false;
+    if (lastSuccessfulTime && inst != NULL && (inst->v.machine & INITIALIZED))
+        *lastSuccessfulTime = DATA(inst, D_SIM)[SIM_TIME];
+    return s;
+}
+
+/* --- model exchange, scheduled execution and clocks: not this FMU's interfaces (co-simulation only,
+ * no clocks); present because a host may bind every FMI 3.0 function when it loads the binary */
+#define NOT_HERE(what) return refuse(c, what ": not provided (a co-simulation FMU without clocks)")
+typedef int fmi3IntervalQualifier;
+
+FMI3_EXPORT fmi3Status fmi3ActivateModelPartition(fmi3Instance c, fmi3ValueReference clock, double t)
+{
+    (void)clock;
+    (void)t;
+    NOT_HERE("fmi3ActivateModelPartition");
+}
+
+FMI3_EXPORT fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance c) { NOT_HERE("fmi3EnterContinuousTimeMode"); }
+
+FMI3_EXPORT fmi3Status fmi3CompletedIntegratorStep(fmi3Instance c, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
+                                                   fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation)
+{
+    (void)noSetFMUStatePriorToCurrentPoint;
+    (void)enterEventMode;
+    (void)terminateSimulation;
+    NOT_HERE("fmi3CompletedIntegratorStep");
+}
+
+FMI3_EXPORT fmi3Status fmi3SetTime(fmi3Instance c, double time)
+{
+    (void)time;
+    NOT_HERE("fmi3SetTime");
+}
+
+#define STATE_VECTOR(Name, Const)                                                              \
+    FMI3_EXPORT fmi3Status fmi3##Name(fmi3Instance c, Const double values[], size_t n)         \
+    {                                                                                          \
+        (void)values;                                                                          \
+        (void)n;                                                                               \
+        NOT_HERE("fmi3" #Name);                                                                \
+    }
+STATE_VECTOR(SetContinuousStates, const)
+STATE_VECTOR(GetContinuousStateDerivatives, )
+STATE_VECTOR(GetEventIndicators, )
+STATE_VECTOR(GetContinuousStates, )
+STATE_VECTOR(GetNominalsOfContinuousStates, )
+
+FMI3_EXPORT fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance c, size_t *n)
+{
+    (void)n;
+    NOT_HERE("fmi3GetNumberOfEventIndicators");
+}
+
+FMI3_EXPORT fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance c, size_t *n)
+{
+    (void)n;
+    NOT_HERE("fmi3GetNumberOfContinuousStates");
+}
+
+FMI3_EXPORT fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance c) { NOT_HERE("fmi3EvaluateDiscreteStates"); }
+
+FMI3_EXPORT fmi3Status fmi3UpdateDiscreteStates(fmi3Instance c, fmi3Boolean *discreteStatesNeedUpdate,
+                                                fmi3Boolean *terminateSimulation,
+                                                fmi3Boolean *nominalsOfContinuousStatesChanged,
+                                                fmi3Boolean *valuesOfContinuousStatesChanged,
+                                                fmi3Boolean *nextEventTimeDefined, double *nextEventTime)
+{
+    (void)discreteStatesNeedUpdate;
+    (void)terminateSimulation;
+    (void)nominalsOfContinuousStatesChanged;
+    (void)valuesOfContinuousStatesChanged;
+    (void)nextEventTimeDefined;
+    (void)nextEventTime;
+    NOT_HERE("fmi3UpdateDiscreteStates");
+}
+
+FMI3_EXPORT fmi3Status fmi3GetIntervalDecimal(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
+                                              double intervals[], fmi3IntervalQualifier qualifiers[])
+{
+    (void)vr;
+    (void)n;
+    (void)intervals;
+    (void)qualifiers;
+    NOT_HERE("fmi3GetIntervalDecimal");
+}
+
+FMI3_EXPORT fmi3Status fmi3GetIntervalFraction(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
+                                               uint64_t counters[], uint64_t resolutions[],
+                                               fmi3IntervalQualifier qualifiers[])
+{
+    (void)vr;
+    (void)n;
+    (void)counters;
+    (void)resolutions;
+    (void)qualifiers;
+    NOT_HERE("fmi3GetIntervalFraction");
+}
+
+FMI3_EXPORT fmi3Status fmi3GetShiftDecimal(fmi3Instance c, const fmi3ValueReference vr[], size_t n, double shifts[])
+{
+    (void)vr;
+    (void)n;
+    (void)shifts;
+    NOT_HERE("fmi3GetShiftDecimal");
+}
+
+FMI3_EXPORT fmi3Status fmi3GetShiftFraction(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
+                                            uint64_t counters[], uint64_t resolutions[])
+{
+    (void)vr;
+    (void)n;
+    (void)counters;
+    (void)resolutions;
+    NOT_HERE("fmi3GetShiftFraction");
+}
+
+FMI3_EXPORT fmi3Status fmi3SetIntervalDecimal(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
+                                              const double intervals[])
+{
+    (void)vr;
+    (void)n;
+    (void)intervals;
+    NOT_HERE("fmi3SetIntervalDecimal");
+}
+
+FMI3_EXPORT fmi3Status fmi3SetIntervalFraction(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
+                                               const uint64_t counters[], const uint64_t resolutions[])
+{
+    (void)vr;
+    (void)n;
+    (void)counters;
+    (void)resolutions;
+    NOT_HERE("fmi3SetIntervalFraction");
+}
+
+FMI3_EXPORT fmi3Status fmi3SetShiftDecimal(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
+                                           const double shifts[])
+{
+    (void)vr;
+    (void)n;
+    (void)shifts;
+    NOT_HERE("fmi3SetShiftDecimal");
+}
+
+FMI3_EXPORT fmi3Status fmi3SetShiftFraction(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
+                                            const uint64_t counters[], const uint64_t resolutions[])
+{
+    (void)vr;
+    (void)n;
+    (void)counters;
+    (void)resolutions;
+    NOT_HERE("fmi3SetShiftFraction");
+}
