@@ -637,10 +637,12 @@ def hessenberg_eigenvalues(a, wr, wi):
 
 @njit(**KERNEL, inline="always")
 def _rk4_amplification(zr, zi):
-    """|R(z)| of classical RK4 (integrators.rk4_amplification)."""
+    """|R(z)| of classical RK4 (integrators.rk4_amplification).  The modulus by sqrt, not abs() (libm's
+    hypot, whose current symbol version would tie the native FMU to glibc 2.35 and later)."""
     z = complex(zr, zi)
     z2 = z * z
-    return abs(1 + z + z2 / 2 + z2 * z / 6 + z2 * z2 / 24)
+    w = 1 + z + z2 / 2 + z2 * z / 6 + z2 * z2 / 24
+    return math.sqrt(w.real * w.real + w.imag * w.imag)
 
 
 @njit(**KERNEL)
@@ -649,7 +651,7 @@ def rk4_stability_limit(wr, wi, ignore_below):
     limit = math.inf
     for e in range(wr.shape[0]):
         re, im = wr[e], wi[e]
-        size = math.hypot(re, im)
+        size = math.sqrt(re * re + im * im)  # eigenvalues far from overflow; no hypot (see above)
         if size < ignore_below or re > 1e-9 * size:
             continue
         lo, hi = 0.0, 3.0 / size  # RK4's region lies within |z| < 2.8

@@ -164,7 +164,8 @@ def _core_step_us(case: str, t_end: float) -> float:
 def run_native_bench(t_end: float = 40.0, repeat: int = 5, starts: int = 10, cpu: str | None = None,
                      log=None) -> list[dict[str, Any]]:
     """Rows: the native build's time, instantiate + initialise + first step in ``starts`` fresh C
-    processes (median), and the step cost of each case against the core's (best of ``repeat``)."""
+    processes (median), and the step cost of each case against the core's (best of ``repeat`` runs
+    of each, taken in turn)."""
     import re
     import subprocess
     import zipfile
@@ -200,8 +201,11 @@ def run_native_bench(t_end: float = 40.0, repeat: int = 5, starts: int = 10, cpu
             rows.append({"what": "startup", "case": case, "ms": startup, "starts": starts,
                          "status": "PASS" if startup < STARTUP_TARGET_MS else "FAIL"})
             _core_step_us(case, 1.0)  # warm-up (numba cache)
-            core = min(_core_step_us(case, t_end) for _ in range(repeat))
-            step = min(native(case, t_end)["step_us"] for _ in range(repeat))
+            cores, steps = [], []
+            for _ in range(repeat):  # in turn, so that a busy spell of the machine hits both sides
+                cores.append(_core_step_us(case, t_end))
+                steps.append(native(case, t_end)["step_us"])
+            core, step = min(cores), min(steps)
             rows.append({"what": "step", "case": case, "core_us": core, "native_us": step, "ratio": step / core,
                          "status": "PASS" if step / core <= STEP_TARGET else "FAIL"})
             if log is not None:

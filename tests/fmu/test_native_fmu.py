@@ -118,6 +118,10 @@ def test_binary_needs_no_python_and_no_numba(native):
     exported = subprocess.run(["nm", "-D", "--defined-only", str(native["so"])], capture_output=True, text=True,
                               check=True).stdout.split()[2::3]
     assert exported and all(name.startswith("fmi2") for name in exported), exported
+    # the newest glibc symbol version it needs: old enough for any Linux of the last decade
+    versions = re.findall(r"GLIBC_(\d+)\.(\d+)", subprocess.run(["objdump", "-T", str(native["so"])],
+                                                                 capture_output=True, text=True, check=True).stdout)
+    assert max((int(a), int(b)) for a, b in versions) <= (2, 17), sorted(set(versions))
 
 
 def test_model_description_is_the_pythonfmu_one(native):
