@@ -260,6 +260,30 @@ def compile_kernels(work: Path, cpu: str = DEFAULT_CPU, log=print) -> tuple[Path
     return obj, json.loads(meta.read_text())
 
 
+_COMPILED: dict[tuple[str, str], tuple[bytes, dict]] = {}  # (cpu, core sources digest) -> (object, meta)
+
+
+def _core_digest() -> str:
+    import crane_model
+
+    digest = hashlib.sha256()
+    for path in sorted(Path(crane_model.__file__).parent.rglob("*.py")):
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def _kernels(work: Path, cpu: str, log) -> tuple[Path, dict]:
+    """compile_kernels, once per process for the same CPU and core sources (an FMI 2.0 and an FMI 3.0
+    build in a row share the object)."""
+    key = (cpu, _core_digest())
+    if key not in _COMPILED:
+        obj, meta = compile_kernels(work, cpu, log)
+        _COMPILED[key] = (obj.read_bytes(), meta)
+    obj = work / "crane_kernels.o"
+    obj.write_bytes(_COMPILED[key][0])
+    return obj, _COMPILED[key][1]
+
+
 def link_library(work: Path, obj: Path, guid: str, fmi_version: int = 2) -> Path:
     """``OffshoreCrane.so``: the C layer and the kernels' object, only the fmi2 (or fmi3) functions exported."""
     exports = work / "exports.map"
@@ -313,7 +337,7 @@ def build_native_fmu(out_dir: str | Path = ".", *, discretizations: tuple[str, .
     started = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="offshore_crane_native_") as tmp:
         work = Path(tmp)
-        obj, meta = compile_kernels(work, cpu, log)
+        obj, meta = _kernels(work, cpu, log)
         images = {}
         for name in cases:
             disc_name, pedestal = name.split("-")
