@@ -323,3 +323,16 @@ def test_fmi3_serialised_state_continues_bit_for_bit_in_another_instance(native3
     for fmu in (a, b):
         fmu.terminate()
         fmu.freeInstance()
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (["--cpu", "host"], "`--cpu` is an option of --native builds"),
+    (["--fmi-version", "3"], "add --native"),
+    (["--native", "--cpu", "pentium"], "`cpu`: not a target, got 'pentium'"),
+    (["--native", "--discretizations", "K1W1"], "`discretization`: not of the form KxWyJz"),
+])
+def test_build_fmu_refuses_bad_native_options(argv, message, tmp_path, capsys):
+    from crane_model.cli import main
+
+    assert main(["build-fmu", "--out", str(tmp_path), *argv]) == 2
+    assert message in capsys.readouterr().err
