@@ -376,7 +376,10 @@ def build_native_fmu(out_dir: str | Path = ".", *, discretizations: tuple[str, .
         }
         with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as z:
             for name, data in files.items():
-                z.writestr(name, data)
+                info = zipfile.ZipInfo(name, date_time=(2026, 1, 1, 0, 0, 0))
+                info.external_attr = (0o755 if name.endswith(".so") else 0o644) << 16  # unzip keeps the modes
+                info.compress_type = zipfile.ZIP_DEFLATED
+                z.writestr(info, data)
     log(f"native FMU built in {time.perf_counter() - started:.1f} s: {', '.join(cases)}")
     return target
 
