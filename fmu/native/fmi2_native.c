@@ -741,7 +741,11 @@ FMI2_EXPORT fmi2Status fmi2Reset(fmi2Component c)
     return fmi2OK;
 }
 
-/* --- getting and setting values */
+/* --- getting and setting values (FMI 2.0, section 4.2.4: values are read from initialization mode on,
+ * set until the instance is terminated) */
+#define GET_STATES (INIT_MODE | STEP_COMPLETE | TERMINATED)
+#define SET_STATES (INSTANTIATED | INIT_MODE | STEP_COMPLETE)
+
 static fmi2Status check_vrs(Instance *inst, const char *call, const fmi2ValueReference vr[], size_t nvr, int kind,
                             int setting)
 {
@@ -773,7 +777,7 @@ static fmi2Status check_vrs(Instance *inst, const char *call, const fmi2ValueRef
 
 FMI2_EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
 {
-    CHECK(c, "fmi2GetReal", ANY_LIVE);
+    CHECK(c, "fmi2GetReal", GET_STATES);
     if (!vr_ok(inst, "fmi2GetReal", vr, nvr, value)) return fmi2Error;
     if (check_vrs(inst, "fmi2GetReal", vr, nvr, K_REAL, 0) != fmi2OK) return fmi2Error;
     refresh_if_fed_through(inst);
@@ -788,14 +792,14 @@ FMI2_EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[
 
 FMI2_EXPORT fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[])
 {
-    CHECK(c, "fmi2GetInteger", ANY_LIVE);
+    CHECK(c, "fmi2GetInteger", GET_STATES);
     if (!vr_ok(inst, "fmi2GetInteger", vr, nvr, value)) return fmi2Error;
     return check_vrs(inst, "fmi2GetInteger", vr, nvr, K_INTEGER, 0);  /* the crane has no Integer variables */
 }
 
 FMI2_EXPORT fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
 {
-    CHECK(c, "fmi2GetBoolean", ANY_LIVE);
+    CHECK(c, "fmi2GetBoolean", GET_STATES);
     if (!vr_ok(inst, "fmi2GetBoolean", vr, nvr, value)) return fmi2Error;
     if (check_vrs(inst, "fmi2GetBoolean", vr, nvr, K_BOOLEAN, 0) != fmi2OK) return fmi2Error;
     refresh_if_fed_through(inst);
@@ -805,7 +809,7 @@ FMI2_EXPORT fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference 
 
 FMI2_EXPORT fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[])
 {
-    CHECK(c, "fmi2GetString", ANY_LIVE);
+    CHECK(c, "fmi2GetString", GET_STATES);
     if (!vr_ok(inst, "fmi2GetString", vr, nvr, value)) return fmi2Error;
     if (check_vrs(inst, "fmi2GetString", vr, nvr, K_STRING, 0) != fmi2OK) return fmi2Error;
     for (size_t i = 0; i < nvr; i++) {  /* copies valid until this parameter is read again */
@@ -821,7 +825,7 @@ FMI2_EXPORT fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference v
 
 FMI2_EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[])
 {
-    CHECK(c, "fmi2SetReal", ANY_LIVE);
+    CHECK(c, "fmi2SetReal", SET_STATES);
     if (!vr_ok(inst, "fmi2SetReal", vr, nvr, value)) return fmi2Error;
     if (check_vrs(inst, "fmi2SetReal", vr, nvr, K_REAL, 1) != fmi2OK) return fmi2Error;
     for (size_t i = 0; i < nvr; i++) {
@@ -842,7 +846,7 @@ FMI2_EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[
 FMI2_EXPORT fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                       const fmi2Integer value[])
 {
-    CHECK(c, "fmi2SetInteger", ANY_LIVE);
+    CHECK(c, "fmi2SetInteger", SET_STATES);
     if (!vr_ok(inst, "fmi2SetInteger", vr, nvr, value)) return fmi2Error;
     return check_vrs(inst, "fmi2SetInteger", vr, nvr, K_INTEGER, 1);
 }
@@ -850,7 +854,7 @@ FMI2_EXPORT fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference 
 FMI2_EXPORT fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                       const fmi2Boolean value[])
 {
-    CHECK(c, "fmi2SetBoolean", ANY_LIVE);
+    CHECK(c, "fmi2SetBoolean", SET_STATES);
     if (!vr_ok(inst, "fmi2SetBoolean", vr, nvr, value)) return fmi2Error;
     return check_vrs(inst, "fmi2SetBoolean", vr, nvr, K_BOOLEAN, 1);  /* the only Boolean is an output */
 }
@@ -858,7 +862,7 @@ FMI2_EXPORT fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference 
 FMI2_EXPORT fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                      const fmi2String value[])
 {
-    CHECK(c, "fmi2SetString", ANY_LIVE);
+    CHECK(c, "fmi2SetString", SET_STATES);
     if (!vr_ok(inst, "fmi2SetString", vr, nvr, value)) return fmi2Error;
     if (check_vrs(inst, "fmi2SetString", vr, nvr, K_STRING, 1) != fmi2OK) return fmi2Error;
     for (size_t i = 0; i < nvr; i++) {
@@ -1037,11 +1041,21 @@ FMI2_EXPORT fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2V
 }
 
 /* --- FMU states */
+/* a state of this instance (NULL otherwise): what fmi2GetFMUstate may overwrite and fmi2FreeFMUstate free */
 static SavedState *our_state(Instance *inst, fmi2FMUstate state)
 {
     for (SavedState *s = inst->states; s != NULL; s = s->next)
         if (s == state && s->magic == STATE_MAGIC) return s;
     return NULL;
+}
+
+/* a state of any instance of this library (as fmi2_python.c: a master may carry a state from one
+ * instance to another of the same parameters, which restore() checks) */
+static SavedState *any_state(Instance *inst, fmi2FMUstate state)
+{
+    SavedState *s = our_state(inst, state);
+    if (s == NULL && state != NULL && ((SavedState *)state)->magic == STATE_MAGIC) s = (SavedState *)state;
+    return s;
 }
 
 FMI2_EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
@@ -1083,21 +1097,31 @@ FMI2_EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
 static int compatible(Instance *inst, const Vars *vars, const char *call)
 {
     int live = (inst->v.machine & INITIALIZED) != 0, saved = (vars->machine & INITIALIZED) != 0;
-    if (live != saved || (live && vars->data_size != inst->v.data_size)) {
+    if (live != saved) {
         logf_error(inst, "%s: the state and the instance differ in being initialized", call);
         return 0;
     }
     if (!live) return 1;
+    char differ[1024] = "";
     for (int i = 0; i < N_VARIABLES; i++) {
         const Variable *var = &VARIABLES[i];
         if (var->causality != C_PARAMETER) continue;
         int same = var->kind == K_STRING ? strcmp(vars->pstrings[var->index], inst->v.pstrings[var->index]) == 0
                                          : memcmp(&vars->params[var->index], &inst->v.params[var->index],
                                                   sizeof(double)) == 0;
-        if (!same || strcmp(vars->case_name, inst->v.case_name) != 0) {
-            logf_error(inst, "%s: the state is of an instance with other parameters (%s)", call, var->name);
-            return 0;
+        if (!same) {
+            size_t used = strlen(differ);
+            snprintf(differ + used, sizeof differ - used, "%s%s", used ? ", " : "", var->name);
         }
+    }
+    if (differ[0]) {
+        logf_error(inst, "%s: the state is of an instance with other parameters (%s)", call, differ);
+        return 0;
+    }
+    if (strcmp(vars->case_name, inst->v.case_name) != 0 || vars->data_size != inst->v.data_size) {
+        logf_error(inst, "%s: the state is of another compiled model (%s, not %s)", call, vars->case_name,
+                   inst->v.case_name);
+        return 0;
     }
     return 1;
 }
@@ -1126,9 +1150,9 @@ static fmi2Status restore(Instance *inst, const Vars *vars, const char *call)
 FMI2_EXPORT fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
 {
     CHECK(c, "fmi2SetFMUstate", ANY_LIVE);
-    SavedState *s = our_state(inst, FMUstate);
+    SavedState *s = any_state(inst, FMUstate);
     if (s == NULL) {
-        logf_error(inst, "fmi2SetFMUstate: not a state of this instance (or freed)");
+        logf_error(inst, "fmi2SetFMUstate: not a state of this FMU (or freed)");
         return fmi2Error;
     }
     return restore(inst, &s->vars, "fmi2SetFMUstate");
@@ -1183,7 +1207,7 @@ static size_t serial_size(const Vars *v)
 FMI2_EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size)
 {
     CHECK(c, "fmi2SerializedFMUstateSize", ANY_LIVE);
-    SavedState *s = our_state(inst, FMUstate);
+    SavedState *s = any_state(inst, FMUstate);
     if (s == NULL || size == NULL) {
         logf_error(inst, "fmi2SerializedFMUstateSize: not a state of this instance (or freed), or NULL size");
         return fmi2Error;
@@ -1196,7 +1220,7 @@ FMI2_EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUst
                                              size_t size)
 {
     CHECK(c, "fmi2SerializeFMUstate", ANY_LIVE);
-    SavedState *s = our_state(inst, FMUstate);
+    SavedState *s = any_state(inst, FMUstate);
     if (s == NULL || serializedState == NULL) {
         logf_error(inst, "fmi2SerializeFMUstate: not a state of this instance (or freed), or NULL buffer");
         return fmi2Error;

@@ -169,7 +169,7 @@ FMI3_EXPORT fmi3Status fmi3GetFloat64(fmi3Instance c, const fmi3ValueReference v
         fmi3Status s = fmi2OK;
         for (size_t k = 0; k < nvr && s == fmi2OK; k++) {
             if (vr[k] == TIME_VR) {
-                if (!allowed(inst, "fmi3GetFloat64", ANY_LIVE)) return fmi2Error;
+                if (!allowed(inst, "fmi3GetFloat64", GET_STATES)) return fmi2Error;
                 values[k] = inst->v.machine & INITIALIZED ? DATA(inst, D_SIM)[SIM_TIME] : inst->v.start_time;
             } else {
                 s = fmi2GetReal(c, &vr[k], 1, &values[k]);

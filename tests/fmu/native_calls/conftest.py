@@ -1,0 +1,47 @@
+"""The pythonfmu FMU's FMI-call tests (``tests/fmu/test_fmi_calls.py``, ``test_fuzz_calls.py``) run
+again here against the native FMU: the same state machine, statuses, messages and rollback.  The
+fixtures they use are overridden for this folder: ``fmu_path`` is a native build carrying the
+discretizations those tests name (this machine's CPU, so the kernels come from numba's cache)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # fmu_driver, fmi_host, the test modules
+
+from fmpy import extract  # noqa: E402
+from fmu_driver import Driver  # noqa: E402
+
+pytest.importorskip("pythonfmu")  # the native model description is the pythonfmu slave's (build time)
+
+from fmu.native_build import build_native_fmu  # noqa: E402
+
+CARRIED = ("K0W0J0", "K1W1J1", "K2W2J2", "K0W4J1")  # what the imported tests initialize
+
+
+@pytest.fixture(scope="session")
+def fmu_path(tmp_path_factory) -> Path:
+    return build_native_fmu(tmp_path_factory.mktemp("native_calls"), discretizations=CARRIED, cpu="host",
+                            log=lambda msg: None)
+
+
+@pytest.fixture(scope="session")
+def unzipped_fmu(fmu_path, tmp_path_factory) -> str:
+    return extract(str(fmu_path), unzipdir=str(tmp_path_factory.mktemp("native_unzipped")))
+
+
+@pytest.fixture
+def driver(fmu_path):
+    made: list[Driver] = []
+
+    def make(name: str = "crane", **start: object) -> Driver:
+        d = Driver(fmu_path, name, **start)
+        made.append(d)
+        return d
+
+    yield make
+    for d in made:
+        d.close()
