@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import ast
+import fnmatch
 import os
 import re
 import subprocess
@@ -283,6 +284,12 @@ def cited_paths(path: Path) -> list[str]:
     return cited
 
 
+def _ignored_build_outputs() -> list[str]:
+    """The .gitignore patterns of files a command writes inside the repository (those with a folder)."""
+    lines = (ROOT / ".gitignore").read_text(encoding="utf-8").splitlines()
+    return [line.strip() for line in lines if "/" in line.strip().rstrip("/") and not line.startswith("#")]
+
+
 def _missing(path: Path, cited: str) -> str | None:
     """Why ``cited`` (in ``path``) is not a file of the repository, or None when it is."""
     if cited.startswith("../"):  # a relative link of a document: from the document's folder
@@ -293,6 +300,8 @@ def _missing(path: Path, cited: str) -> str | None:
         return f"{path.relative_to(ROOT)} cites {cited}, outside the repository"
     if "__pycache__" in target.parts:  # numba's cache, written at run time
         return None
+    if any(fnmatch.fnmatch(cited, pattern) for pattern in _ignored_build_outputs()):
+        return None  # a build output (examples/ssp/*.ssp: crane-sim build-fmu --model vessel --ssp)
     if not target.exists():
         return f"{path.relative_to(ROOT)} cites {cited}, which does not exist"
     return None
