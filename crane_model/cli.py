@@ -507,6 +507,11 @@ def _open_log(out_dir: Path, record: RunRecord, sim: Any) -> RunLogs:
 def cmd_bench(args: argparse.Namespace) -> int:
     if args.sweep:
         return B.run_sweep_bench(log=lambda msg: print(f"{PROG}: bench: {msg}", file=sys.stderr))
+    if args.fmu_start:  # the FMU adapter's start-up figures only (bench_fmu reads the option)
+        for plugin in plugins(BENCHMARKS):
+            if plugin.name == "fmu":
+                return _bench_part(plugin, args)
+        return error("bench: --fmu-start: the FMU adapter is not installed")
     cases = [c.strip() for c in args.cases.split(",") if c.strip()]
     if not cases:
         return error(f"`cases`: no case given, got {args.cases!r}; expected e.g. K0W0J0,K1W1J1,K3W3J3")
@@ -678,6 +683,9 @@ def _build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argumen
                        help="comma-separated discretizations (default: %(default)s)")
     bench.add_argument("--no-fmu", action="store_true",
                        help="skip the FMU benchmark (FMPy co-simulation against the core)")
+    bench.add_argument("--fmu-start", type=positive_int, nargs="?", const=10, default=None, metavar="N",
+                       help="instead: N (default 10) starts of the FMU, each in a fresh FMPy host process that "
+                            "unzips it anew: instantiate, initialize and first step timed, exit status checked")
     bench.add_argument("--sweep", action="store_true",
                        help="instead: lifts per second on Dask, 1 and 2 local workers and a scheduler with 2 "
                             "worker processes over TCP (needs the `sweep` extra)")

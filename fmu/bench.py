@@ -141,3 +141,94 @@ def format_row(row: dict[str, Any]) -> str:
     return (f"FMU co-simulation (FMPy), section-3 lift, {row['case']}, {row['t_end']:g} s, 10 ms communication / "
             f"1 ms RK4 step: core {row['core_wall']:.3f} s, FMU {row['fmu_wall']:.3f} s, FMU speed "
             f"{row['ratio']:.2f} x core (target {row['target']:g}) {row['status']}\n")
+
+
+# --- start-up in a fresh host process (issue 15, part 2)
+
+START_TARGET = 3.0  # s: instantiate + initialize + first step in a fresh host process
+STARTS = 10
+
+# One fresh host: unzip the FMU anew (as FMPy's simulate_fmu does for every run), then time each phase up
+# to the end of the first communication step.  The project is hidden, as on a host that has only the FMU
+# and its requirements; the bundled kernels' numba dispatchers say whether they came from the cache.
+START_SCRIPT = r"""
+import json, shutil, sys, tempfile, time
+sys.modules["crane_model"] = None
+t_process = time.perf_counter()
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+fmu, where = sys.argv[1], tempfile.mkdtemp(prefix="crane_fmu_start_")
+t0 = time.perf_counter()
+unzipped = str(extract(fmu, unzipdir=where))
+md = read_model_description(unzipped)
+t1 = time.perf_counter()
+slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
+                  instanceName="start")
+slave.instantiate()
+t2 = time.perf_counter()
+slave.setupExperiment(startTime=0.0)
+slave.enterInitializationMode()
+slave.exitInitializationMode()
+t3 = time.perf_counter()
+slave.doStep(0.0, 0.01)
+t4 = time.perf_counter()
+package = open(unzipped + "/resources/crane_core_package.txt").read().strip()
+stats = sys.modules[package + ".crane_model.stepping"].rollout.stats
+slave.terminate()
+slave.freeInstance()
+shutil.rmtree(where)
+print(json.dumps({"import": t0 - t_process, "unzip": t1 - t0, "instantiate": t2 - t1, "initialize": t3 - t2,
+                  "first_step": t4 - t3, "start": t4 - t1, "cache_hits": sum(stats.cache_hits.values()),
+                  "cache_misses": sum(stats.cache_misses.values())}))
+"""
+
+
+def fresh_start(fmu: Path, timeout: float = 600.0) -> dict[str, Any]:
+    """One start of ``fmu`` in a fresh FMPy host process: the phases' wall times (s), the process's own
+    wall time, and whether the kernels came from the cache.  Raises OSError if the process exits with
+    anything but 0 or writes to standard error (glibc reports a corrupted heap there)."""
+    import json
+    import subprocess
+    import sys
+
+    start = time.perf_counter()
+    run = subprocess.run([sys.executable, "-c", START_SCRIPT, str(fmu)], capture_output=True, text=True,
+                         timeout=timeout, check=False)
+    wall = time.perf_counter() - start
+    if run.returncode != 0 or run.stderr.strip():
+        raise OSError(f"a fresh host process exited with status {run.returncode}: {run.stderr.strip()[-2000:]}")
+    return {**json.loads(run.stdout.strip().splitlines()[-1]), "process": wall}
+
+
+def run_start_bench(starts: int = STARTS, fmu: Path | None = None, log=None) -> dict[str, Any]:
+    """``starts`` fresh host processes, each unzipping the FMU anew: median and maximum of each phase."""
+    with tempfile.TemporaryDirectory(prefix="crane_fmu_start_bench_") as tmp:
+        if fmu is None:
+            fmu = build_fmu(tmp)
+        runs = []
+        for i in range(starts):
+            runs.append(fresh_start(fmu))
+            if log is not None:
+                r = runs[-1]
+                log(f"FMU start {i + 1}/{starts}: unzip {r['unzip']:.3f} s, instantiate {r['instantiate']:.3f} s, "
+                    f"initialize {r['initialize']:.3f} s, first step {r['first_step']:.3f} s, exit 0; kernels "
+                    f"from the cache: {r['cache_hits']} hit(s), {r['cache_misses']} miss(es)")
+    phases = ("unzip", "instantiate", "initialize", "first_step", "start", "process")
+    row: dict[str, Any] = {"starts": starts, "target": START_TARGET,
+                           "cache_misses": sum(r["cache_misses"] for r in runs)}
+    for phase in phases:
+        values = [r[phase] for r in runs]
+        row[phase] = {"median": statistics.median(values), "max": max(values)}
+    row["status"] = "PASS" if row["start"]["max"] < START_TARGET and row["cache_misses"] == 0 else "FAIL"
+    return row
+
+
+def format_start_row(row: dict[str, Any]) -> str:
+    def figure(phase: str) -> str:
+        return f"{row[phase]['median']:.3f} / {row[phase]['max']:.3f}"
+
+    return (f"FMU start in a fresh FMPy host process, {row['starts']} processes, each unzipping the FMU anew "
+            f"(median / max s): unzip {figure('unzip')}, instantiate {figure('instantiate')}, initialize "
+            f"{figure('initialize')}, first step {figure('first_step')}; instantiate + initialize + first step "
+            f"{figure('start')} (target < {row['target']:g}) {row['status']}; whole process {figure('process')}; "
+            f"0 aborts, {row['cache_misses']} numba cache miss(es)\n")

@@ -9,6 +9,7 @@ command run without them names the extra (``crane_model.cli.main``).
 from __future__ import annotations
 
 import argparse
+import subprocess
 import sys
 
 from crane_model.cli import PROG, error
@@ -38,9 +39,18 @@ def cmd_build_fmu(args: argparse.Namespace) -> int:
 
 def bench_fmu(args: argparse.Namespace) -> int:
     """The FMU part of ``crane-sim bench`` (entry point ``crane_sim.benchmarks``: ``fmu``): FMPy
-    co-simulation of the section-3 lift against the core, one row after the core's table."""
+    co-simulation of the section-3 lift against the core, one row after the core's table; with
+    ``--fmu-start N``, instead, N starts of the FMU in fresh host processes."""
     from . import bench  # pythonfmu and FMPy: an ImportError names the `fmu` extra
 
+    if getattr(args, "fmu_start", None):  # `crane-sim bench --fmu-start [N]`: the start-up figures instead
+        try:
+            row = bench.run_start_bench(args.fmu_start, log=lambda msg: print(f"{PROG}: bench: {msg}",
+                                                                                 file=sys.stderr))
+        except (OSError, RuntimeError, subprocess.TimeoutExpired) as err:  # a host that aborted, or hung
+            return error(f"bench: FMU start: {err}")
+        print(bench.format_start_row(row), end="")
+        return 0 if row["status"] == "PASS" else 1
     try:
         row = bench.run_fmu_bench(args.t_end, args.repeat,
                                   log=lambda msg: print(f"{PROG}: bench: {msg}", file=sys.stderr))
