@@ -24,6 +24,11 @@ headers.  That library enforces FMI 2.0's state machine and answers
 ``fmi2Error`` where pythonfmu 0.7's can only answer ``fmi2Fatal``, and it keeps
 no Python reference twice (README, "The FMU").  The win64 binary stays
 pythonfmu's.
+
+``build_fmu(..., fmi_version=3)`` writes ``OffshoreCrane-fmi3.fmu`` (``fmu3_from``): the FMI 2.0 FMU's
+resources, an FMI 3.0 model description from the same signal table (``model_description3``) and our
+FMI 3.0 library, ``native/fmi3_python.c``, compiled against the FMI 3.0 headers FMPy ships; both
+libraries share ``native/fmi_python.h``.
 """
 
 from __future__ import annotations
@@ -48,7 +53,12 @@ FMU_NAME = f"{offshore_crane.MODEL_NAME}.fmu"
 RUNTIME_DEPENDENCIES = ("numpy", "numba")  # what the bundled core imports
 FALLBACK_BOUNDS = {"numpy": "numpy>=1.26,<3", "numba": "numba>=0.59,<1"}
 SCRIPT = Path(offshore_crane.__file__)
-NATIVE_SOURCE = Path(__file__).resolve().parent / "native" / "fmi2_python.c"
+NATIVE = Path(__file__).resolve().parent / "native"
+NATIVE_SOURCE = NATIVE / "fmi2_python.c"
+NATIVE_SOURCE3 = NATIVE / "fmi3_python.c"
+NATIVE_HEADER = NATIVE / "fmi_python.h"  # what both libraries share
+FMU3_NAME = f"{offshore_crane.MODEL_NAME}-fmi3.fmu"
+FMI3_PLATFORM = "x86_64-linux"  # FMI 3.0's name of the platform FMI 2.0 calls linux64
 CORE = Path(crane_model.__file__).parent
 SOURCE_STAMP = 1_700_000_000  # s since 1970: the bundled sources' modification time, which numba's cache checks
 
@@ -60,7 +70,7 @@ def _core_files() -> list[Path]:
 def build_hash() -> str:
     """Digest of everything bundled: the core's files and the slave script."""
     digest = hashlib.sha256()
-    for path in [*_core_files(), SCRIPT, NATIVE_SOURCE]:
+    for path in [*_core_files(), SCRIPT, NATIVE_SOURCE, NATIVE_SOURCE3, NATIVE_HEADER]:
         digest.update(str(path.relative_to(path.parents[1])).encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()[:12]
@@ -82,8 +92,13 @@ def requirements() -> list[str]:
     return [found.get(name, FALLBACK_BOUNDS[name]) for name in RUNTIME_DEPENDENCIES]
 
 
-def build_fmu(out_dir: str | Path = ".") -> Path:
-    """Write ``OffshoreCrane.fmu`` into ``out_dir``; returns its path."""
+def build_fmu(out_dir: str | Path = ".", fmi_version: int = 2) -> Path:
+    """Write ``OffshoreCrane.fmu`` (FMI 2.0) or ``OffshoreCrane-fmi3.fmu`` (``fmi_version=3``, FMI 3.0) into
+    ``out_dir``; returns its path."""
+    if fmi_version not in (2, 3):
+        raise ValueError(f"`fmi_version`: no such FMI version, got {fmi_version!r}; expected 2 or 3")
+    if fmi_version == 3:
+        return _build_fmu3(Path(out_dir))
     from pythonfmu.builder import FmuBuilder  # the build tool, not needed at run time
 
     out_dir = Path(out_dir)
@@ -110,7 +125,7 @@ def build_fmu(out_dir: str | Path = ".") -> Path:
             target.unlink()
         try:
             built = FmuBuilder.build_FMU(script, dest=target, project_files=[bundle, marker, stamp, reqs],
-                                         canGetAndSetFMUstate=True)
+                                         canGetAndSetFMUstate=True, canSerializeFMUstate=True)
         finally:
             _forget_build_modules(tmp, script.stem, package)
         # pythonfmu leaves every __pycache__ out: numba's cache goes in with our library
@@ -147,19 +162,26 @@ def _warm_kernels(folder: Path, module: str, bundle: Path) -> None:
         path.unlink()
 
 
-def compile_native(guid: str, out: Path) -> Path:
-    """Compile our FMI 2.0 library for this FMU's ``guid`` into ``out`` (a shared library)."""
+def compile_native(guid: str, out: Path, fmi_version: int = 2) -> Path:
+    """Compile our FMI 2.0 library for this FMU's ``guid`` into ``out`` (a shared library); with
+    ``fmi_version=3`` the FMI 3.0 one, ``guid`` its instantiation token, against FMPy's FMI 3.0 headers."""
     out.parent.mkdir(parents=True, exist_ok=True)
     compiler = os.environ.get("CC", "cc")
+    source = NATIVE_SOURCE if fmi_version == 2 else NATIVE_SOURCE3
+    if fmi_version == 2:
+        defines = [f'-DFMU_GUID="{guid}"']
+    else:
+        import fmpy  # the standard's headers, as FMPy ships them (the `fmu` extra)
+
+        defines = [f"-I{Path(fmpy.__file__).parent / 'c-code'}", f'-DFMU_TOKEN="{guid}"']
     command = [compiler, "-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-Werror", "-Wno-format-truncation",
-               "-fvisibility=hidden",
-               f"-I{sysconfig.get_paths()['include']}", f'-DFMU_GUID="{guid}"', "-o", str(out), str(NATIVE_SOURCE)]
+               "-fvisibility=hidden", f"-I{sysconfig.get_paths()['include']}", *defines, "-o", str(out), str(source)]
     try:
         run = subprocess.run(command, capture_output=True, text=True, timeout=300)
     except FileNotFoundError as exc:
         raise RuntimeError(f"building the FMU needs a C compiler: {compiler!r} not found (set CC)") from exc
     if run.returncode != 0:
-        raise RuntimeError(f"compiling {NATIVE_SOURCE.name} failed:\n{' '.join(command)}\n{run.stderr}")
+        raise RuntimeError(f"compiling {source.name} failed:\n{' '.join(command)}\n{run.stderr}")
     return out
 
 
@@ -173,13 +195,45 @@ def _replace_linux_library(fmu: Path, work: Path, extra: dict[str, bytes]) -> No
     identifier = re.search(r'<CoSimulation[^>]*\bmodelIdentifier="([^"]+)"', description).group(1)
     library = compile_native(guid, work / f"{identifier}.so")
     replaced = {f"binaries/linux64/{identifier}.so": library.read_bytes(),
-                f"sources/{NATIVE_SOURCE.name}": NATIVE_SOURCE.read_bytes(), **extra}
+                **{f"sources/{path.name}": path.read_bytes() for path in (NATIVE_SOURCE, NATIVE_HEADER)}, **extra}
     with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as z:
         for info, data in entries:
             if info.filename not in replaced:
                 z.writestr(info, data)
         for name, data in replaced.items():
             z.writestr(name, data)
+
+
+def _build_fmu3(out_dir: Path) -> Path:
+    with tempfile.TemporaryDirectory(prefix="offshore_crane_fmu3_") as tmp:
+        return fmu3_from(build_fmu(tmp, fmi_version=2), out_dir)
+
+
+def fmu3_from(fmu2: Path, out_dir: Path) -> Path:
+    """The FMI 3.0 FMU made of the FMI 2.0 one ``fmu2`` (built by ``build_fmu``): its resources (the same
+    slave, core and numba cache), an FMI 3.0 model description from the same signal table, and our FMI 3.0
+    library in place of the FMI 2.0 one; its instantiation token is ``fmu2``'s GUID."""
+    from .model_description3 import model_description3
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with zipfile.ZipFile(fmu2) as z:
+        entries = [(info.filename, z.read(info)) for info in z.infolist()]
+        description2 = z.read("modelDescription.xml").decode()
+    token = "{" + re.search(r'\bguid="([^"]+)"', description2).group(1).strip("{}") + "}"
+    with tempfile.TemporaryDirectory(prefix="offshore_crane_fmu3_") as tmp:
+        library = compile_native(token, Path(tmp) / f"{offshore_crane.MODEL_NAME}.so", fmi_version=3).read_bytes()
+    added = {"modelDescription.xml": model_description3(token),
+             f"binaries/{FMI3_PLATFORM}/{offshore_crane.MODEL_NAME}.so": library,
+             **{f"sources/{path.name}": path.read_bytes() for path in (NATIVE_SOURCE3, NATIVE_HEADER)}}
+    target = out_dir / FMU3_NAME
+    with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as z:
+        for name, data in entries:  # the FMI 2.0 binaries and library source go: they are FMI 2.0's
+            if name not in added and not name.startswith(("binaries/", "sources/")):
+                z.writestr(name, data)
+        for name, data in added.items():
+            z.writestr(name, data)
+    return target
 
 
 def _forget_build_modules(folder: Path, module: str, package: str) -> None:

@@ -16,12 +16,16 @@ from crane_model.cli import PROG, error
 
 
 def add_build_fmu(sub) -> argparse.ArgumentParser:
-    """``crane-sim build-fmu [--out DIR]`` (entry point ``crane_sim.commands``: ``build-fmu``)."""
+    """``crane-sim build-fmu [--fmi-version 2|3] [--out DIR]`` (entry point ``crane_sim.commands``: ``build-fmu``)."""
     parser = sub.add_parser("build-fmu", help="write OffshoreCrane.fmu (FMI 2.0 co-simulation)",
                             description="Write OffshoreCrane.fmu (FMI 2.0 co-simulation, pythonfmu) with the core "
-                                        "bundled inside; resources/requirements.txt lists what the host's Python "
-                                        "needs.")
+                                        "bundled inside, or with --fmi-version 3 OffshoreCrane-fmi3.fmu (FMI 3.0, "
+                                        "the same slave and core); resources/requirements.txt lists what the "
+                                        "host's Python needs.")
     parser.add_argument("--out", default=".", metavar="DIR", help="output directory (default: %(default)s)")
+    parser.add_argument("--fmi-version", type=int, choices=(2, 3), default=2,
+                        help="2: OffshoreCrane.fmu (FMI 2.0); 3: OffshoreCrane-fmi3.fmu (FMI 3.0 co-simulation, the "
+                             "same variables, slave and core) (default: %(default)s)")
     parser.set_defaults(func=cmd_build_fmu)
     return parser
 
@@ -30,7 +34,7 @@ def cmd_build_fmu(args: argparse.Namespace) -> int:
     from .build import build_fmu  # pythonfmu: an ImportError names the `fmu` extra
 
     try:
-        path = build_fmu(args.out)
+        path = build_fmu(args.out, fmi_version=args.fmi_version)
     except (OSError, ValueError, RuntimeError) as err:  # RuntimeError: no C compiler, or it failed
         return error(f"build-fmu: {err}")
     print(f"wrote {path}")

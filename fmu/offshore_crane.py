@@ -26,14 +26,18 @@ called directly: there every exception is fmi2Fatal (``_fail``).
 from __future__ import annotations
 
 import ctypes
+import hashlib
 import importlib
+import json
 import math
 import os
+import struct
 import sys
 from pathlib import Path
 from typing import Any
 from xml.etree.ElementTree import Element, SubElement
 
+import numpy as np
 from pythonfmu import Boolean, DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability, Real, String
 from pythonfmu.enums import Fmi2Status
 
@@ -68,6 +72,9 @@ def _import_core():
 
 
 cm = _import_core()
+# the build this module belongs to: the bundled core's package name carries the digest of every bundled
+# source (build.build_hash), so a serialized state is restored only by an FMU running the same code
+BUILD = cm.__name__.removesuffix(".crane_model") if cm.__name__ != "crane_model" else f"crane_model {cm.__version__}"
 
 # pythonfmu 0.7's own library (the FMU's win64 binary) runs this module's code again at every
 # fmi2Instantiate (findClass in PySlaveInstance.cpp) and then releases the module's dictionary,
@@ -131,6 +138,33 @@ def _fmi_number(value: float) -> str:
     return repr(float(value))
 
 
+def unit_definitions(sigs) -> Element:
+    """``UnitDefinitions`` of the real signals ``sigs``, the same in FMI 2.0 and 3.0: each unit's SI base-unit
+    exponents and the display unit tools show it in."""
+    units = sorted({s.unit for s in sigs if s.unit and s.kind == "real"})
+    unknown = [u for u in units if u not in BASE_UNITS]
+    if unknown:
+        raise ValueError(f"no FMI base units for {unknown}; add them to BASE_UNITS")
+    unit_defs = Element("UnitDefinitions")
+    for unit in units:
+        unit_def = SubElement(unit_defs, "Unit", name=unit)
+        SubElement(unit_def, "BaseUnit", {k: str(v) for k, v in BASE_UNITS[unit].items()})
+        if unit in DISPLAY_UNITS:
+            name, factor = DISPLAY_UNITS[unit]
+            SubElement(unit_def, "DisplayUnit", name=name, factor=_fmi_number(factor))
+    return unit_defs
+
+
+def _spec_digest(spec_file: str) -> str:
+    """What identifies the crane spec a simulator is built from: the built-in one, or the file's content."""
+    if not spec_file:
+        return "built-in"
+    try:
+        return hashlib.sha256(Path(spec_file).read_bytes()).hexdigest()
+    except OSError:
+        return "unreadable"  # initialization has read it; a state of it then fits no other
+
+
 class OffshoreCrane(Fmi2Slave):
     """FMI 2.0 co-simulation slave of the offshore pedestal crane (MRFEM, crane_model)."""
 
@@ -145,6 +179,7 @@ class OffshoreCrane(Fmi2Slave):
         super().__init__(**kwargs)
         self.modelName = MODEL_NAME
         self.sim = None
+        self.spec: str | None = None  # the digest of the spec the simulator was built from (_spec_digest)
         self.start_time = 0.0  # fmi2SetupExperiment's, the simulation's first time
         self.params: dict[str, Any] = {p.name: p.default for p in signals.PARAMETERS}
         self.inputs: dict[str, float] = {s.name: float(s.default) for s in signals.INPUTS}
@@ -185,17 +220,7 @@ class OffshoreCrane(Fmi2Slave):
     def to_xml(self, model_options: dict[str, str] | None = None) -> Element:
         root = super().to_xml(model_options or {})
         variables = root.find("ModelVariables")
-        units = sorted({s.unit for s in self._signal_of.values() if s.unit and s.kind == "real"})
-        unknown = [u for u in units if u not in BASE_UNITS]
-        if unknown:
-            raise ValueError(f"no FMI base units for {unknown}; add them to BASE_UNITS")
-        unit_defs = Element("UnitDefinitions")
-        for unit in units:
-            unit_def = SubElement(unit_defs, "Unit", name=unit)
-            SubElement(unit_def, "BaseUnit", {k: str(v) for k, v in BASE_UNITS[unit].items()})
-            if unit in DISPLAY_UNITS:
-                name, factor = DISPLAY_UNITS[unit]
-                SubElement(unit_def, "DisplayUnit", name=name, factor=_fmi_number(factor))
+        unit_defs = unit_definitions(self._signal_of.values())
         root.insert(list(root).index(root.find("CoSimulation")) + 1, unit_defs)
         output_indices = []
         for index, element in enumerate(variables, start=1):
@@ -279,7 +304,9 @@ class OffshoreCrane(Fmi2Slave):
         sim = cm.build_simulator(self.params, spec=None if self.params["spec_file"] else _REFERENCE_SPEC,
                                  inputs=self.inputs, start_time=self.start_time)
         outputs = sim.outputs()
+        spec = _spec_digest(self.params["spec_file"])
         self.sim = sim  # only now, when nothing more can fail
+        self.spec = spec
         self._changed.clear()
         self.outputs.update(outputs)
         self._output_values = None
@@ -352,6 +379,7 @@ class OffshoreCrane(Fmi2Slave):
             "outputs": dict(self.outputs),
             "changed": set(self._changed),  # inputs set but not yet handed to the simulator
             "start_time": self.start_time,
+            "spec": self.spec,
         }
 
     def _set_fmu_state(self, state: dict[str, Any]) -> None:
@@ -408,13 +436,18 @@ class Fmi2Bridge:
     """One FMU instance as our C library calls it: each method answers (status, payload, messages).
 
     The C side enforces FMI 2.0's state machine; this side checks what only Python knows (value
-    references, causalities, values) before anything changes.
+    references, causalities, values) before anything changes.  ``CALLS`` names the standard's
+    functions in messages and ``REAL`` its type of real numbers (``Fmi3Bridge`` changes both).
     """
+
+    REAL = "Real"
+    CALLS = {"setup": "fmi2SetupExperiment", "exit": "fmi2ExitInitializationMode", "reset": "fmi2Reset",
+             "set_string": "fmi2SetString", "set_state": "fmi2SetFMUstate", "deserialize": "fmi2DeSerializeFMUstate"}
 
     def __init__(self, instance_name: str, resources: str, visible: bool):
         self._kwargs = {"instance_name": instance_name, "resources": resources, "visible": bool(visible)}
         self.slave = OffshoreCrane(**self._kwargs)
-        self._kind = {vr: KIND_OF[type(v)] for vr, v in self.slave.vars.items()}
+        self._kind = {vr: KIND_OF[type(v)].replace("Real", self.REAL) for vr, v in self.slave.vars.items()}
         self._variable = dict(self.slave.vars)
 
     def _check(self, vrs: list[int], kind: str, setting: bool = False) -> None:
@@ -430,15 +463,15 @@ class Fmi2Bridge:
                 raise Refused(f"`{var.name}` is an output: it cannot be set")
             if var.causality == Fmi2Causality.parameter and self.slave.sim is not None:
                 raise Refused(f"`{var.name}` is a fixed parameter: it can be set only before "
-                              "fmi2ExitInitializationMode (fmi2Reset returns to then)")
+                              f"{self.CALLS['exit']} ({self.CALLS['reset']} returns to then)")
 
     @_answers
     def setup_experiment(self, tolerance_defined: int, tolerance: float, start: float, stop_defined: int,
                          stop: float):
         if not math.isfinite(start):
-            raise Refused(f"fmi2SetupExperiment: the start time must be finite, got {start!r}")
+            raise Refused(f"{self.CALLS['setup']}: the start time must be finite, got {start!r}")
         if stop_defined and not stop >= start:
-            raise Refused(f"fmi2SetupExperiment: the stop time must not be before the start time, got {stop!r}")
+            raise Refused(f"{self.CALLS['setup']}: the stop time must not be before the start time, got {stop!r}")
         self.slave.setup_experiment(start, stop if stop_defined else None, tolerance if tolerance_defined else None)
         return OK, None
 
@@ -468,7 +501,7 @@ class Fmi2Bridge:
     @_answers
     def get_real(self, vrs: list[int]):
         if vrs != self.slave._output_vrs:  # the master's every-step read of all outputs needs no check
-            self._check(vrs, "Real")
+            self._check(vrs, self.REAL)
         return OK, self.slave.get_real(vrs)
 
     @_answers
@@ -488,7 +521,7 @@ class Fmi2Bridge:
 
     @_answers
     def set_real(self, vrs: list[int], values: list[float]):
-        self._check(vrs, "Real", setting=True)
+        self._check(vrs, self.REAL, setting=True)
         self.slave.set_real(vrs, values)
         return OK, None
 
@@ -505,7 +538,7 @@ class Fmi2Bridge:
             try:
                 value.encode("utf-8")
             except UnicodeEncodeError as exc:
-                raise Refused(f"fmi2SetString: not UTF-8, got {value!r}") from exc
+                raise Refused(f"{self.CALLS['set_string']}: not UTF-8, got {value!r}") from exc
         self.slave.set_string(vrs, values)
         return OK, None
 
@@ -536,12 +569,188 @@ class Fmi2Bridge:
     def set_state(self, state: dict[str, Any]):
         slave = self.slave
         if (state["sim"] is None) != (slave.sim is None):
-            raise Refused("fmi2SetFMUstate: the state and the instance differ in being initialized")
+            raise Refused(f"{self.CALLS['set_state']}: the state and the instance differ in being initialized")
         if slave.sim is not None and state["params"] != slave.params:
             differ = sorted(k for k in slave.params if state["params"].get(k) != slave.params[k])
-            raise Refused(f"fmi2SetFMUstate: the state is of an instance with other parameters ({', '.join(differ)})")
+            raise Refused(f"{self.CALLS['set_state']}: the state is of an instance with other parameters "
+                          f"({', '.join(differ)})")
+        if slave.sim is not None and state["spec"] != slave.spec:
+            raise Refused(f"{self.CALLS['set_state']}: the state is of a crane built from another spec "
+                          f"({state['spec']}), this instance's is {slave.spec}")
         slave._set_fmu_state(state)
         return OK, None
+
+
+    @_answers
+    def serialize_state(self, state: dict[str, Any], fmi: int, machine: int):
+        return OK, serialize_state(state, fmi, machine)
+
+    @_answers
+    def deserialize_state(self, data: bytes, fmi: int):
+        try:
+            return OK, deserialize_state(data, fmi)
+        except StateFormatError as exc:
+            raise Refused(f"{self.CALLS['deserialize']} refused: {exc}") from exc
+
+
+# --- serialized FMU states (fmi2SerializeFMUstate, fmi3SerializeFMUState)
+#
+# header  <8s H H I Q, little-endian: magic, format version, FMI major version, the C library's state
+#         machine state when the state was saved, length of the body in bytes
+# digest  32 bytes: SHA-256 of the header and the body, so that any changed or cut byte is found
+# body    UTF-8 JSON: {"model", "build", "state"}; every float as Python's repr, which reads back to the
+#         same double (NaN and infinities as JSON's NaN, Infinity), the arrays as lists of them
+#
+# JSON, not pickle: bytes a master hands back are data, and unpickling runs whatever they name.
+STATE_MAGIC = b"OCRSTATE"
+STATE_FORMAT = 1
+_HEADER = struct.Struct("<8sHHIQ")
+_DIGEST_SIZE = 32
+_SIM_FIELDS = ("t", "y", "inputs", "base_in", "hook_clearance", "last_step", "switches")
+_ARRAYS = ("y", "inputs", "base_in")
+_STATE_KEYS = frozenset(("sim", "params", "inputs", "outputs", "changed", "start_time", "spec"))
+
+
+class StateFormatError(ValueError):
+    """Bytes that are not a serialized state this FMU can restore."""
+
+
+def serialize_state(state: dict[str, Any], fmi: int, machine: int) -> bytes:
+    """The bytes of an FMU state (a dict of ``OffshoreCrane._get_fmu_state``)."""
+    sim = state["sim"]
+    body = {"model": MODEL_NAME, "build": BUILD, "state": {
+        **{k: state[k] for k in ("params", "inputs", "outputs", "start_time", "spec")},
+        "changed": sorted(state["changed"]),
+        "sim": None if sim is None else {
+            "t": sim.t, "y": sim.y.tolist(), "inputs": sim.inputs.tolist(), "base_in": sim.base_in.tolist(),
+            "hook_clearance": sim.hook_clearance, "last_step": sim.last_step, "switches": list(sim.switches)},
+    }}
+    data = json.dumps(body, separators=(",", ":"), sort_keys=True).encode("utf-8")
+    header = _HEADER.pack(STATE_MAGIC, STATE_FORMAT, fmi, machine, len(data))
+    return header + hashlib.sha256(header + data).digest() + data
+
+
+def deserialize_state(data: bytes, fmi: int) -> tuple[dict[str, Any], int]:
+    """(state, machine) from the bytes of ``serialize_state``; StateFormatError saying what does not fit."""
+    data = bytes(data)
+    start = _HEADER.size + _DIGEST_SIZE
+    if len(data) < start:
+        raise StateFormatError(f"{len(data)} bytes, fewer than the {start} of the header alone")
+    magic, version, saved_by, machine, length = _HEADER.unpack_from(data)
+    if magic != STATE_MAGIC:
+        raise StateFormatError(f"not an {MODEL_NAME} FMU state (magic {magic!r}, expected {STATE_MAGIC!r})")
+    if version != STATE_FORMAT:
+        raise StateFormatError(f"format version {version}; this FMU reads version {STATE_FORMAT}")
+    if saved_by != fmi:
+        raise StateFormatError(f"saved by the FMI {saved_by} FMU; this one is FMI {fmi}")
+    if len(data) != start + length:
+        raise StateFormatError(f"{len(data)} bytes, the header announces {start + length} (cut or padded)")
+    if hashlib.sha256(data[:_HEADER.size] + data[start:]).digest() != data[_HEADER.size:start]:
+        raise StateFormatError("checksum mismatch: the bytes were changed after serialization")
+    try:
+        body = json.loads(data[start:].decode("utf-8"))
+    except ValueError as exc:
+        raise StateFormatError(f"unreadable body: {exc}") from exc
+    if not isinstance(body, dict) or body.get("model") != MODEL_NAME:
+        raise StateFormatError(f"not a state of the {MODEL_NAME} model")
+    if body.get("build") != BUILD:
+        raise StateFormatError(f"saved by FMU build {body.get('build')!r}, this FMU is build {BUILD!r} "
+                               "(other code: restore it with the FMU that saved it)")
+    return _state_from_json(body.get("state")), machine
+
+
+def _state_from_json(raw: Any) -> dict[str, Any]:
+    """The state dict of a JSON body, every key and value checked against the signal table."""
+    if not isinstance(raw, dict) or set(raw) != _STATE_KEYS:
+        raise StateFormatError(f"the state's keys are not {sorted(_STATE_KEYS)}")
+
+    def number(where: str, value: Any) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise StateFormatError(f"{where}: not a number, got {value!r}")
+        return float(value)
+
+    def variables(table, key: str) -> dict[str, Any]:
+        values = raw[key]
+        names = [sig.name for sig in table]
+        if not isinstance(values, dict) or sorted(values) != sorted(names):
+            raise StateFormatError(f"`{key}`: not the FMU's {key} ({len(names)} names)")
+        out = {}
+        for sig in table:
+            value = values[sig.name]
+            if sig.kind == "string" and not isinstance(value, str):
+                raise StateFormatError(f"`{key}.{sig.name}`: not a string, got {value!r}")
+            if sig.kind == "bool" and not isinstance(value, bool):
+                raise StateFormatError(f"`{key}.{sig.name}`: not a Boolean, got {value!r}")
+            out[sig.name] = number(f"`{key}.{sig.name}`", value) if sig.kind == "real" else value
+        return out
+
+    state = {"params": variables(signals.PARAMETERS, "params"), "inputs": variables(signals.INPUTS, "inputs"),
+             "outputs": variables(signals.OUTPUTS, "outputs"), "start_time": number("`start_time`", raw["start_time"])}
+    changed = raw["changed"]
+    if not isinstance(changed, list) or not set(changed) <= set(state["inputs"]):
+        raise StateFormatError(f"`changed`: not a list of input names, got {changed!r}")
+    state["changed"] = set(changed)
+    if raw["spec"] is not None and not isinstance(raw["spec"], str):
+        raise StateFormatError(f"`spec`: not a spec digest, got {raw['spec']!r}")
+    state["spec"] = raw["spec"]
+    sim = raw["sim"]
+    if sim is None:
+        state["sim"] = None
+        return state
+    if not isinstance(sim, dict) or set(sim) != set(_SIM_FIELDS):
+        raise StateFormatError(f"`sim`: not a simulator state with {', '.join(_SIM_FIELDS)}")
+    fields = {}
+    for name in _SIM_FIELDS:
+        value = sim[name]
+        if name in _ARRAYS or name == "switches":
+            if not isinstance(value, list):
+                raise StateFormatError(f"`sim.{name}`: not a list of numbers")
+            items = [number(f"`sim.{name}[{i}]`", v) for i, v in enumerate(value)]
+            fields[name] = np.array(items, dtype=np.float64) if name in _ARRAYS else tuple(items)
+        else:
+            fields[name] = number(f"`sim.{name}`", value)
+    state["sim"] = cm.SimState(**fields)  # its sizes and values are checked by Simulator.set_state
+    return state
+
+
+class Fmi3Bridge(Fmi2Bridge):
+    """The same instance as our FMI 3.0 library (``fmu/native/fmi3_python.c``) calls it: FMI 3.0's
+    names, and its independent variable ``time`` (value reference ``TIME_VR``, after every other)."""
+
+    REAL = "Float64"
+    CALLS = {"setup": "fmi3EnterInitializationMode", "exit": "fmi3ExitInitializationMode", "reset": "fmi3Reset",
+             "set_string": "fmi3SetString", "set_state": "fmi3SetFMUState", "deserialize": "fmi3DeserializeFMUState"}
+
+    def __init__(self, instance_name: str, resources: str, visible: bool):
+        super().__init__(instance_name, resources, visible)
+        self.time_vr = len(self._variable)
+        self._kind[self.time_vr] = self.REAL
+
+    def _check(self, vrs: list[int], kind: str, setting: bool = False) -> None:
+        if self.time_vr in vrs:
+            if setting:
+                raise Refused("`time` is the independent variable: it cannot be set")
+            if kind != self.REAL:
+                raise Refused(f"value reference {self.time_vr} is `time`, a {self.REAL}, not a {kind}")
+            vrs = [vr for vr in vrs if vr != self.time_vr]
+        super()._check(vrs, kind, setting)
+
+    @_answers
+    def get_real(self, vrs: list[int]):
+        if vrs == self.slave._output_vrs:
+            return OK, self.slave.get_real(vrs)
+        self._check(vrs, self.REAL)
+        if self.time_vr not in vrs:
+            return OK, self.slave.get_real(vrs)
+        slave = self.slave
+        now = slave.start_time if slave.sim is None else slave.sim.t
+        others = iter(slave.get_real([vr for vr in vrs if vr != self.time_vr]))
+        return OK, [now if vr == self.time_vr else next(others) for vr in vrs]
+
+
+def fmi3_instantiate(instance_name: str, resources: str, visible: int, logging_on: int) -> Fmi3Bridge:
+    """The FMI 3.0 library's fmi3InstantiateCoSimulation: a new instance of the crane."""
+    return Fmi3Bridge(instance_name, resources, bool(visible))
 
 
 def fmi2_instantiate(instance_name: str, resources: str, visible: int, logging_on: int) -> Fmi2Bridge:
