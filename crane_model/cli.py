@@ -684,8 +684,9 @@ def _build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argumen
     bench.add_argument("--no-fmu", action="store_true",
                        help="skip the FMU benchmark (FMPy co-simulation against the core)")
     bench.add_argument("--fmu-start", type=positive_int, nargs="?", const=10, default=None, metavar="N",
-                       help="instead: N (default 10) starts of the FMU, each in a fresh FMPy host process that "
-                            "unzips it anew: instantiate, initialize and first step timed, exit status checked")
+                       help="instead: N (default 10) starts of the FMU (FMI 2.0, then 3.0), each in a fresh FMPy "
+                            "host process that unzips it anew: instantiate, initialize and first step timed, exit "
+                            "status checked")
     bench.add_argument("--sweep", action="store_true",
                        help="instead: lifts per second on Dask, 1 and 2 local workers and a scheduler with 2 "
                             "worker processes over TCP (needs the `sweep` extra)")

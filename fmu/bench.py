@@ -1,4 +1,5 @@
-"""FMU speed benchmark: FMPy co-simulation of the section-3 lift against the core doing the same work.
+"""FMU speed benchmark: FMPy co-simulation of the section-3 lift against the core doing the same work
+(the FMI 2.0 and the FMI 3.0 FMU), and the FMUs' start in a fresh host process.
 
 Both sides run the paper's section-3 lift (``paper_section3`` parameters) for
 ``t_end`` simulated seconds with a 10 ms communication step and a 1 ms RK4
@@ -48,47 +49,71 @@ def core_run(t_end: float, case: str = CASE) -> float:
 
 
 def fmu_run(fmu: Path, unzipped: str, t_end: float, case: str = CASE) -> float:
+    """One timed FMPy co-simulation of the lift with ``fmu``, FMI 2.0 or 3.0 (its model description says)."""
+    from ctypes import byref
+
     from fmpy import read_model_description
-    from fmpy.fmi2 import FMU2Slave
 
     md = read_model_description(str(fmu))
+    three = md.fmiVersion.startswith("3")
+    if three:
+        from fmpy.fmi3 import FMU3Slave as Slave
+        from fmpy.fmi3 import fmi3Boolean as Bool
+        from fmpy.fmi3 import fmi3Float64 as Real
+        from fmpy.fmi3 import fmi3ValueReference as Reference
+    else:
+        from fmpy.fmi2 import FMU2Slave as Slave
+        from fmpy.fmi2 import fmi2Boolean as Bool
+        from fmpy.fmi2 import fmi2Real as Real
+        from fmpy.fmi2 import fmi2ValueReference as Reference
     vr = {v.name: v.valueReference for v in md.modelVariables}
     outputs = [v for v in md.modelVariables if v.causality == "output"]
-    real_out = [v.valueReference for v in outputs if v.type == "Real"]
+    real_out = [v.valueReference for v in outputs if v.type in ("Real", "Float64")]
     bool_out = [v.valueReference for v in outputs if v.type == "Boolean"]
     start = time.perf_counter()
-    slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
-                      instanceName="bench")
+    slave = Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
+                  instanceName="bench")
     slave.instantiate()
-    slave.setupExperiment(startTime=0.0)
-    slave.enterInitializationMode()
+    if three:
+        slave.enterInitializationMode(startTime=0.0)
+    else:
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+    set_real_values = slave.setFloat64 if three else slave.setReal
     for name, value in {**_params(), "discretization": case}.items():
         if isinstance(value, str):
             slave.setString([vr[name]], [value])
         else:
-            slave.setReal([vr[name]], [float(value)])
+            set_real_values([vr[name]], [float(value)])
     slave.exitInitializationMode()
     # a master that steps often builds its value-reference and value buffers once
-    from fmpy.fmi2 import fmi2Boolean, fmi2Real, fmi2ValueReference
-
-    hoist_vr = (fmi2ValueReference * 1)(vr["hoist_speed_cmd"])
-    hoist_value = (fmi2Real * 1)(0.7)
-    real_vr = (fmi2ValueReference * len(real_out))(*real_out)
-    real_values = (fmi2Real * len(real_out))()
-    bool_vr = (fmi2ValueReference * len(bool_out))(*bool_out)
-    bool_values = (fmi2Boolean * len(bool_out))()
+    hoist_vr = (Reference * 1)(vr["hoist_speed_cmd"])
+    hoist_value = (Real * 1)(0.7)
+    real_vr = (Reference * len(real_out))(*real_out)
+    real_values = (Real * len(real_out))()
+    bool_vr = (Reference * len(bool_out))(*bool_out)
+    bool_values = (Bool * len(bool_out))()
     c = slave.component
     # FMPy's bound FMI functions, called directly; the master checks every status itself
-    set_real, do_step, get_real, get_boolean = (slave._functions[name] for name in (
-        "fmi2SetReal", "fmi2DoStep", "fmi2GetReal", "fmi2GetBoolean"))
+    prefix, real = ("fmi3", "Float64") if three else ("fmi2", "Real")
+    set_real, do_step, get_real, get_boolean = (slave._functions[prefix + name] for name in (
+        f"Set{real}", "DoStep", f"Get{real}", "GetBoolean"))
     n_real, n_bool = len(real_out), len(bool_out)
+    event, terminate, early, last = Bool(), Bool(), Bool(), Real()  # fmi3DoStep's outputs
     t = 0.0
     for _ in range(round(t_end / COMM_STEP)):
-        status = set_real(c, hoist_vr, 1, hoist_value)
-        status |= do_step(c, t, COMM_STEP, 1)
-        t += COMM_STEP
-        status |= get_real(c, real_vr, n_real, real_values)
-        status |= get_boolean(c, bool_vr, n_bool, bool_values)
+        if three:
+            status = set_real(c, hoist_vr, 1, hoist_value, 1)
+            status |= do_step(c, t, COMM_STEP, False, byref(event), byref(terminate), byref(early), byref(last))
+            t += COMM_STEP
+            status |= get_real(c, real_vr, n_real, real_values, n_real)
+            status |= get_boolean(c, bool_vr, n_bool, bool_values, n_bool)
+        else:
+            status = set_real(c, hoist_vr, 1, hoist_value)
+            status |= do_step(c, t, COMM_STEP, 1)
+            t += COMM_STEP
+            status |= get_real(c, real_vr, n_real, real_values)
+            status |= get_boolean(c, bool_vr, n_bool, bool_values)
         if status != 0:
             raise OSError(f"an FMI call failed at t = {t:.2f} s (status bits {status})")
     wall = time.perf_counter() - start
@@ -114,33 +139,40 @@ def run_fmu_bench(t_end: float = 40.0, repeat: int = 5, log=None) -> dict[str, A
 
     from fmpy import extract
 
+    from .build import fmu3_from
+
+    walls = {}
     with tempfile.TemporaryDirectory(prefix="crane_fmu_bench_") as tmp:
-        fmu = build_fmu(tmp)
-        unzipped = extract(str(fmu), unzipdir=str(Path(tmp) / "unzipped"))
-        if log is not None:
-            log(f"FMU {CASE}: FMPy host process (the kernels load from the FMU's numba cache; where that is stale, "
-                "they compile first, about 45 s)")
-        run = subprocess.run([sys.executable, "-c", FMU_SCRIPT, str(fmu), unzipped, str(t_end), str(repeat)],
-                             capture_output=True, text=True, check=False)
-        if run.returncode != 0:
-            raise OSError(f"the FMPy host process failed: {run.stderr.strip()[-2000:]}")
-        fmu_walls = json.loads(run.stdout.strip().splitlines()[-1])
+        fmu2 = build_fmu(tmp)
+        for version, fmu in ((2, fmu2), (3, fmu3_from(fmu2, Path(tmp) / "fmi3"))):
+            unzipped = str(extract(str(fmu), unzipdir=str(Path(tmp) / f"unzipped{version}")))
+            if log is not None:
+                log(f"FMI {version}.0 FMU {CASE}: FMPy host process (the kernels load from the FMU's numba cache; "
+                    "where that is stale, they compile first, about 45 s)")
+            run = subprocess.run([sys.executable, "-c", FMU_SCRIPT, str(fmu), unzipped, str(t_end), str(repeat)],
+                                 capture_output=True, text=True, check=False)
+            if run.returncode != 0:
+                raise OSError(f"the FMPy host process failed: {run.stderr.strip()[-2000:]}")
+            walls[version] = json.loads(run.stdout.strip().splitlines()[-1])
     core_run(1.0)  # warm-up
     core_walls = []
     for i in range(repeat):
         core_walls.append(core_run(t_end))
         if log is not None:
-            log(f"FMU {CASE}: run {i + 1}/{repeat}: core {core_walls[-1]:.3f} s, FMU {fmu_walls[i]:.3f} s")
-    core, fmu_wall = statistics.median(core_walls), statistics.median(fmu_walls)
-    ratio = core / fmu_wall
+            log(f"FMU {CASE}: run {i + 1}/{repeat}: core {core_walls[-1]:.3f} s, FMI 2.0 FMU {walls[2][i]:.3f} s, "
+                f"FMI 3.0 FMU {walls[3][i]:.3f} s")
+    core, fmu_wall, fmu3_wall = (statistics.median(w) for w in (core_walls, walls[2], walls[3]))
+    ratio, ratio3 = core / fmu_wall, core / fmu3_wall
     return {"case": CASE, "t_end": t_end, "core_wall": core, "fmu_wall": fmu_wall, "ratio": ratio,
-            "target": TARGET_RATIO, "status": "PASS" if ratio >= TARGET_RATIO else "FAIL"}
+            "fmu3_wall": fmu3_wall, "ratio3": ratio3, "target": TARGET_RATIO,
+            "status": "PASS" if min(ratio, ratio3) >= TARGET_RATIO else "FAIL"}
 
 
 def format_row(row: dict[str, Any]) -> str:
     return (f"FMU co-simulation (FMPy), section-3 lift, {row['case']}, {row['t_end']:g} s, 10 ms communication / "
             f"1 ms RK4 step: core {row['core_wall']:.3f} s, FMU {row['fmu_wall']:.3f} s, FMU speed "
-            f"{row['ratio']:.2f} x core (target {row['target']:g}) {row['status']}\n")
+            f"{row['ratio']:.2f} x core; FMI 3.0 FMU {row['fmu3_wall']:.3f} s, {row['ratio3']:.2f} x core "
+            f"(target {row['target']:g}) {row['status']}\n")
 
 
 # --- start-up in a fresh host process (issue 15, part 2)
@@ -157,17 +189,22 @@ sys.modules["crane_model"] = None
 t_process = time.perf_counter()
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Slave
 fmu, where = sys.argv[1], tempfile.mkdtemp(prefix="crane_fmu_start_")
 t0 = time.perf_counter()
 unzipped = str(extract(fmu, unzipdir=where))
 md = read_model_description(unzipped)
 t1 = time.perf_counter()
-slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
-                  instanceName="start")
+Slave = FMU2Slave if md.fmiVersion == "2.0" else FMU3Slave
+slave = Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
+              instanceName="start")
 slave.instantiate()
 t2 = time.perf_counter()
-slave.setupExperiment(startTime=0.0)
-slave.enterInitializationMode()
+if md.fmiVersion == "2.0":
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+else:
+    slave.enterInitializationMode(startTime=0.0)
 slave.exitInitializationMode()
 t3 = time.perf_counter()
 slave.doStep(0.0, 0.01)
@@ -200,21 +237,28 @@ def fresh_start(fmu: Path, timeout: float = 600.0) -> dict[str, Any]:
     return {**json.loads(run.stdout.strip().splitlines()[-1]), "process": wall}
 
 
-def run_start_bench(starts: int = STARTS, fmu: Path | None = None, log=None) -> dict[str, Any]:
-    """``starts`` fresh host processes, each unzipping the FMU anew: median and maximum of each phase."""
+def run_start_bench(starts: int = STARTS, fmu: Path | None = None, log=None) -> list[dict[str, Any]]:
+    """``starts`` fresh host processes, each unzipping the FMU anew, for the FMI 2.0 FMU (``fmu``, or one
+    built now) and the FMI 3.0 FMU made of it: median and maximum of each phase, one row per FMU."""
+    from .build import fmu3_from
+
     with tempfile.TemporaryDirectory(prefix="crane_fmu_start_bench_") as tmp:
         if fmu is None:
             fmu = build_fmu(tmp)
-        runs = []
-        for i in range(starts):
-            runs.append(fresh_start(fmu))
-            if log is not None:
-                r = runs[-1]
-                log(f"FMU start {i + 1}/{starts}: unzip {r['unzip']:.3f} s, instantiate {r['instantiate']:.3f} s, "
-                    f"initialize {r['initialize']:.3f} s, first step {r['first_step']:.3f} s, exit 0; kernels "
-                    f"from the cache: {r['cache_hits']} hit(s), {r['cache_misses']} miss(es)")
+        return [_start_row(path, version, starts, log) for version, path in ((2, fmu), (3, fmu3_from(fmu, tmp)))]
+
+
+def _start_row(fmu: Path, version: int, starts: int, log) -> dict[str, Any]:
+    runs = []
+    for i in range(starts):
+        runs.append(fresh_start(fmu))
+        if log is not None:
+            r = runs[-1]
+            log(f"FMI {version} FMU start {i + 1}/{starts}: unzip {r['unzip']:.3f} s, instantiate "
+                f"{r['instantiate']:.3f} s, initialize {r['initialize']:.3f} s, first step {r['first_step']:.3f} s, "
+                f"exit 0; kernels from the cache: {r['cache_hits']} hit(s), {r['cache_misses']} miss(es)")
     phases = ("unzip", "instantiate", "initialize", "first_step", "start", "process")
-    row: dict[str, Any] = {"starts": starts, "target": START_TARGET,
+    row: dict[str, Any] = {"fmi_version": version, "starts": starts, "target": START_TARGET,
                            "cache_misses": sum(r["cache_misses"] for r in runs)}
     for phase in phases:
         values = [r[phase] for r in runs]
@@ -227,8 +271,8 @@ def format_start_row(row: dict[str, Any]) -> str:
     def figure(phase: str) -> str:
         return f"{row[phase]['median']:.3f} / {row[phase]['max']:.3f}"
 
-    return (f"FMU start in a fresh FMPy host process, {row['starts']} processes, each unzipping the FMU anew "
-            f"(median / max s): unzip {figure('unzip')}, instantiate {figure('instantiate')}, initialize "
-            f"{figure('initialize')}, first step {figure('first_step')}; instantiate + initialize + first step "
-            f"{figure('start')} (target < {row['target']:g}) {row['status']}; whole process {figure('process')}; "
+    return (f"FMI {row['fmi_version']}.0 FMU start in a fresh FMPy host process, {row['starts']} processes, each "
+            f"unzipping the FMU anew (median / max s): unzip {figure('unzip')}, instantiate {figure('instantiate')}, "
+            f"initialize {figure('initialize')}, first step {figure('first_step')}; instantiate + initialize + first "
+            f"step {figure('start')} (target < {row['target']:g}) {row['status']}; whole process {figure('process')}; "
             f"0 aborts, {row['cache_misses']} numba cache miss(es)\n")

@@ -44,17 +44,18 @@ def cmd_build_fmu(args: argparse.Namespace) -> int:
 def bench_fmu(args: argparse.Namespace) -> int:
     """The FMU part of ``crane-sim bench`` (entry point ``crane_sim.benchmarks``: ``fmu``): FMPy
     co-simulation of the section-3 lift against the core, one row after the core's table; with
-    ``--fmu-start N``, instead, N starts of the FMU in fresh host processes."""
+    ``--fmu-start N``, instead, N starts of the FMI 2.0 and the FMI 3.0 FMU, each in a fresh host process."""
     from . import bench  # pythonfmu and FMPy: an ImportError names the `fmu` extra
 
     if getattr(args, "fmu_start", None):  # `crane-sim bench --fmu-start [N]`: the start-up figures instead
         try:
-            row = bench.run_start_bench(args.fmu_start, log=lambda msg: print(f"{PROG}: bench: {msg}",
-                                                                                 file=sys.stderr))
+            rows = bench.run_start_bench(args.fmu_start, log=lambda msg: print(f"{PROG}: bench: {msg}",
+                                                                                  file=sys.stderr))
         except (OSError, RuntimeError, subprocess.TimeoutExpired) as err:  # a host that aborted, or hung
             return error(f"bench: FMU start: {err}")
-        print(bench.format_start_row(row), end="")
-        return 0 if row["status"] == "PASS" else 1
+        for row in rows:
+            print(bench.format_start_row(row), end="")
+        return 0 if all(row["status"] == "PASS" for row in rows) else 1
     try:
         row = bench.run_fmu_bench(args.t_end, args.repeat,
                                   log=lambda msg: print(f"{PROG}: bench: {msg}", file=sys.stderr))

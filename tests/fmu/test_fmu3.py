@@ -183,3 +183,11 @@ def test_build_fmu_command_passes_the_fmi_version(tmp_path, capsys, monkeypatch)
     assert asked == [3, 2]
     assert main(["build-fmu", "--fmi-version", "4"]) == 2  # argparse's usage error
     assert "invalid choice: 4" in capsys.readouterr().err
+
+
+def test_a_fresh_host_process_starts_the_fmi3_fmu_from_the_cache_and_exits_cleanly(fmu3_path):
+    from fmu import bench
+
+    run = bench.fresh_start(fmu3_path)  # raises on an exit status other than 0 or anything on stderr
+    assert (run["cache_hits"], run["cache_misses"]) == (1, 0)
+    assert run["start"] < 30.0  # s: a compile instead of the cache load takes about 45 s
