@@ -21,6 +21,10 @@ parameter, its value and what is allowed; a bad input or a diverging step is
 logged and discards the step (fmi2Discard) with the state untouched.  Under
 pythonfmu's own library (the win64 binary) the ``OffshoreCrane`` methods are
 called directly: there every exception is fmi2Fatal (``_fail``).
+
+The FMI 3.0 FMU (``fmu/native/fmi3_python.c``) calls the same slave through
+``Fmi3Bridge``.  FMU states serialize to bytes (``serialize_state``) that
+``deserialize_state`` checks in full before anything is restored.
 """
 
 from __future__ import annotations
