@@ -308,12 +308,12 @@ FMI2_EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
 
 FMI2_EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *size)
 {
-    return serialized_size(c, "fmi2SerializedFMUstateSize", s, size);
+    return serialized(c, "fmi2SerializedFMUstateSize", s, size, NULL, 0);
 }
 
 FMI2_EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte bytes[], size_t size)
 {
-    return serialize(c, "fmi2SerializeFMUstate", s, bytes, size);
+    return serialized(c, "fmi2SerializeFMUstate", s, NULL, bytes, size);
 }
 
 FMI2_EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size,

@@ -334,13 +334,13 @@ FMI3_Export fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMU
 
 FMI3_Export fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState, size_t *size)
 {
-    return serialized_size(instance, "fmi3SerializedFMUStateSize", FMUState, size);
+    return serialized(instance, "fmi3SerializedFMUStateSize", FMUState, size, NULL, 0);
 }
 
 FMI3_Export fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState, fmi3Byte serializedState[],
                                              size_t size)
 {
-    return serialize(instance, "fmi3SerializeFMUState", FMUState, serializedState, size);
+    return serialized(instance, "fmi3SerializeFMUState", FMUState, NULL, serializedState, size);
 }
 
 FMI3_Export fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size,

@@ -614,36 +614,24 @@ static int serialized_bytes(Instance *inst, const char *call, SavedState *s)
     return status;
 }
 
-static int serialized_size(void *c, const char *call, void *state, size_t *size)
+/* The size of state's serialized bytes into *size_out (the size query), or, size_out NULL, the bytes
+ * into bytes[size], which must be exactly that size. */
+static int serialized(void *c, const char *call, void *state, size_t *size_out, void *bytes, size_t size)
 {
     CHECK(c, call, ANY_LIVE);
     SavedState *s = (SavedState *)state;
     if (!our_state(inst, call, s)) return ST_ERROR;
-    if (size == NULL) {
+    if (size_out == NULL && bytes == NULL) {
         logf_error(inst, "%s refused: NULL pointer", call);
-        return ST_ERROR;
-    }
-    PyGILState_STATE gil = PyGILState_Ensure();
-    int status = serialized_bytes(inst, call, s);
-    if (status <= ST_WARNING) *size = (size_t)PyBytes_GET_SIZE(s->serialized);
-    PyGILState_Release(gil);
-    return status;
-}
-
-static int serialize(void *c, const char *call, void *state, void *bytes, size_t size)
-{
-    CHECK(c, call, ANY_LIVE);
-    SavedState *s = (SavedState *)state;
-    if (!our_state(inst, call, s)) return ST_ERROR;
-    if (bytes == NULL) {
-        logf_error(inst, "%s refused: NULL buffer", call);
         return ST_ERROR;
     }
     PyGILState_STATE gil = PyGILState_Ensure();
     int status = serialized_bytes(inst, call, s);
     if (status <= ST_WARNING) {
         size_t needed = (size_t)PyBytes_GET_SIZE(s->serialized);
-        if (size != needed) {
+        if (size_out != NULL) {
+            *size_out = needed;
+        } else if (size != needed) {
             logf_error(inst, "%s refused: a buffer of %zu bytes, the state takes %zu (its serialized size)", call,
                        size, needed);
             status = ST_ERROR;
