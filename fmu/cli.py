@@ -9,6 +9,7 @@ command run without them names the extra (``crane_model.cli.main``).
 from __future__ import annotations
 
 import argparse
+import subprocess
 import sys
 
 from crane_model.cli import PROG, error
@@ -16,11 +17,12 @@ from crane_model.errors import CraneError
 
 
 def add_build_fmu(sub) -> argparse.ArgumentParser:
-    """``crane-sim build-fmu [--out DIR]`` (entry point ``crane_sim.commands``: ``build-fmu``)."""
+    """``crane-sim build-fmu [--fmi-version 2|3] [--out DIR]`` (entry point ``crane_sim.commands``: ``build-fmu``)."""
     parser = sub.add_parser("build-fmu", help="write OffshoreCrane.fmu (FMI 2.0 co-simulation)",
                             description="Write OffshoreCrane.fmu (FMI 2.0 co-simulation, pythonfmu) with the core "
-                                        "bundled inside; resources/requirements.txt lists what the host's Python "
-                                        "needs.")
+                                        "bundled inside, or with --fmi-version 3 OffshoreCrane-fmi3.fmu (FMI 3.0, "
+                                        "the same slave and core); resources/requirements.txt lists what the "
+                                        "host's Python needs.")
     parser.add_argument("--out", default=".", metavar="DIR", help="output directory (default: %(default)s)")
     parser.add_argument("--model", choices=("crane", "vessel"), default="crane",
                         help="crane: OffshoreCrane.fmu; vessel: Vessel.fmu, the crane's vessel (default: %(default)s)")
@@ -36,7 +38,9 @@ def add_build_fmu(sub) -> argparse.ArgumentParser:
     parser.add_argument("--spec", default=None, metavar="FILE",
                         help="--native: the crane spec TOML compiled in (default: the built-in reference crane)")
     parser.add_argument("--fmi-version", type=int, choices=(2, 3), default=2,
-                        help="the FMI version (default: %(default)s); 3 with --native: the same FMU as FMI 3.0")
+                        help="2: OffshoreCrane.fmu (FMI 2.0); 3: OffshoreCrane-fmi3.fmu (FMI 3.0 co-simulation, the "
+                             "same variables, slave and core; with --native the native FMU as FMI 3.0) "
+                             "(default: %(default)s)")
     parser.add_argument("--cpu", default=None, metavar="CPU",
                         help="--native: the target CPU, x86-64-v3 (default; AVX2 and FMA), host or x86-64")
     parser.set_defaults(func=cmd_build_fmu)
@@ -63,14 +67,14 @@ def cmd_build_fmu(args: argparse.Namespace) -> int:
                 discretizations=tuple(d.strip() for d in args.discretizations.split(",") if d.strip())
                 if args.discretizations else native_build.DEFAULT_DISCRETIZATIONS,
                 log=lambda msg: print(f"{PROG}: build-fmu: {msg}", file=sys.stderr))
-        elif args.fmi_version != 2:
-            return error("build-fmu: --fmi-version 3 is built from the native layer here: add --native")
+        elif args.fmi_version != 2 and args.model != "crane":
+            return error("build-fmu: --fmi-version 3 builds the crane FMU: leave out --model vessel")
         elif args.ssp:
             from .vessel_build import build_system
 
             path = build_system(args.out)
         else:
-            path = build_fmu(args.out, model=args.model)
+            path = build_fmu(args.out, model=args.model, fmi_version=args.fmi_version)
     except (OSError, ValueError, RuntimeError) as err:  # RuntimeError: no C compiler, or it failed
         return error(f"build-fmu: {err}")
     except CraneError as err:  # a bad --spec or --discretizations
@@ -81,9 +85,19 @@ def cmd_build_fmu(args: argparse.Namespace) -> int:
 
 def bench_fmu(args: argparse.Namespace) -> int:
     """The FMU part of ``crane-sim bench`` (entry point ``crane_sim.benchmarks``: ``fmu``): FMPy
-    co-simulation of the section-3 lift against the core, one row after the core's table."""
+    co-simulation of the section-3 lift against the core, one row after the core's table; with
+    ``--fmu-start N``, instead, N starts of the FMI 2.0 and the FMI 3.0 FMU, each in a fresh host process."""
     from . import bench  # pythonfmu and FMPy: an ImportError names the `fmu` extra
 
+    if getattr(args, "fmu_start", None):  # `crane-sim bench --fmu-start [N]`: the start-up figures instead
+        try:
+            rows = bench.run_start_bench(args.fmu_start, log=lambda msg: print(f"{PROG}: bench: {msg}",
+                                                                                  file=sys.stderr))
+        except (OSError, RuntimeError, subprocess.TimeoutExpired) as err:  # a host that aborted, or hung
+            return error(f"bench: FMU start: {err}")
+        for row in rows:
+            print(bench.format_start_row(row), end="")
+        return 0 if all(row["status"] == "PASS" for row in rows) else 1
     try:
         row = bench.run_fmu_bench(args.t_end, args.repeat,
                                   log=lambda msg: print(f"{PROG}: bench: {msg}", file=sys.stderr))
