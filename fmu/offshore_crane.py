@@ -30,6 +30,7 @@ The FMI 3.0 FMU (``fmu/native/fmi3_python.c``) calls the same slave through
 from __future__ import annotations
 
 import ctypes
+import functools
 import hashlib
 import importlib
 import json
@@ -416,6 +417,7 @@ def _answers(method):
     An unexpected exception is a bug, not a lost instance: every method changes the slave only
     after its last check, and ``do_step`` restores the state it started from, so it is fmi2Error.
     """
+    @functools.wraps(method)  # __wrapped__: a subclass's answer may add checks and call this one's
     def answer(self, *args):
         try:
             status, payload = method(self, *args)
@@ -619,30 +621,24 @@ class StateFormatError(ValueError):
     """Bytes that are not a serialized state this FMU can restore."""
 
 
-def serialize_state(state: dict[str, Any], fmi: int, machine: int) -> bytes:
-    """The bytes of an FMU state (a dict of ``OffshoreCrane._get_fmu_state``)."""
-    sim = state["sim"]
-    body = {"model": MODEL_NAME, "build": BUILD, "state": {
-        **{k: state[k] for k in ("params", "inputs", "outputs", "start_time", "spec")},
-        "changed": sorted(state["changed"]),
-        "sim": None if sim is None else {
-            "t": sim.t, "y": sim.y.tolist(), "inputs": sim.inputs.tolist(), "base_in": sim.base_in.tolist(),
-            "hook_clearance": sim.hook_clearance, "last_step": sim.last_step, "switches": list(sim.switches)},
-    }}
+def pack_state(model: str, state: dict[str, Any], fmi: int, machine: int) -> bytes:
+    """The bytes of a JSON-ready FMU state of ``model``: header, digest, body (the layout above)."""
+    body = {"model": model, "build": BUILD, "state": state}
     data = json.dumps(body, separators=(",", ":"), sort_keys=True).encode("utf-8")
     header = _HEADER.pack(STATE_MAGIC, STATE_FORMAT, fmi, machine, len(data))
     return header + hashlib.sha256(header + data).digest() + data
 
 
-def deserialize_state(data: bytes, fmi: int) -> tuple[dict[str, Any], int]:
-    """(state, machine) from the bytes of ``serialize_state``; StateFormatError saying what does not fit."""
+def unpack_state(data: bytes, fmi: int, model: str) -> tuple[Any, int]:
+    """(the JSON state, machine) of bytes of ``pack_state`` for ``model``, the envelope checked in full;
+    StateFormatError saying what does not fit."""
     data = bytes(data)
     start = _HEADER.size + _DIGEST_SIZE
     if len(data) < start:
         raise StateFormatError(f"{len(data)} bytes, fewer than the {start} of the header alone")
     magic, version, saved_by, machine, length = _HEADER.unpack_from(data)
     if magic != STATE_MAGIC:
-        raise StateFormatError(f"not an {MODEL_NAME} FMU state (magic {magic!r}, expected {STATE_MAGIC!r})")
+        raise StateFormatError(f"not an {model} FMU state (magic {magic!r}, expected {STATE_MAGIC!r})")
     if version != STATE_FORMAT:
         raise StateFormatError(f"format version {version}; this FMU reads version {STATE_FORMAT}")
     if saved_by != fmi:
@@ -655,12 +651,37 @@ def deserialize_state(data: bytes, fmi: int) -> tuple[dict[str, Any], int]:
         body = json.loads(data[start:].decode("utf-8"))
     except ValueError as exc:
         raise StateFormatError(f"unreadable body: {exc}") from exc
-    if not isinstance(body, dict) or body.get("model") != MODEL_NAME:
-        raise StateFormatError(f"not a state of the {MODEL_NAME} model")
+    if not isinstance(body, dict) or body.get("model") != model:
+        raise StateFormatError(f"not a state of the {model} model")
     if body.get("build") != BUILD:
         raise StateFormatError(f"saved by FMU build {body.get('build')!r}, this FMU is build {BUILD!r} "
                                "(other code: restore it with the FMU that saved it)")
-    return _state_from_json(body.get("state")), machine
+    return body.get("state"), machine
+
+
+def json_number(where: str, value: Any) -> float:
+    """A number of a JSON state, or StateFormatError naming ``where``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise StateFormatError(f"{where}: not a number, got {value!r}")
+    return float(value)
+
+
+def serialize_state(state: dict[str, Any], fmi: int, machine: int) -> bytes:
+    """The bytes of an FMU state (a dict of ``OffshoreCrane._get_fmu_state``)."""
+    sim = state["sim"]
+    return pack_state(MODEL_NAME, {
+        **{k: state[k] for k in ("params", "inputs", "outputs", "start_time", "spec")},
+        "changed": sorted(state["changed"]),
+        "sim": None if sim is None else {
+            "t": sim.t, "y": sim.y.tolist(), "inputs": sim.inputs.tolist(), "base_in": sim.base_in.tolist(),
+            "hook_clearance": sim.hook_clearance, "last_step": sim.last_step, "switches": list(sim.switches)},
+    }, fmi, machine)
+
+
+def deserialize_state(data: bytes, fmi: int) -> tuple[dict[str, Any], int]:
+    """(state, machine) from the bytes of ``serialize_state``; StateFormatError saying what does not fit."""
+    raw, machine = unpack_state(data, fmi, MODEL_NAME)
+    return _state_from_json(raw), machine
 
 
 def _state_from_json(raw: Any) -> dict[str, Any]:
@@ -668,10 +689,7 @@ def _state_from_json(raw: Any) -> dict[str, Any]:
     if not isinstance(raw, dict) or set(raw) != _STATE_KEYS:
         raise StateFormatError(f"the state's keys are not {sorted(_STATE_KEYS)}")
 
-    def number(where: str, value: Any) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise StateFormatError(f"{where}: not a number, got {value!r}")
-        return float(value)
+    number = json_number
 
     def variables(table, key: str) -> dict[str, Any]:
         values = raw[key]

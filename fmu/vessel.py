@@ -24,6 +24,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from pythonfmu import DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 
@@ -236,10 +237,12 @@ class Vessel(Fmi2Slave):
         self.outputs.update(sim.outputs())
         return OK
 
+    spec = None  # the crane's spec digest, which the bridge's set_state compares: a vessel has none
+
     def _get_fmu_state(self) -> dict[str, Any]:
         return {"sim": None if self.sim is None else self.sim.get_state(), "params": dict(self.params),
                 "inputs": dict(self.inputs), "outputs": dict(self.outputs), "changed": set(),
-                "start_time": self.start_time}
+                "start_time": self.start_time, "spec": None}
 
     def _set_fmu_state(self, state: dict[str, Any]) -> None:
         if state["sim"] is not None:
@@ -274,6 +277,30 @@ class VesselBridge(crane_slave.Fmi2Bridge):
         return OK, None
 
     @_answers
+    def set_state(self, state: dict[str, Any]):
+        slave = self.slave
+        if state["sim"] is not None and slave.sim is not None:
+            shapes = [np.shape(a) for a in slave.sim.get_state()[1:]]
+            if [np.shape(a) for a in state["sim"][1:]] != shapes:
+                raise Refused("fmi2SetFMUstate: the state's vessel arrays are not this vessel's")
+        return crane_slave.Fmi2Bridge.set_state.__wrapped__(self, state)
+
+    @_answers
+    def serialize_state(self, state: dict[str, Any], fmi: int, machine: int):
+        sim = state["sim"]
+        return OK, crane_slave.pack_state(MODEL_NAME, {
+            **{k: state[k] for k in ("params", "inputs", "outputs", "start_time")},
+            "sim": None if sim is None else [sim[0], *(np.asarray(a).tolist() for a in sim[1:])]}, fmi, machine)
+
+    @_answers
+    def deserialize_state(self, data: bytes, fmi: int):
+        try:
+            raw, machine = crane_slave.unpack_state(data, fmi, MODEL_NAME)
+            return OK, (_state_from_json(self.slave, raw), machine)
+        except crane_slave.StateFormatError as exc:
+            raise Refused(f"fmi2DeSerializeFMUstate refused: {exc}") from exc
+
+    @_answers
     def get_integer(self, vrs: list[int]):
         self._check(vrs, "Integer")
         return OK, self.slave.get_integer(vrs)
@@ -283,6 +310,35 @@ class VesselBridge(crane_slave.Fmi2Bridge):
         self._check(vrs, "Integer", setting=True)
         self.slave.set_integer(vrs, values)
         return OK, None
+
+
+def _state_from_json(slave: Vessel, raw: Any) -> dict[str, Any]:
+    """The state dict of a serialized vessel state, every name and value checked against the slave's."""
+    number = crane_slave.json_number
+    if not isinstance(raw, dict) or set(raw) != {"params", "inputs", "outputs", "start_time", "sim"}:
+        raise crane_slave.StateFormatError("not a vessel state (params, inputs, outputs, start_time, sim)")
+    state: dict[str, Any] = {"changed": set(), "spec": None, "start_time": number("`start_time`", raw["start_time"])}
+    for key, names in (("params", slave.params), ("inputs", slave.inputs), ("outputs", slave.outputs)):
+        values = raw[key]
+        if not isinstance(values, dict) or sorted(values) != sorted(names):
+            raise crane_slave.StateFormatError(f"`{key}`: not the FMU's {key}")
+        state[key] = {name: value if isinstance(names[name], str) and isinstance(value, str)
+                      else number(f"`{key}.{name}`", value) for name, value in values.items()}
+        for name, value in values.items():  # an Integer parameter stays an int
+            if isinstance(names[name], int) and not isinstance(names[name], bool):
+                if not float(value).is_integer():
+                    raise crane_slave.StateFormatError(f"`{key}.{name}`: not a whole number, got {value!r}")
+                state[key][name] = int(value)
+    sim = raw["sim"]
+    if sim is None:
+        state["sim"] = None
+    elif isinstance(sim, list) and len(sim) == 4 and all(isinstance(a, list) for a in sim[1:]):
+        state["sim"] = (number("`sim.t`", sim[0]),
+                        *(np.array([number(f"`sim[{i}]`", v) for v in a], dtype=np.float64)
+                          for i, a in enumerate(sim[1:], start=1)))
+    else:
+        raise crane_slave.StateFormatError("`sim`: not a vessel motion state (t, y, wrench, acceleration)")
+    return state
 
 
 def fmi2_instantiate(instance_name: str, resources: str, visible: int, logging_on: int) -> VesselBridge:

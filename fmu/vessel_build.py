@@ -81,7 +81,8 @@ def build_vessel_fmu(out_dir: str | Path = ".") -> Path:
             target.unlink()
         try:
             built = FmuBuilder.build_FMU(script, dest=target, project_files=[bundle, tmp / f"{crane_module}.py",
-                                                                             *markers], canGetAndSetFMUstate=True)
+                                                                             *markers], canGetAndSetFMUstate=True,
+                                         canSerializeFMUstate=True)
         finally:
             build._forget_build_modules(tmp, script.stem, package)
             build._forget_build_modules(tmp, crane_module, package)

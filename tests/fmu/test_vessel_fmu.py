@@ -87,6 +87,68 @@ def test_the_vessel_fmu_state_is_restored_exactly(vessel_fmu, tmp_path):
         fmu.freeInstance()
 
 
+STATE_HOST = r"""
+import json, math, sys
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi1 import FMICallException
+fmu_path, where, mode, state_file = sys.argv[1:5]
+md = read_model_description(fmu_path)
+vr = {v.name: v.valueReference for v in md.modelVariables}
+outputs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
+fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(fmu_path, unzipdir=where),
+                modelIdentifier=md.coSimulation.modelIdentifier, instanceName="vessel")
+fmu.instantiate()
+fmu.setupExperiment(startTime=0.0)
+fmu.enterInitializationMode()
+fmu.setReal([vr["hs"], vr["heading"]], [3.0, 1.0])
+fmu.setInteger([vr["seed"]], [4])
+fmu.exitInitializationMode()
+
+def run(k0, n):
+    rows = []
+    for k in range(k0, k0 + n):
+        fmu.setReal([vr["base_force_local_z"], vr["base_torque_local_x"]],
+                    [-1.0e6 * math.sin(0.3 * k * 0.01), 2.0e6 * math.cos(0.7 * k * 0.01)])
+        fmu.doStep(currentCommunicationPoint=k * 0.01, communicationStepSize=0.01)
+        rows.append(fmu.getReal(outputs))
+    return rows
+
+if mode == "save":
+    run(0, 50)
+    state = fmu.getFMUstate()
+    open(state_file, "wb").write(bytes(fmu.serializeFMUstate(state)))
+    print(json.dumps(run(50, 50)))
+elif mode == "restore":
+    fmu.setFMUstate(fmu.deSerializeFMUstate(open(state_file, "rb").read()))
+    print(json.dumps(run(50, 50)))
+else:  # refuse: the bytes with one flipped
+    data = bytearray(open(state_file, "rb").read())
+    data[-3] ^= 1
+    try:
+        fmu.deSerializeFMUstate(bytes(data))
+        print(json.dumps("accepted"))
+    except FMICallException as exc:
+        print(json.dumps(str(exc)))
+"""
+
+
+def test_a_serialized_vessel_state_continues_bit_for_bit_in_another_process(vessel_fmu, tmp_path):
+    """Saved after 0.5 s in one FMPy process, restored in another: the next 0.5 s (with the crane's wrench
+    changing every step) equal the uninterrupted run's to the bit; a changed byte is refused."""
+    state = tmp_path / "vessel.state"
+
+    def host(mode: str, where: str):
+        run = subprocess.run([sys.executable, "-c", STATE_HOST, str(vessel_fmu), str(tmp_path / where), mode,
+                              str(state)], capture_output=True, text=True, timeout=300, check=True)
+        return json.loads(run.stdout.strip().splitlines()[-1])
+
+    uninterrupted = host("save", "a")
+    assert state.stat().st_size > 100
+    assert host("restore", "b") == uninterrupted
+    assert "fmi2DeSerializeFMUstate" in host("refuse", "c")
+
+
 def test_a_bad_vessel_parameter_fails_initialisation_naming_it(vessel_fmu):
     with pytest.raises(Exception, match="ExitInitializationMode"):
         simulate_fmu(str(vessel_fmu), stop_time=0.1, step_size=0.01, start_values={"vessel": "tanker"})
