@@ -135,6 +135,8 @@ FIGURES = {"hosts": 0, "sessions": 0, "calls": 0}
 
 
 def test_fuzz_fmi_call_sequences(unzipped_fmu):
+    # this module also runs against the native FMU (tests/fmu/native_calls imports it): count anew
+    FIGURES.update(hosts=0, sessions=0, calls=0)
     refs = _refs(Path(unzipped_fmu) / "modelDescription.xml")
 
     @settings(max_examples=examples(2), phases=[Phase.generate])  # a host process per example: no shrinking

@@ -327,7 +327,8 @@ def test_fmi3_serialised_state_continues_bit_for_bit_in_another_instance(native3
 
 @pytest.mark.parametrize(("argv", "message"), [
     (["--cpu", "host"], "`--cpu` is an option of --native builds"),
-    (["--fmi-version", "3"], "add --native"),
+    (["--native", "--model", "vessel"], "--native builds the crane FMU"),
+    (["--fmi-version", "3", "--model", "vessel"], "--fmi-version 3 builds the crane FMU"),
     (["--native", "--cpu", "pentium"], "`cpu`: not a target, got 'pentium'"),
     (["--native", "--discretizations", "K1W1"], "`discretization`: not of the form KxWyJz"),
 ])
