@@ -18,6 +18,10 @@ demo: $(STAMP)
 	$(BIN)/crane-sim build-fmu --out demo
 	$(BIN)/crane-sim paper --part section3 --out demo/paper
 	$(BIN)/crane-sim sweep examples/sweeps/demo.toml --out demo/sweep --workers 2
+	$(BIN)/crane-sim verify --out demo/verification
+	$(BIN)/crane-sim build-fmu --native --cpu host --out demo/native
+	$(BIN)/crane-sim build-fmu --model vessel --ssp --out examples/ssp
+	$(BIN)/python examples/ssp/run_crane_on_vessel.py --duration 20 --slew
 
 test: $(STAMP)
 	$(BIN)/python -m ruff check crane_model fmu ros2_node tests examples
