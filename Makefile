@@ -14,6 +14,7 @@ $(STAMP): pyproject.toml
 
 demo: $(STAMP)
 	$(BIN)/crane-sim run --scenario paper_section3 --discretization K3W3J3 --out demo
+	@echo "the lift: demo/lift.gif (animation), demo/peak_eta.png (the moment of peak eta)"
 	$(BIN)/crane-sim run --spec examples/specs/heaving_supply_vessel.toml --out demo/heaving_deck
 	$(BIN)/crane-sim build-fmu --out demo
 	$(BIN)/crane-sim paper --part section3 --out demo/paper

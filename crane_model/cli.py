@@ -30,6 +30,7 @@ import numpy as np
 
 from . import __version__
 from . import bench as B
+from .animation import ANIMATION_FORMATS, FPS, MAGNIFY
 from .build import build_simulator, model_for
 from .errors import CraneError, InputError, StepError
 from .metrics import lift_off_time, limit_events
@@ -67,7 +68,7 @@ FIRST_PARTY: dict[str, dict[str, tuple[str, str]]] = {
 EXTRA_OF_MODULE = {
     **dict.fromkeys(("fmu", "pythonfmu", "fmpy", "libcosimpy"), "fmu"),
     **dict.fromkeys(("ros2_node", "rclpy", "mcap", "mcap_ros2", "rosidl_runtime_py", "rpyutils"), "ros"),
-    "matplotlib": "plot",
+    **dict.fromkeys(("matplotlib", "PIL"), "plot"),
     **dict.fromkeys(("dask", "distributed", "pyarrow"), "sweep"),
 }
 ROS_MESSAGE_PACKAGES = ("_msgs", "_srvs", "_interfaces")  # std_msgs, std_srvs, rcl_interfaces, ...: `ros`
@@ -264,17 +265,49 @@ class WorkProgress(_Bar):
 
 
 def _write_results(history: dict[str, np.ndarray], out_dir: Path, label: str,
-                   record: RunRecord | None = None) -> list[Path]:
-    """Write everything ``run`` produces for one history (the plots when matplotlib is installed);
-    returns the paths.  The CSV's sidecar carries the run's ``record``."""
+                   record: RunRecord | None = None, pictures: Callable[[], list[Path]] | None = None) -> list[Path]:
+    """Write everything ``run`` produces for one history (the plots when matplotlib is installed,
+    and ``pictures()``: the still of peak eta and the animation); returns the paths.  The CSV's
+    sidecar carries the run's ``record``."""
     paths = [write_csv(history, out_dir / "results.csv", record=record)]
     try:
         paths += plot_history({label: history}, out_dir)
+        if pictures is not None:
+            paths += pictures()
     except ImportError as err:
         if extra_of(err) != "plot":
             raise
-        note(f"run: no PNG plots: they need the `plot` extra: {install_hint('plot')}")
+        note(f"run: no PNG plots and no animation: they need the `plot` extra: {install_hint('plot')}")
     return paths
+
+
+def _pictures(sim: Any, history: dict[str, np.ndarray], out_dir: Path, label: str,
+              args: argparse.Namespace) -> Callable[[], list[Path]] | None:
+    """``peak_eta.png`` and the animation of a run (crane_model.animation), or None for a history
+    without its states (a run that failed before its first row)."""
+    if sim is None or "state" not in history or len(history["time"]) == 0:
+        return None
+
+    def write() -> list[Path]:
+        from .animation import lift_pictures
+
+        return lift_pictures(sim, history, out_dir, label, animate=not args.no_animation, fps=args.animation_fps,
+                             magnify=args.magnify, fmt=args.animation_format, duration=args.animation_duration)
+
+    return write
+
+
+def _check_pictures(args: argparse.Namespace) -> None:
+    """The animation's options, refused before the run rather than after it."""
+    from .animation import check_options, check_writer
+
+    check_options(args.animation_fps, args.magnify, args.animation_format)
+    if not args.no_animation:
+        try:
+            check_writer(args.animation_format)
+        except ImportError as err:
+            if extra_of(err) != "plot":
+                raise  # no `plot` extra: the run says so when it writes its results
 
 
 def _summary(history: dict[str, np.ndarray], label: str, scenario: str, walls: dict[str, float]) -> str:
@@ -357,7 +390,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace, overrides: dict[str, Any], out_dir: Path, stop: _Stop) -> int:
-    log = None
+    log = sim = None
     record: RunRecord | None = None
     history: dict[str, np.ndarray] | None = None
     failure: str | None = None
@@ -370,6 +403,7 @@ def _run(args: argparse.Namespace, overrides: dict[str, Any], out_dir: Path, sto
         scenario = SCENARIOS[args.scenario]
         total = scenario.t_end if args.t_end is None else args.t_end
         plan_rows(0.0, total, args.output_step)  # a run too long to hold is refused before it starts
+        _check_pictures(args)
         print(f"{PROG}: {model.name} ({model.nq} coordinates), scenario {args.scenario}: model code "
               f"(compiled on a machine's first run, ~30 s, then loaded from numba's cache)", file=sys.stderr)
         walls = {"code": warm_up(model)}
@@ -395,7 +429,7 @@ def _run(args: argparse.Namespace, overrides: dict[str, Any], out_dir: Path, sto
         try:
             history, reached = run_in_slices(
                 sim, total, args.output_step, list(scenario.schedule), on_slice=write_slice,
-                progress=progress, stop=stop, record_state=True)
+                progress=progress, stop=stop, record_state=True, keep_state=True)
         finally:
             if progress is not None:
                 progress.finish()
@@ -414,10 +448,11 @@ def _run(args: argparse.Namespace, overrides: dict[str, Any], out_dir: Path, sto
         if log is not None:  # a bug: the log says the run is incomplete, the traceback shows
             _finish_quietly(log, "stopped by an unexpected error")
         raise
+    pictures = None if history is None else _pictures(sim, history, out_dir, model.name, args)
     if failure is not None:
-        return _partial(history, out_dir, model.name, log, failure, record)
+        return _partial(history, out_dir, model.name, log, failure, record, pictures)
     try:
-        paths = _write_results(history, out_dir, model.name, record)
+        paths = _write_results(history, out_dir, model.name, record, pictures)
         paths += log.finish(True)
     except OSError as err:
         return error(f"cannot write the results to {str(out_dir)!r}: {err.strerror or err}")
@@ -434,14 +469,14 @@ def _finish_quietly(log: Any, reason: str) -> None:
 
 
 def _partial(history: dict[str, np.ndarray] | None, out_dir: Path, label: str, log: Any, failure: str,
-             record: RunRecord | None = None) -> int:
+             record: RunRecord | None = None, pictures: Callable[[], list[Path]] | None = None) -> int:
     """A run that stopped early: its log says so, the CSV and plots of the part done are written."""
     paths = []
     try:
         if log is not None:
             paths += log.finish(False, failure)
         if history is not None and len(history["time"]) > 0:
-            paths = _write_results(history, out_dir, label, record) + paths
+            paths = _write_results(history, out_dir, label, record, pictures) + paths
     except OSError as io_err:
         print(f"{PROG}: could not write the partial results: {io_err.strerror or io_err}", file=sys.stderr)
     else:
@@ -653,8 +688,10 @@ def _build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argumen
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
-    run = sub.add_parser("run", help="run a scenario; write results.csv and PNG plots",
-                         description="Run a scenario; write DIR/results.csv (time, then every output) and PNG plots.")
+    run = sub.add_parser("run", help="run a scenario; write results.csv, PNG plots and an animation",
+                         description="Run a scenario; write DIR/results.csv (time, then every output), PNG plots, "
+                                     "DIR/peak_eta.png (the crane at the moment of peak eta) and DIR/lift.gif (an "
+                                     "animation of the crane, side and top views).")
     run.add_argument("--spec", metavar="FILE", default=None,
                      help="crane spec TOML merged over the built-in reference crane (default: the reference crane)")
     run.add_argument("--discretization", default=DEFAULT_DISCRETIZATION, metavar="KxWyJz",
@@ -671,6 +708,18 @@ def _build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argumen
     run.add_argument("--set", action="append", type=_assignment, metavar="NAME=VALUE",
                      help="a simulation parameter of the signal table, e.g. --set load_mass=8000 (repeatable)")
     run.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    run.add_argument("--no-animation", action="store_true",
+                     help="no lift.gif (the still peak_eta.png is written with the plots all the same)")
+    run.add_argument("--animation-fps", type=positive_float, default=FPS, metavar="N",
+                     help="frames per simulated second of the animation, played at the speed of simulated time "
+                          "(default: %(default)g; at most 50)")
+    run.add_argument("--animation-duration", type=positive_float, default=None, metavar="S",
+                     help="animate the first S s of the run only (default: the whole run)")
+    run.add_argument("--animation-format", choices=ANIMATION_FORMATS, default="gif",
+                     help="gif (Pillow, comes with matplotlib) or mp4 (needs ffmpeg) (default: %(default)s)")
+    run.add_argument("--magnify", type=positive_float, default=MAGNIFY, metavar="K",
+                     help="deflections of the structure drawn K times their size in the pictures "
+                          "(default: %(default)g)")
     run.set_defaults(func=cmd_run)
 
     bench = sub.add_parser("bench", help="core speed benchmarks (BENCHMARKS.md)",

@@ -42,12 +42,13 @@ def run_in_slices(sim: Simulator, t_end: float, output_step: float,
                   on_slice: Callable[[dict[str, np.ndarray], int], None] | None = None,
                   progress: Callable[[float], None] | None = None,
                   stop: Callable[[], bool] | None = None,
-                  record_state: bool = False) -> tuple[dict[str, np.ndarray], bool]:
+                  record_state: bool = False, keep_state: bool = False) -> tuple[dict[str, np.ndarray], bool]:
     """Run ``sim`` to ``t_end`` recording every ``output_step``, one slice of ``SLICE`` s at a time.
 
     After each slice ``on_slice(history, first)`` gets the slice's rows (``first`` = 1 when row 0
     repeats the previous slice's last row); ``stop()``, asked between slices, ends the run early.
-    Returns the whole history (without ``"state"``) and whether it reached ``t_end``.  On a
+    Returns the whole history (with ``"state"`` only given ``record_state`` and ``keep_state``:
+    ``crane-sim run``'s pictures of the lift) and whether it reached ``t_end``.  On a
     StepError ``on_slice`` gets the rows computed, and the error's ``history`` is the whole one.
     """
     total = plan_rows(sim.t, t_end, output_step)
@@ -61,7 +62,8 @@ def run_in_slices(sim: Simulator, t_end: float, output_step: float,
 
     history = sim.run(sim.t + total * output_step if total else sim.t, output_step=output_step, schedule=schedule,
                       progress=progress, record_state=record_state, on_slice=on_slice, stop=asked_to_stop)
-    history.pop("state", None)
+    if not keep_state:
+        history.pop("state", None)
     return history, not stopped
 
 

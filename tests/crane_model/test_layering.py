@@ -183,7 +183,7 @@ def test_no_module_of_the_core_imports_an_adapter():
 
 
 # an extra's modules the core may import inside the function that needs them (plot, sweep, raos)
-LAZY_EXTRAS = {"matplotlib", "dask", "distributed", "pyarrow", "xarray", "capytaine", "h5netcdf"}
+LAZY_EXTRAS = {"matplotlib", "PIL", "dask", "distributed", "pyarrow", "xarray", "capytaine", "h5netcdf"}
 
 
 def test_the_core_uses_no_module_outside_its_dependencies():
