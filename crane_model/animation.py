@@ -14,9 +14,9 @@ pictures are the simulated crane, not a sketch of it.
   height against the deck is the point of a lift), so the rope from the magnified boom head to it
   leans by the magnified head deflection over the rope's length (under 2 deg in section 3).
 * The load is a 2 m box standing on its point (the model's load is a point mass whose contact point
-  is the box's bottom); the supply-vessel deck is drawn as a ``DECK_SIZE`` rectangle about the
-  landing spot (the model's deck is an unbounded plane) and the crane vessel as a ``VESSEL_SIZE``
-  one about the pedestal foot, both in their moving frames.
+  is the box's bottom), the hoist rope drawn to the box's top; the supply-vessel deck is drawn as
+  a ``DECK_SIZE`` rectangle about the landing spot (the model's deck is an unbounded plane) and the
+  crane vessel as a ``VESSEL_SIZE`` one about the pedestal foot, both in their moving frames.
 * Animation: one frame every ``round(1 / (fps * output_step))`` recorded rows, played at the
   speed of simulated time.  GIF by default: Pillow's writer comes with matplotlib (its own
   dependency), so it works wherever the ``plot`` extra is installed, and a GIF plays inline in a
@@ -301,7 +301,7 @@ class _Scene:
             art = self.artists[name]
             project = art["project"]
             for key, pts in (("structure", p.structure()), ("rigid", p.structure(True)),
-                             ("hoist", np.array([p.drum, p.apex, p.head, p.hook])),
+                             ("hoist", np.array([p.drum, p.apex, p.head, p.hook + [0.0, 0.0, LOAD_SIZE]])),
                              ("luff", np.array([p.luff_drum, p.apex, p.head]))):
                 art[key].set_data(*project(pts))
             for key, pts in (("vessel", _hull(p.vessel, p.vessel_normal)), ("deck", _hull(p.deck, p.deck_normal)),

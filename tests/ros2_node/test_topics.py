@@ -29,4 +29,6 @@ def test_a_run_log_has_exactly_the_tables_topics(tmp_path):
                  "--no-animation"]) == 0
     log = read_log(tmp_path / "results.mcap", keep=lambda _: False)
     in_log = {(ch.topic, log.schema_name(ch)) for ch in log.channels.values()}
-    assert in_log == {(resolved(t.name), t.type) for t in TOPICS}
+    in_table = {(resolved(t.name), t.type) for t in TOPICS}
+    # a topic the log gained (or lost) needs its row in ros2_node.topics (or loses it)
+    assert (sorted(in_log - in_table), sorted(in_table - in_log)) == ([], [])
