@@ -51,6 +51,7 @@ ANIMATION_FORMATS = ("gif", "mp4")
 WRITERS = {"gif": "pillow", "mp4": "ffmpeg"}
 MAX_FPS = 50.0  # a GIF's delay is counted in 1/100 s: 50 fps is the finest that plays at its speed
 MAX_MAGNIFY = 1000.0
+MAX_FRAMES = 1200  # ~25 s of drawing and ~6 MB of GIF: the section-3 lift's 40 s at 5 fps is 201
 DPI_ANIMATION = 80
 DPI_STILL = 120
 SIZE = (10.0, 6.4)  # in
@@ -78,14 +79,17 @@ def check_writer(fmt: str) -> None:
 def frame_rows(time: np.ndarray, fps: float, duration: float | None = None) -> tuple[np.ndarray, float]:
     """The recorded rows an animation at ``fps`` frames per simulated second shows (every
     ``stride``-th row from the first, up to ``duration`` s after it; default the whole run) and the
-    frame rate that plays them at the speed of simulated time (``1 / (stride * output_step)``)."""
+    frame rate that plays them at the speed of simulated time (``1 / (stride * output_step)``).
+    At most ``MAX_FRAMES``: a longer stretch gets a larger stride (fewer frames per second)."""
     time = np.asarray(time, dtype=float)
     if len(time) < 2:
         return np.arange(len(time)), fps
     step = float(time[1] - time[0])
     stride = max(1, round(1.0 / (fps * step)))
     end = len(time) if duration is None else int(np.searchsorted(time, time[0] + duration + 0.5 * step))
-    return np.arange(0, max(1, end), stride), 1.0 / (stride * step)
+    end = max(1, end)
+    stride = max(stride, math.ceil((end - 1) / (MAX_FRAMES - 1)))  # a long run: fewer frames per second
+    return np.arange(0, end, stride), 1.0 / (stride * step)
 
 
 def peak_row(history: Mapping[str, np.ndarray]) -> int:

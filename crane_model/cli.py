@@ -712,7 +712,7 @@ def _build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argumen
                      help="no lift.gif (the still peak_eta.png is written with the plots all the same)")
     run.add_argument("--animation-fps", type=positive_float, default=FPS, metavar="N",
                      help="frames per simulated second of the animation, played at the speed of simulated time "
-                          "(default: %(default)g; at most 50)")
+                          "(default: %(default)g; at most 50; at most 1200 frames, fewer per second for a long run)")
     run.add_argument("--animation-duration", type=positive_float, default=None, metavar="S",
                      help="animate the first S s of the run only (default: the whole run)")
     run.add_argument("--animation-format", choices=ANIMATION_FORMATS, default="gif",

@@ -83,6 +83,9 @@ def test_frame_rows_play_at_simulated_speed():
     assert np.all(np.diff(rows) == 14) and fps == pytest.approx(1 / 0.14)
     rows, _ = animation.frame_rows(t, 5.0, duration=1.0)
     assert rows.tolist() == [0, 20, 40, 60, 80, 100]
+    rows, fps = animation.frame_rows(np.arange(100_001) * 0.01, 5.0)  # 1000 s: 5001 frames asked
+    assert len(rows) <= animation.MAX_FRAMES and rows[-1] >= 100_000 - (rows[1] - rows[0])
+    assert fps == pytest.approx(1.0 / (0.01 * rows[1]))
 
 
 def test_geometry_of_the_frames():
