@@ -385,13 +385,21 @@ class Simulator:
         """Where things are at state ``y`` and time ``t`` (the current ones by default; the base and
         deck move with time), in {0}: ``elements`` (nb x 3) the origin of every rigid element (joint
         points, in chain order), ``element_parent`` (nb,), and the rope points ``drum``, ``apex``,
-        ``head`` and ``hook`` (3 each).  For views such as the ROS node's markers; the simulator's
-        state is left as it was."""
+        ``head`` and ``hook`` (3 each); the orientations ``element_rotation`` (nb x 3 x 3, element
+        axes in {0}), the crane base {A} (``base``: origin, ``base_rotation``) and the supply-vessel
+        deck (``deck``: the deck point below the load's landing spot, ``deck_rotation``, z its normal).
+        For views such as the ROS node's markers and the logs' ``/tf``; the simulator's state is left
+        as it was."""
         y = self._evaluated(y, t)
         data = self.data
         return {
             "elements": data.pos.copy(),
+            "element_rotation": data.R.copy(),
             "element_parent": self.model.kernel.body_parent.copy(),
+            "base": data.frames[0, 0].copy(),
+            "base_rotation": data.frame_R[0].copy(),
+            "deck": data.frames[1, 0].copy(),
+            "deck_rotation": data.frame_R[1].copy(),
             "drum": data.pt_pos[Point.DRUM].copy(),
             "apex": data.pt_pos[Point.APEX].copy(),
             "head": data.pt_pos[Point.HEAD].copy(),

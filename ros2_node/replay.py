@@ -40,7 +40,7 @@ MAX_GAP = 60.0  # s of simulated time between two messages that republish waits 
 # only these, never a type named by a file
 KNOWN_TYPES = frozenset({FLOAT64, "rosgraph_msgs/msg/Clock", "geometry_msgs/msg/PointStamped", WRENCH,
                          "sensor_msgs/msg/JointState", "visualization_msgs/msg/MarkerArray",
-                         "diagnostic_msgs/msg/DiagnosticArray"})
+                         "diagnostic_msgs/msg/DiagnosticArray", "tf2_msgs/msg/TFMessage"})
 
 
 @dataclass
@@ -249,6 +249,17 @@ def subscriber_summary(subscribers: dict[str, int]) -> str:
     return line
 
 
+def python_type(name: str):
+    """The rclpy message class of ``pkg/msg/Type``, or None when its package is not installed."""
+    import importlib
+
+    pkg, _, type_name = name.partition("/msg/")
+    try:
+        return getattr(importlib.import_module(f"{pkg}.msg"), type_name)
+    except ImportError:
+        return None
+
+
 def republish(path: str | os.PathLike, rate: float = 1.0, wait_for_subscribers: float = 0.0,
               announce: Callable[[dict[str, int]], None] | None = None) -> dict[str, int]:
     """Publish every recorded message on its topic at the recorded (simulation) timing scaled by
@@ -258,7 +269,6 @@ def republish(path: str | os.PathLike, rate: float = 1.0, wait_for_subscribers: 
     wall time for every topic to have a subscriber (DDS discovery takes a moment even for a listener
     started first).  ``announce`` is called with the subscriber count per topic before the first message.
     """
-    import importlib
     import time
 
     import rclpy
@@ -278,11 +288,15 @@ def republish(path: str | os.PathLike, rate: float = 1.0, wait_for_subscribers: 
         if name not in KNOWN_TYPES or channel.message_encoding != "cdr":
             raise LogError(f"{path}: topic {channel.topic} holds {channel.message_encoding} messages of {name}; "
                            f"republish knows the node's types: {', '.join(sorted(KNOWN_TYPES))}")
-        pkg, _, type_name = name.partition("/msg/")
-        types[channel.topic] = getattr(importlib.import_module(f"{pkg}.msg"), type_name)
+        msg_type = python_type(name)
+        if msg_type is None:  # /tf: the logs write tf2_msgs without it, rclpy cannot publish it
+            print(f"crane-sim: replay: {channel.topic} ({name}) not republished: its Python package is not "
+                  f"installed (a ROS installation's {name.partition('/')[0]} provides it)", file=sys.stderr)
+            continue
+        types[channel.topic] = msg_type
     topic_of = {cid: channel.topic for cid, channel in rec.raw.channels.items()}
-    records = sorted(((topic_of[cid], log_time, data) for cid, log_time, data in rec.raw.messages),
-                     key=lambda r: r[1])
+    records = sorted(((topic_of[cid], log_time, data) for cid, log_time, data in rec.raw.messages
+                      if topic_of[cid] in types), key=lambda r: r[1])
     step = rec.metadata.get("output_step")
     longest = max(MAX_GAP, 2 * step) if _is_number(step) else MAX_GAP
     gaps = np.diff([r[1] for r in records]) * 1e-9 if len(records) > 1 else np.zeros(0)

@@ -32,7 +32,10 @@ def main(path: str) -> None:
 
     for channel in summary.channels.values():
         pkg, _, name = summary.schemas[channel.schema_id].name.partition("/msg/")
-        msg_type = getattr(importlib.import_module(f"{pkg}.msg"), name)
+        try:
+            msg_type = getattr(importlib.import_module(f"{pkg}.msg"), name)
+        except ImportError:
+            continue  # /tf: tf2_msgs is in the log, not installed for rclpy (replay skips it too)
         reliability = ReliabilityPolicy.BEST_EFFORT if channel.topic == "/clock" else ReliabilityPolicy.RELIABLE
         node.create_subscription(msg_type, channel.topic, make_callback(channel.topic),
                                  QoSProfile(depth=1000, reliability=reliability))

@@ -10,14 +10,17 @@ import pytest
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
+from crane_model.build import model_for
 from crane_model.cli import main
+from crane_model.layout import Point
 from crane_model.signals import INPUT_NAMES, OUTPUT_NAMES
-from ros2_node.mcap_log import SEPARATOR, message_definition, read_metadata
+from crane_model.spec import load_spec
+from ros2_node.mcap_log import SEPARATOR, element_frames, message_definition, read_metadata
 
 T_END, STEP = 2.0, 0.01
 TYPES = {"std_msgs/msg/Float64", "rosgraph_msgs/msg/Clock", "geometry_msgs/msg/PointStamped",
          "geometry_msgs/msg/WrenchStamped", "sensor_msgs/msg/JointState", "visualization_msgs/msg/MarkerArray",
-         "diagnostic_msgs/msg/DiagnosticArray"}
+         "diagnostic_msgs/msg/DiagnosticArray", "tf2_msgs/msg/TFMessage"}
 
 
 @pytest.fixture(scope="module")
@@ -53,7 +56,7 @@ def test_run_log_has_the_rosbag2_layout(run_dir):
     assert per_topic["/clock"] == rows and per_topic["/crane_sim/load_position"] == rows
     assert per_topic["/crane_sim/base_wrench"] == rows
     assert per_topic["/crane_sim/joint_states"] == rows and per_topic["/crane_sim/markers"] == (rows + 9) // 10
-    assert per_topic["/diagnostics"] == 2
+    assert per_topic["/diagnostics"] == 2 and per_topic["/tf"] == rows
     for name in OUTPUT_NAMES:
         assert per_topic[f"/crane_sim/{name}"] == rows
     for name in INPUT_NAMES:
@@ -113,3 +116,55 @@ def test_message_definitions_carry_every_dependency_once():
     assert joint.count("MSG: std_msgs/Header") == 1 and "float64[] effort" in joint
     with pytest.raises(FileNotFoundError, match="ros-jazzy-no-such-msgs"):
         message_definition("no_such_msgs/msg/Thing")
+
+
+def _transform(tf) -> np.ndarray:
+    """The 4x4 homogeneous transform of a geometry_msgs/Transform (parent <- child)."""
+    q, p = tf.rotation, tf.translation
+    x, y, z, w = q.x, q.y, q.z, q.w
+    rot = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                    [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                    [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    out = np.eye(4)
+    out[:3, :3], out[:3, 3] = rot, [p.x, p.y, p.z]
+    return out
+
+
+def _in(frames: dict, frame: str, root: str) -> np.ndarray:
+    """The pose of ``frame`` in ``root``, composed along the tree of one /tf message."""
+    pose = np.eye(4)
+    while frame != root:
+        parent, tf = frames[frame]
+        pose, frame = tf @ pose, parent
+    return pose
+
+
+def test_tf_frames_give_the_cores_geometry(run_dir):
+    """/tf, decoded by mcap-ros2, composed from `world` down the element chain, puts the boom head where
+    the outputs kernel does (boom_head_*, another code path) and the load at load_*; the boom's root
+    frame in `crane_base` is Rot(z, slew) Rot(-y, psi) of the joint coordinates, up to the pedestal's
+    deflection."""
+    csv = np.genfromtxt(run_dir / "results.csv", delimiter=",", names=True)
+    _, _, messages = _read(run_dir / "results.mcap")
+    tfs = [m for topic, _, _, m in messages if topic == "/tf"]
+    joints = [m for topic, _, _, m in messages if topic == "/crane_sim/joint_states"]
+    model = model_for(load_spec(), "K1W1J1", "rfem")
+    names = element_frames(model)
+    assert names == ["pedestal_0", "pedestal_1", "king_frame", "frame_0", "frame_1", "boom_0", "boom_1"]
+    head_body, head_local = int(model.kernel.point_body[Point.HEAD]), model.kernel.point_local[Point.HEAD]
+    for row in (0, len(tfs) // 2, len(tfs) - 1):
+        frames = {t.child_frame_id: (t.header.frame_id, _transform(t.transform)) for t in tfs[row].transforms}
+        assert set(frames) == {"crane_base", *names, "load", "deck"}
+        head = _in(frames, names[head_body], "world") @ [*head_local, 1.0]
+        # CSV values have 10 significant digits: 1e-8 of ~50 m
+        np.testing.assert_allclose(head[:3], [csv[f"boom_head_{a}"][row] for a in "xyz"], rtol=0, atol=1e-6)
+        load = _in(frames, "load", "world")[:3, 3]
+        np.testing.assert_allclose(load, [csv[f"load_{a}"][row] for a in "xyz"], rtol=0, atol=1e-6)
+        q = dict(zip(joints[row].name, joints[row].position, strict=True))
+        slew, psi = q["slew"], q["psi"]
+        expected = [np.cos(slew) * np.cos(psi), np.sin(slew) * np.cos(psi), np.sin(psi)]
+        axis = _in(frames, "boom_0", "crane_base")[:3, 0]
+        # the pedestal's sdes turn its top by at most the sum of their angles (small rotations compose)
+        bound = sum(abs(v) for k, v in q.items() if k.startswith("pedestal_")) + 1e-12
+        assert np.arccos(min(1.0, float(np.dot(axis, expected)))) <= bound
+        assert frames["boom_0"][0] == "king_frame" and frames["crane_base"][0] == "world"

@@ -20,6 +20,7 @@ from mcap_ros2.decoder import DecoderFactory
 from ros_sandbox import namespace_prefix
 
 from crane_model.signals import INPUT_NAMES
+from ros2_node.replay import python_type
 
 HERE = Path(__file__).resolve().parent
 DOMAIN_ID = "57"
@@ -133,8 +134,9 @@ def run_log(tmp_path_factory) -> Path:
 def _recorded_counts(log: Path) -> dict[str, int]:
     with open(log, "rb") as f:
         recorded: dict[str, int] = {}
-        for _, channel, _ in make_reader(f).iter_messages():
-            recorded[channel.topic] = recorded.get(channel.topic, 0) + 1
+        for schema, channel, _ in make_reader(f).iter_messages():
+            if python_type(schema.name) is not None:  # /tf (tf2_msgs, not installed) is not republished
+                recorded[channel.topic] = recorded.get(channel.topic, 0) + 1
     return recorded
 
 

@@ -19,7 +19,7 @@ from crane_model.scenarios import SCENARIOS
 from crane_model.signals import INPUT_NAMES
 from crane_model.slices import run_in_slices
 from ros2_node.log_reader import LogError
-from ros2_node.mcap_log import METADATA_NAME, RunLog, decode_metadata, log_record, read_run_record
+from ros2_node.mcap_log import METADATA_NAME, RunLog, decode_metadata, element_frames, log_record, read_run_record
 from ros2_node.replay import resimulate_log
 
 T_END, STEP = 1.2, 0.01
@@ -92,12 +92,23 @@ def test_run_log_markers_are_the_geometry_at_each_rows_own_time(equivalent):
         if row:
             again.advance(history["time"][row], hoist_speed_cmd=0.7)
         geo = again.geometry()
-        structure = np.array([[p.x, p.y, p.z] for p in msg.markers[0].points])
-        elements, parents = geo["elements"], geo["element_parent"]
-        lines = [elements[i] for b, p in enumerate(parents) if p >= 0 for i in (p, b)]
-        np.testing.assert_allclose(structure[:-2], np.array(lines), atol=1e-6)
-        hook = msg.markers[2].pose.position
-        np.testing.assert_allclose([hook.x, hook.y, hook.z], geo["hook"], atol=1e-6)
+        # each element's line, in its own frame, from its origin to its children's: placed by the
+        # element's pose of the geometry, its far ends are the children's origins
+        elements, rotations, parents = geo["elements"], geo["element_rotation"], geo["element_parent"]
+        structure = [m for m in msg.markers if m.ns == "structure"]
+        names = element_frames(again.model)
+        for marker in structure:
+            b = names.index(marker.header.frame_id)
+            tips = np.array([[p.x, p.y, p.z] for p in marker.points[1::2]]) @ rotations[b].T + elements[b]
+            children = [elements[c] for c, p in enumerate(parents) if p == b]
+            np.testing.assert_allclose(tips[:len(children)], np.array(children).reshape(-1, 3), atol=1e-6)
+            assert marker.frame_locked
+        assert len(structure) == len(names)  # every element has children or carries a rope point (apex, head)
+        ropes = next(m for m in msg.markers if m.ns == "ropes")
+        np.testing.assert_allclose([[p.x, p.y, p.z] for p in ropes.points],
+                                   [geo[k] for k in ("drum", "apex", "head", "hook")], atol=1e-6)
+        load = next(m for m in msg.markers if m.ns == "load")
+        assert load.header.frame_id == "load"
     quiet = build_simulator(_params("equivalent"))
     plain = quiet.run(T_END, output_step=STEP, schedule=list(SCENARIO.schedule))
     for name in ("load_z", "hoist_rope_force", "pedestal_top_tilt", "slew_angle"):
