@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+import re
 from collections import Counter
 from pathlib import Path
 
@@ -168,3 +170,51 @@ def test_tf_frames_give_the_cores_geometry(run_dir):
         bound = sum(abs(v) for k, v in q.items() if k.startswith("pedestal_")) + 1e-12
         assert np.arccos(min(1.0, float(np.dot(axis, expected)))) <= bound
         assert frames["boom_0"][0] == "king_frame" and frames["crane_base"][0] == "world"
+
+
+LAYOUT = Path(__file__).resolve().parents[2] / "docs" / "foxglove" / "crane.json"
+
+
+def _leaves(node) -> list[str]:
+    return [node] if isinstance(node, str) else _leaves(node["first"]) + _leaves(node["second"])
+
+
+def _resolve(message, path: str) -> list:
+    """The values of a Foxglove message path (``.field``, ``[:]``, ``{field=="text"}``) in a decoded message."""
+    values = [message]
+    for part in re.findall(r'\.\w+|\[:\]|\{\w+=="[^"]*"\}', path):
+        if part == "[:]":
+            values = [item for v in values for item in v]
+        elif part.startswith("{"):
+            field, text = re.fullmatch(r'\{(\w+)=="([^"]*)"\}', part).groups()
+            values = [v for v in values if getattr(v, field) == text]
+        else:
+            values = [getattr(v, part[1:]) for v in values]
+    return values
+
+
+def test_foxglove_layout_names_only_what_the_run_log_has(run_dir):
+    """docs/foxglove/crane.json: every panel is placed, every topic it names is in a `crane-sim run` log,
+    and every message path resolves there to numbers (a typo shows as an empty plot in Foxglove)."""
+    layout = json.loads(LAYOUT.read_text())
+    assert sorted(_leaves(layout["layout"])) == sorted(layout["configById"])
+    _, _, messages = _read(run_dir / "results.mcap")
+    last = {topic: m for topic, _, _, m in messages}
+    frames = {t.child_frame_id for t in last["/tf"].transforms} | {"world"}
+    kinds = {panel.split("!")[0] for panel in layout["configById"]}
+    assert {"3D", "Plot", "StateTransitions"} <= kinds
+    named = 0
+    for panel, config in layout["configById"].items():
+        for topic in config.get("topics", {}):
+            assert topic in last, f"{panel}: topic {topic} is not in the log"
+            named += 1
+        if "followTf" in config:
+            assert config["followTf"] in frames, f"{panel}: frame {config['followTf']} is not in /tf"
+        for series in config.get("paths", []):
+            match = re.match(r"(/[\w/]+)(.*)$", series["value"])
+            topic, path = match.groups()
+            assert topic in last, f"{panel}: topic {topic} is not in the log"
+            values = _resolve(last[topic], path)
+            assert len(values) == 1 and isinstance(values[0], float), f"{panel}: {series['value']} gives {values}"
+            named += 1
+    assert named >= 7
