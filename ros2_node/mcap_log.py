@@ -35,6 +35,20 @@ from mcap_ros2._dynamic import serialize_dynamic
 from crane_model.errors import InputError
 from crane_model.run_record import RunRecord, read_record, record_fields
 
+from .frames import (
+    BASE_FRAME,
+    DECK_FRAME,
+    DECK_SIZE,
+    LOAD_FRAME,
+    ROPE_POINTS,
+    VESSEL_SIZE,
+    WORLD_FRAME,
+    element_ends,
+    element_frames,
+    element_lines,
+    frame_tree,
+    quaternion,
+)
 from .log_reader import LogError
 
 NODE = "crane_sim"
@@ -126,7 +140,6 @@ def message_definition(type_name: str) -> str:
     return "\n".join(parts) + "\n"
 
 
-BASE_FRAME = "crane_base"  # the crane base's own axes {A}, origin at the pedestal foot, moving with the base
 WRENCH = "geometry_msgs/msg/WrenchStamped"
 WRENCH_OUTPUTS = tuple(f"base_{kind}_local_{a}" for kind in ("force", "torque") for a in "xyz")
 
@@ -338,76 +351,8 @@ def marker_array(geo: dict[str, Any], t: float) -> dict[str, Any]:
     return {"markers": [structure, ropes, load]}
 
 
-# --------------------------------------------------------------------------- frames (/tf)
-# The frames of the logs' /tf (docs/interfaces.md, "Frames"): `world` is the inertial frame {0}; `crane_base`
-# the crane base {A} at the pedestal foot, moving with the crane vessel; one frame per rigid element, named
-# after its component and its index along it (the paper's rfe(p, i): pedestal_i, king_frame, frame_i, boom_i;
-# the equivalent pedestal's massless sde joint pedestal_1_joint), each child of the element it hangs on;
-# `load` at the load (a point mass: the axes of `world`); `deck` the supply-vessel deck below the landing
-# spot (z its normal).
-WORLD_FRAME = "world"
-LOAD_FRAME = "load"
-DECK_FRAME = "deck"
+# --------------------------------------------------------------------------- frames (/tf): names and tree in frames.py
 TF = "tf2_msgs/msg/TFMessage"
-COMPONENT_FRAMES = {1: "pedestal", 3: "frame", 4: "boom"}
-
-
-def element_frames(model) -> list[str]:
-    """The frame id of every rigid element of ``model`` (in the order of ``model.bodies``)."""
-    names = []
-    for body in model.bodies:
-        match = re.fullmatch(r"rfe\((\d+),(\d+)\)( joint)?", body.name)
-        if match is None:  # the king frame
-            names.append(body.name)
-            continue
-        component, index, joint = match.groups()
-        prefix = COMPONENT_FRAMES.get(body.component, f"component{component}")
-        names.append(f"{prefix}_{index}" + ("_joint" if joint else ""))
-    if len(set(names)) != len(names):
-        raise ValueError(f"element frame names are not unique: {names}")
-    return names
-
-
-def quaternion(rotation) -> dict[str, float]:
-    """geometry_msgs/Quaternion of a rotation matrix (Shepperd's method: the largest of the four
-    candidates under the square root, so no precision is lost near 180 degrees)."""
-    m = rotation
-    trace = m[0][0] + m[1][1] + m[2][2]
-    if trace > max(m[0][0], m[1][1], m[2][2]):
-        r = (1.0 + trace) ** 0.5
-        s = 0.5 / r
-        q = (0.5 * r, (m[2][1] - m[1][2]) * s, (m[0][2] - m[2][0]) * s, (m[1][0] - m[0][1]) * s)
-    elif m[0][0] >= m[1][1] and m[0][0] >= m[2][2]:
-        r = (1.0 + m[0][0] - m[1][1] - m[2][2]) ** 0.5
-        s = 0.5 / r
-        q = ((m[2][1] - m[1][2]) * s, 0.5 * r, (m[0][1] + m[1][0]) * s, (m[0][2] + m[2][0]) * s)
-    elif m[1][1] >= m[2][2]:
-        r = (1.0 + m[1][1] - m[0][0] - m[2][2]) ** 0.5
-        s = 0.5 / r
-        q = ((m[0][2] - m[2][0]) * s, (m[0][1] + m[1][0]) * s, 0.5 * r, (m[1][2] + m[2][1]) * s)
-    else:
-        r = (1.0 + m[2][2] - m[0][0] - m[1][1]) ** 0.5
-        s = 0.5 / r
-        q = ((m[1][0] - m[0][1]) * s, (m[0][2] + m[2][0]) * s, (m[1][2] + m[2][1]) * s, 0.5 * r)
-    w, x, y, z = q
-    if w < 0.0:  # one of the two signs, always the same for the same rotation
-        w, x, y, z = -w, -x, -y, -z
-    return {"x": float(x), "y": float(y), "z": float(z), "w": float(w)}
-
-
-def frame_tree(geo: dict[str, Any], names: list[str]) -> list[tuple[str, str, Any, Any]]:
-    """``(parent, child, translation, rotation)`` of every frame of ``/tf``: the child's origin and axes
-    in the parent's frame, from the geometry of one state (``Simulator.geometry``)."""
-    import numpy as np
-
-    pos, rot, parents = geo["elements"], geo["element_rotation"], geo["element_parent"]
-    tree = [(WORLD_FRAME, BASE_FRAME, geo["base"], geo["base_rotation"])]
-    for b, p in enumerate(parents):
-        p_pos, p_rot = (geo["base"], geo["base_rotation"]) if p < 0 else (pos[p], rot[p])
-        tree.append((BASE_FRAME if p < 0 else names[p], names[b], p_rot.T @ (pos[b] - p_pos), p_rot.T @ rot[b]))
-    tree.append((WORLD_FRAME, LOAD_FRAME, geo["hook"], np.eye(3)))
-    tree.append((WORLD_FRAME, DECK_FRAME, geo["deck"], geo["deck_rotation"]))
-    return tree
 
 
 def tf_message(tree: list[tuple[str, str, Any, Any]], t: float) -> dict[str, Any]:
@@ -422,31 +367,24 @@ def _vector(p) -> dict[str, float]:
     return {"x": float(p[0]), "y": float(p[1]), "z": float(p[2])}
 
 
-DECK_SIZE = (30.0, 15.0, 0.5)  # m, display only: a supply vessel's cargo deck (the model knows its plane only)
-VESSEL_SIZE = (30.0, 30.0, 0.5)  # m, display only: the crane vessel's deck around the pedestal foot
-
-
 def frame_markers(geo: dict[str, Any], names: list[str], ends: dict[int, list[Any]], t: float) -> dict[str, Any]:
     """``visualization_msgs/MarkerArray`` (as a dict) in the frames of ``/tf``: each rigid element a
-    line from its origin to its children's origins and to the rope points it carries (``ends``:
-    element -> points in {0}), in its own frame and ``frame_locked``, so that a viewer moves it with
+    line from its origin to its children's origins and to the rope points it carries (``ends``,
+    :func:`element_lines`), in its own frame and ``frame_locked``, so that a viewer moves it with
     the frame; the load in ``load``, the deck in ``deck``, the crane vessel's deck in ``crane_base``,
     the ropes (drum, apex, boom head, hook) in ``world``."""
-    pos, rot, parents = geo["elements"], geo["element_rotation"], geo["element_parent"]
     orange = {"r": 0.9, "g": 0.6, "b": 0.1, "a": 1.0}
     markers = []
-    for b, name in enumerate(names):
-        tips = [pos[c] for c, p in enumerate(parents) if p == b] + list(ends.get(b, []))
+    for b, tips in element_lines(geo, ends):
         lines = []
         for tip in tips:
-            lines += [_point((0.0, 0.0, 0.0)), _point(rot[b].T @ (tip - pos[b]))]
-        if lines:
-            markers.append({"header": {"stamp": stamp(t), "frame_id": name}, "ns": "structure", "id": b,
-                            "type": 5, "action": 0, "points": lines, "pose": {"orientation": {"w": 1.0}},
-                            "scale": {"x": 0.4}, "color": orange, "frame_locked": True})
+            lines += [_point((0.0, 0.0, 0.0)), _point(tip)]
+        markers.append({"header": {"stamp": stamp(t), "frame_id": names[b]}, "ns": "structure", "id": b,
+                        "type": 5, "action": 0, "points": lines, "pose": {"orientation": {"w": 1.0}},
+                        "scale": {"x": 0.4}, "color": orange, "frame_locked": True})
     header = {"stamp": stamp(t), "frame_id": WORLD_FRAME}
     markers.append({"header": header, "ns": "ropes", "id": 0, "type": 4, "action": 0,
-                    "points": [_point(geo[k]) for k in ("drum", "apex", "head", "hook")],
+                    "points": [_point(geo[k]) for k in ROPE_POINTS],
                     "pose": {"orientation": {"w": 1.0}}, "scale": {"x": 0.08},
                     "color": {"r": 0.2, "g": 0.2, "b": 0.2, "a": 1.0}})
     markers.append({"header": {"stamp": stamp(t), "frame_id": LOAD_FRAME}, "ns": "load", "id": 0, "type": 1,
@@ -458,17 +396,6 @@ def frame_markers(geo: dict[str, Any], names: list[str], ends: dict[int, list[An
                         "action": 0, "pose": {"position": {"z": -size[2] / 2.0}, "orientation": {"w": 1.0}},
                         "scale": {"x": size[0], "y": size[1], "z": size[2]}, "color": color, "frame_locked": True})
     return {"markers": markers}
-
-
-def element_ends(model, geo: dict[str, Any]) -> dict[int, list[Any]]:
-    """The rope points each element carries besides its children (the frame's apex, the boom head):
-    element -> points in {0}, for :func:`frame_markers`."""
-    from crane_model.layout import Point
-
-    ends: dict[int, list[Any]] = {}
-    for point, key in ((Point.APEX, "apex"), (Point.HEAD, "head")):
-        ends.setdefault(int(model.kernel.point_body[point]), []).append(geo[key])
-    return ends
 
 
 def joint_state(names: list[str], y, efforts, t: float) -> dict[str, Any]:
