@@ -50,7 +50,8 @@ EXIT_ERROR = 2
 COMMANDS = "crane_sim.commands"  # name = a command; the object: add(subparsers), which adds it
 RUN_LOGS = "crane_sim.run_logs"  # the object: open(out_dir, metadata, schedule, model) -> a run log
 BENCHMARKS = "crane_sim.benchmarks"  # the object: run(args) -> exit status, after the core's table
-GROUPS = (COMMANDS, RUN_LOGS, BENCHMARKS)
+LIVE_VIEWS = "crane_sim.live_views"  # the object: open(sim, port, rate) -> a run log that serves the run live
+GROUPS = (COMMANDS, RUN_LOGS, BENCHMARKS, LIVE_VIEWS)
 # The first-party adapters' plug-ins as pyproject.toml declares them: group -> name -> (object, extra).
 # Used for a name the installed metadata lacks (an editable install made before pyproject.toml declared
 # it).  Data only: nothing here is imported until the plug-in is used.
@@ -62,12 +63,14 @@ FIRST_PARTY: dict[str, dict[str, tuple[str, str]]] = {
     },
     RUN_LOGS: {"mcap": ("ros2_node.cli:open_run_log", "ros")},
     BENCHMARKS: {"fmu": ("fmu.cli:bench_fmu", "fmu")},
+    LIVE_VIEWS: {"foxglove": ("ros2_node.live:open_live_view", "live")},
 }
 # The extra that installs a module (by its top-level name): pyproject.toml's optional dependencies
 EXTRA_OF_MODULE = {
     **dict.fromkeys(("fmu", "pythonfmu", "fmpy", "libcosimpy"), "fmu"),
     **dict.fromkeys(("ros2_node", "rclpy", "mcap", "mcap_ros2", "rosidl_runtime_py", "rpyutils"), "ros"),
     "matplotlib": "plot",
+    "foxglove": "live",
     **dict.fromkeys(("dask", "distributed", "pyarrow"), "sweep"),
 }
 ROS_MESSAGE_PACKAGES = ("_msgs", "_srvs", "_interfaces")  # std_msgs, std_srvs, rcl_interfaces, ...: `ros`
@@ -170,6 +173,26 @@ def positive_int(text: str) -> int:
         raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be 1 or more, got {text!r}")
+    return value
+
+
+def _port(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"not a port, got {text!r}; expected an integer 0..65535 (0: any free)")
+    return value
+
+
+def _rate(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value >= 0):
+        raise argparse.ArgumentTypeError(f"not a real-time factor, got {text!r}; expected a number >= 0")
     return value
 
 
@@ -380,8 +403,11 @@ def _run(args: argparse.Namespace, overrides: dict[str, Any], out_dir: Path, sto
         walls["statics"] = time.perf_counter() - start
         if stop():
             return error(f"interrupted by {stop.signal} before the run started; nothing written")
+        live = _open_live(sim, args.live_port, args.live_rate) if args.live else None
         record = _run_record(sim, args, overrides, total)
         log = _open_log(out_dir, record, sim)
+        if live is not None:
+            log.logs.append(live)
         progress = None if args.no_progress else Progress(total)
         writing = [0.0]
 
@@ -467,7 +493,9 @@ class RunLogs:
         paths, failure = [], None
         for log in self.logs:
             try:
-                paths.append(log.finish(complete, stopped))
+                path = log.finish(complete, stopped)
+                if path is not None:  # a live view writes no file
+                    paths.append(path)
             except OSError as err:
                 failure = failure or err
         if failure is not None:
@@ -481,6 +509,17 @@ def _run_record(sim: Any, args: argparse.Namespace, overrides: dict, total: floa
     schedule = [(0.0, {name: 0.0 for name in INPUT_NAMES})] + [(t, dict(v)) for t, v in scenario.schedule]
     return make_record("crane-sim run", sim, {**scenario.params, **overrides}, t_start=sim.t, planned_t_end=total,
                        output_step=args.output_step, commands=schedule, scenario=args.scenario)
+
+
+def _open_live(sim: Any, port: int, rate: float) -> Any:
+    """The live view of ``run --live`` (``crane_sim.live_views``: the Foxglove WebSocket server of the
+    ``live`` extra); asked for, so a missing extra is an error, not a note."""
+    plugin = plugins(LIVE_VIEWS)[0]
+    open_view, extra, err = load_plugin(plugin)
+    if open_view is None:
+        hint = f": {install_hint(extra)}" if extra else ""
+        raise InputError(f"`--live`: the live view cannot be imported ({err}){hint}")
+    return open_view(sim, port, rate)
 
 
 def _open_log(out_dir: Path, record: RunRecord, sim: Any) -> RunLogs:
@@ -671,6 +710,13 @@ def _build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argumen
     run.add_argument("--set", action="append", type=_assignment, metavar="NAME=VALUE",
                      help="a simulation parameter of the signal table, e.g. --set load_mass=8000 (repeatable)")
     run.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    run.add_argument("--live", action="store_true",
+                     help="serve the run over Foxglove's WebSocket protocol on 127.0.0.1 as it goes, paced to "
+                          "real time (needs the `live` extra; layout docs/foxglove/crane-live.json)")
+    run.add_argument("--live-port", type=_port, default=8765, metavar="N",
+                     help="port of the live view (default: %(default)s; 0: any free port, printed)")
+    run.add_argument("--live-rate", type=_rate, default=1.0, metavar="R",
+                     help="real-time factor of the live view (default: %(default)s; 0: as fast as the run goes)")
     run.set_defaults(func=cmd_run)
 
     bench = sub.add_parser("bench", help="core speed benchmarks (BENCHMARKS.md)",

@@ -17,7 +17,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGES = ("crane_model", "fmu", "ros2_node")
 ADAPTERS = ("fmu", "ros2_node")
-EXTRA_MODULES = ("pythonfmu", "fmpy", "libcosimpy", "rclpy", "mcap", "mcap_ros2", "matplotlib")  # fmu, ros, plot
+# the extras fmu, ros, plot, live
+EXTRA_MODULES = ("pythonfmu", "fmpy", "libcosimpy", "rclpy", "mcap", "mcap_ros2", "matplotlib", "foxglove")
 BLOCKED = (*EXTRA_MODULES, "scipy", *ADAPTERS)  # scipy: a dependency no more
 BLOCKER = textwrap.dedent(f"""\
     import sys
@@ -250,8 +251,8 @@ def test_the_first_party_plugins_are_declared_as_entry_points():
             module, _, attr = value.partition(":")
             assert callable(getattr(importlib.import_module(module), attr)), value
             assert extra in extras, extra
-    assert set(extras) - {"raos"} == {"fmu", "ros", "plot", "sweep", "all", "dev"}
-    assert extras["all"] == ["offshore-crane-sim[fmu,ros,plot,sweep]"]
+    assert set(extras) - {"raos"} == {"fmu", "ros", "plot", "sweep", "live", "all", "dev"}
+    assert extras["all"] == ["offshore-crane-sim[fmu,ros,plot,sweep,live]"]
     assert set(cli.EXTRA_OF_MODULE.values()) <= set(extras)
 
 

@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import json
-import re
 from collections import Counter
 from pathlib import Path
 
+import foxglove_layout
 import numpy as np
 import pytest
 from mcap.reader import make_reader
@@ -172,49 +171,18 @@ def test_tf_frames_give_the_cores_geometry(run_dir):
         assert frames["boom_0"][0] == "king_frame" and frames["crane_base"][0] == "world"
 
 
-LAYOUT = Path(__file__).resolve().parents[2] / "docs" / "foxglove" / "crane.json"
-
-
-def _leaves(node) -> list[str]:
-    return [node] if isinstance(node, str) else _leaves(node["first"]) + _leaves(node["second"])
-
-
-def _resolve(message, path: str) -> list:
-    """The values of a Foxglove message path (``.field``, ``[:]``, ``{field=="text"}``) in a decoded message."""
-    values = [message]
-    for part in re.findall(r'\.\w+|\[:\]|\{\w+=="[^"]*"\}', path):
-        if part == "[:]":
-            values = [item for v in values for item in v]
-        elif part.startswith("{"):
-            field, text = re.fullmatch(r'\{(\w+)=="([^"]*)"\}', part).groups()
-            values = [v for v in values if getattr(v, field) == text]
-        else:
-            values = [getattr(v, part[1:]) for v in values]
-    return values
-
-
 def test_foxglove_layout_names_only_what_the_run_log_has(run_dir):
     """docs/foxglove/crane.json: every panel is placed, every topic it names is in a `crane-sim run` log,
-    and every message path resolves there to numbers (a typo shows as an empty plot in Foxglove)."""
-    layout = json.loads(LAYOUT.read_text())
-    assert sorted(_leaves(layout["layout"])) == sorted(layout["configById"])
+    and every message path resolves there to one number (a typo shows as an empty plot in Foxglove)."""
+    layout = foxglove_layout.load("crane.json")
+    assert {panel.split("!")[0] for panel in layout["configById"]} >= {"3D", "Plot", "StateTransitions"}
     _, _, messages = _read(run_dir / "results.mcap")
     last = {topic: m for topic, _, _, m in messages}
-    frames = {t.child_frame_id for t in last["/tf"].transforms} | {"world"}
-    kinds = {panel.split("!")[0] for panel in layout["configById"]}
-    assert {"3D", "Plot", "StateTransitions"} <= kinds
-    named = 0
-    for panel, config in layout["configById"].items():
-        for topic in config.get("topics", {}):
-            assert topic in last, f"{panel}: topic {topic} is not in the log"
-            named += 1
-        if "followTf" in config:
-            assert config["followTf"] in frames, f"{panel}: frame {config['followTf']} is not in /tf"
-        for series in config.get("paths", []):
-            match = re.match(r"(/[\w/]+)(.*)$", series["value"])
-            topic, path = match.groups()
-            assert topic in last, f"{panel}: topic {topic} is not in the log"
-            values = _resolve(last[topic], path)
-            assert len(values) == 1 and isinstance(values[0], float), f"{panel}: {series['value']} gives {values}"
-            named += 1
-    assert named >= 7
+    topics, paths, frames = foxglove_layout.named(layout)
+    assert topics <= set(last) and frames <= {t.child_frame_id for t in last["/tf"].transforms} | {"world"}
+    for panel, path in paths:
+        topic, rest = foxglove_layout.split(path)
+        assert topic in last, f"{panel}: topic {topic} is not in the log"
+        values = foxglove_layout.resolve(last[topic], rest)
+        assert len(values) == 1 and isinstance(values[0], float), f"{panel}: {path} gives {values}"
+    assert len(topics) + len(paths) >= 7
