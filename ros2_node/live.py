@@ -175,16 +175,23 @@ class LiveView:
         for row in range(first, len(history["time"])):
             t = float(history["time"][row])
             self._pace(t)
-            ns = int(round(t * 1e9))
-            self.server.broadcast_time(ns)
-            for name, channel in self.scalars.items():
-                channel.log({"data": float(history[name][row])}, log_time=ns)
-            if states is not None:
-                geo = self.sim.geometry(states[row], t)
-                self.tf.log(frame_transforms(frame_tree(geo, self.frames), t), log_time=ns)
-                if self.rows % self.scene_every == 0:
-                    self.scene.log(scene_update(geo, self.frames, element_ends(self.model, geo), t), log_time=ns)
-            self.rows += 1
+            self.publish(t, {name: history[name][row] for name in self.scalars},
+                         None if states is None else states[row])
+
+    def publish(self, t: float, outputs: dict[str, Any], y: Any = None) -> None:
+        """Serve one row now: the ``outputs`` at time t and, given the state ``y``, the frames (and every
+        ``scene_every`` rows the scene) of that state; no pacing (for a caller with a clock of its own,
+        such as the ROS node's timer)."""
+        ns = int(round(t * 1e9))
+        self.server.broadcast_time(ns)
+        for name, channel in self.scalars.items():
+            channel.log({"data": float(outputs[name])}, log_time=ns)
+        if y is not None:
+            geo = self.sim.geometry(y, t)
+            self.tf.log(frame_transforms(frame_tree(geo, self.frames), t), log_time=ns)
+            if self.rows % self.scene_every == 0:
+                self.scene.log(scene_update(geo, self.frames, element_ends(self.model, geo), t), log_time=ns)
+        self.rows += 1
 
     def _pace(self, t: float) -> None:
         now = time.monotonic()
