@@ -176,24 +176,23 @@ def positive_int(text: str) -> int:
     return value
 
 
-def _port(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = -1
-    if not 0 <= value <= 65535:
-        raise argparse.ArgumentTypeError(f"not a port, got {text!r}; expected an integer 0..65535 (0: any free)")
-    return value
+def _checked(convert: Callable[[str], Any], ok: Callable[[Any], bool], expected: str) -> Callable[[str], Any]:
+    """An argparse type: ``convert(text)`` when it converts and passes ``ok``; else the error says what
+    was ``expected``."""
+    def parse(text: str) -> Any:
+        try:
+            value = convert(text)
+        except ValueError:
+            value = None
+        if value is None or not ok(value):
+            raise argparse.ArgumentTypeError(f"not {expected}, got {text!r}")
+        return value
+
+    return parse
 
 
-def _rate(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (math.isfinite(value) and value >= 0):
-        raise argparse.ArgumentTypeError(f"not a real-time factor, got {text!r}; expected a number >= 0")
-    return value
+_port = _checked(int, lambda v: 0 <= v <= 65535, "a port: an integer 0..65535 (0: any free)")
+_rate = _checked(float, lambda v: math.isfinite(v) and v >= 0, "a real-time factor: a number >= 0")
 
 
 def _assignment(text: str) -> tuple[str, Any]:

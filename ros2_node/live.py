@@ -52,20 +52,7 @@ from foxglove.websocket import Capability
 from crane_model.errors import InputError
 from crane_model.signals import OUTPUT_NAMES
 
-from .frames import (
-    BASE_FRAME,
-    DECK_FRAME,
-    DECK_SIZE,
-    LOAD_FRAME,
-    ROPE_POINTS,
-    VESSEL_SIZE,
-    WORLD_FRAME,
-    element_ends,
-    element_frames,
-    element_lines,
-    frame_tree,
-    quaternion,
-)
+from . import frames as fr
 
 HOST = "127.0.0.1"  # never another interface: the view carries no authentication
 DEFAULT_PORT = 8765  # Foxglove's default for a WebSocket connection
@@ -105,7 +92,7 @@ def frame_transforms(tree: list[tuple[str, str, Any, Any]], t: float) -> FrameTr
     stamp = _stamp(t)
     return FrameTransforms(transforms=[
         FrameTransform(timestamp=stamp, parent_frame_id=parent, child_frame_id=child, translation=_vec(translation),
-                       rotation=Quaternion(**quaternion(rotation)))
+                       rotation=Quaternion(**fr.quaternion(rotation)))
         for parent, child, translation, rotation in tree])
 
 
@@ -118,14 +105,14 @@ def scene_update(geo: dict[str, Any], names: list[str], ends: dict[int, list[Any
                     lines=[LinePrimitive(type=LinePrimitiveLineType.LineList, pose=IDENTITY, thickness=0.4,
                                          points=[p for tip in tips for p in (origin, _pt(tip))],
                                          color=_color(0.9, 0.6, 0.1))])
-        for b, tips in element_lines(geo, ends)]
-    entities.append(SceneEntity(timestamp=stamp, frame_id=WORLD_FRAME, id="ropes", lines=[
+        for b, tips in fr.element_lines(geo, ends)]
+    entities.append(SceneEntity(timestamp=stamp, frame_id=fr.WORLD_FRAME, id="ropes", lines=[
         LinePrimitive(type=LinePrimitiveLineType.LineStrip, pose=IDENTITY, thickness=0.08,
-                      points=[_pt(geo[k]) for k in ROPE_POINTS], color=_color(0.2, 0.2, 0.2))]))
-    entities.append(SceneEntity(timestamp=stamp, frame_id=LOAD_FRAME, id="load", frame_locked=True, cubes=[
+                      points=[_pt(geo[k]) for k in fr.ROPE_POINTS], color=_color(0.2, 0.2, 0.2))]))
+    entities.append(SceneEntity(timestamp=stamp, frame_id=fr.LOAD_FRAME, id="load", frame_locked=True, cubes=[
         CubePrimitive(pose=IDENTITY, size=_vec((2.0, 2.0, 2.0)), color=_color(0.8, 0.0, 0.0))]))
-    for frame, name, size, color in ((DECK_FRAME, "deck", DECK_SIZE, _color(0.0, 0.4, 0.8, 0.6)),
-                                     (BASE_FRAME, "crane_vessel", VESSEL_SIZE, _color(0.5, 0.5, 0.5, 0.6))):
+    for frame, name, size, color in ((fr.DECK_FRAME, "deck", fr.DECK_SIZE, _color(0.0, 0.4, 0.8, 0.6)),
+                                     (fr.BASE_FRAME, "crane_vessel", fr.VESSEL_SIZE, _color(0.5, 0.5, 0.5, 0.6))):
         entities.append(SceneEntity(timestamp=stamp, frame_id=frame, id=name, frame_locked=True,  # top at z = 0
                                     cubes=[CubePrimitive(pose=_pose(-size[2] / 2.0), size=_vec(size), color=color)]))
     return SceneUpdate(entities=entities)
@@ -145,7 +132,7 @@ class LiveView:
                              f"(0: as fast as the run goes)")
         self.sim, self.model = sim, sim.model
         self.rate, self.scene_every, self._sleep = float(rate), int(scene_every), sleep
-        self.frames = element_frames(self.model)
+        self.frames = fr.element_frames(self.model)
         # a context of its own: nothing else logged in this process reaches the view's clients
         self.context = foxglove.Context()
         try:
@@ -188,9 +175,9 @@ class LiveView:
             channel.log({"data": float(outputs[name])}, log_time=ns)
         if y is not None:
             geo = self.sim.geometry(y, t)
-            self.tf.log(frame_transforms(frame_tree(geo, self.frames), t), log_time=ns)
+            self.tf.log(frame_transforms(fr.frame_tree(geo, self.frames), t), log_time=ns)
             if self.rows % self.scene_every == 0:
-                self.scene.log(scene_update(geo, self.frames, element_ends(self.model, geo), t), log_time=ns)
+                self.scene.log(scene_update(geo, self.frames, fr.element_ends(self.model, geo), t), log_time=ns)
         self.rows += 1
 
     def _pace(self, t: float) -> None:
