@@ -61,8 +61,10 @@ from crane_model.signals import (
 )
 from crane_model.simulate import check_value
 
+from .frames import element_frames, frame_tree
 from .mcap_log import (
     APPLIED_NAME,
+    TF,
     WRENCH,
     McapLog,
     base_wrench,
@@ -71,6 +73,7 @@ from .mcap_log import (
     joint_state,
     marker_array,
     stamp,
+    tf_message,
 )
 
 NODE_NAME = "crane_sim"
@@ -507,8 +510,11 @@ class CraneSimNode(Node):
                             joint_state(list(sim.model.coordinate_names), sim.y, sim.joint_efforts(), t))
 
     def _publish_markers(self) -> None:
+        geo, t = self.sim.geometry(), self.sim.t
         self._publish_built(self.marker_pub, f"/{NODE_NAME}/markers", "visualization_msgs/msg/MarkerArray",
-                            marker_array(self.sim.geometry(), self.sim.t))
+                            marker_array(geo, t))
+        if self.log is not None:  # /tf in the log only: rclpy has no tf2_msgs here (docs/interfaces.md, "Frames")
+            self.log.write("/tf", TF, tf_message(frame_tree(geo, element_frames(self.sim.model)), t), t)
 
     def _diagnostics(self) -> None:
         if self.failure is not None:

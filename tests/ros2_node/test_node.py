@@ -111,7 +111,7 @@ def test_node_log_decodes_completely_with_both_readers(session):
         count = reader.get_summary().statistics.message_count
     assert sum(topics.values()) == count
     for name in ("/clock", "/crane_sim/load_z", "/crane_sim/joint_states", "/crane_sim/load_position",
-                 "/crane_sim/base_wrench", "/crane_sim/hoist_speed_cmd", "/crane_sim/markers"):
+                 "/crane_sim/base_wrench", "/crane_sim/hoist_speed_cmd", "/crane_sim/markers", "/tf"):
         assert topics.get(name, 0) > 10, name
     assert topics.get("/diagnostics", 0) >= 3
     n = 0
