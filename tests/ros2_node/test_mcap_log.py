@@ -186,3 +186,23 @@ def test_foxglove_layout_names_only_what_the_run_log_has(run_dir):
         values = foxglove_layout.resolve(last[topic], rest)
         assert len(values) == 1 and isinstance(values[0], float), f"{panel}: {path} gives {values}"
     assert len(topics) + len(paths) >= 7
+
+
+def test_quaternions_give_back_their_rotations_in_every_branch():
+    """Shepperd's four branches (w, x, y or z largest): random rotations and the half turns about each
+    axis, where a trace-only formula divides by zero; the matrix rebuilt from the quaternion (the same
+    formula as the /tf test's) matches to rounding."""
+    from types import SimpleNamespace
+
+    from ros2_node.frames import quaternion
+
+    rng = np.random.default_rng(16)
+    rotations = [np.diag(d) for d in ((1.0, -1.0, -1.0), (-1.0, 1.0, -1.0), (-1.0, -1.0, 1.0), (1.0, 1.0, 1.0))]
+    for _ in range(200):
+        q, r = np.linalg.qr(rng.normal(size=(3, 3)))
+        rotations.append(q * np.sign(np.linalg.det(q)))
+    for rot in rotations:
+        quat = quaternion(rot)
+        assert quat["w"] >= 0.0
+        tf = SimpleNamespace(rotation=SimpleNamespace(**quat), translation=SimpleNamespace(x=0.0, y=0.0, z=0.0))
+        np.testing.assert_allclose(_transform(tf)[:3, :3], rot, atol=1e-12)
