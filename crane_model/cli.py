@@ -51,7 +51,8 @@ EXIT_ERROR = 2
 COMMANDS = "crane_sim.commands"  # name = a command; the object: add(subparsers), which adds it
 RUN_LOGS = "crane_sim.run_logs"  # the object: open(out_dir, metadata, schedule, model) -> a run log
 BENCHMARKS = "crane_sim.benchmarks"  # the object: run(args) -> exit status, after the core's table
-GROUPS = (COMMANDS, RUN_LOGS, BENCHMARKS)
+LIVE_VIEWS = "crane_sim.live_views"  # the object: open(sim, port, rate) -> a run log that serves the run live
+GROUPS = (COMMANDS, RUN_LOGS, BENCHMARKS, LIVE_VIEWS)
 # The first-party adapters' plug-ins as pyproject.toml declares them: group -> name -> (object, extra).
 # Used for a name the installed metadata lacks (an editable install made before pyproject.toml declared
 # it).  Data only: nothing here is imported until the plug-in is used.
@@ -63,12 +64,14 @@ FIRST_PARTY: dict[str, dict[str, tuple[str, str]]] = {
     },
     RUN_LOGS: {"mcap": ("ros2_node.cli:open_run_log", "ros")},
     BENCHMARKS: {"fmu": ("fmu.cli:bench_fmu", "fmu")},
+    LIVE_VIEWS: {"foxglove": ("ros2_node.live:open_live_view", "live")},
 }
 # The extra that installs a module (by its top-level name): pyproject.toml's optional dependencies
 EXTRA_OF_MODULE = {
     **dict.fromkeys(("fmu", "pythonfmu", "fmpy", "libcosimpy"), "fmu"),
     **dict.fromkeys(("ros2_node", "rclpy", "mcap", "mcap_ros2", "rosidl_runtime_py", "rpyutils"), "ros"),
     **dict.fromkeys(("matplotlib", "PIL"), "plot"),
+    "foxglove": "live",
     **dict.fromkeys(("dask", "distributed", "pyarrow"), "sweep"),
 }
 ROS_MESSAGE_PACKAGES = ("_msgs", "_srvs", "_interfaces")  # std_msgs, std_srvs, rcl_interfaces, ...: `ros`
@@ -172,6 +175,25 @@ def positive_int(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be 1 or more, got {text!r}")
     return value
+
+
+def _checked(convert: Callable[[str], Any], ok: Callable[[Any], bool], expected: str) -> Callable[[str], Any]:
+    """An argparse type: ``convert(text)`` when it converts and passes ``ok``; else the error says what
+    was ``expected``."""
+    def parse(text: str) -> Any:
+        try:
+            value = convert(text)
+        except ValueError:
+            value = None
+        if value is None or not ok(value):
+            raise argparse.ArgumentTypeError(f"not {expected}, got {text!r}")
+        return value
+
+    return parse
+
+
+_port = _checked(int, lambda v: 0 <= v <= 65535, "a port: an integer 0..65535 (0: any free)")
+_rate = _checked(float, lambda v: math.isfinite(v) and v >= 0, "a real-time factor: a number >= 0")
 
 
 def _assignment(text: str) -> tuple[str, Any]:
@@ -414,8 +436,11 @@ def _run(args: argparse.Namespace, overrides: dict[str, Any], out_dir: Path, sto
         walls["statics"] = time.perf_counter() - start
         if stop():
             return error(f"interrupted by {stop.signal} before the run started; nothing written")
+        live = _open_live(sim, args.live_port, args.live_rate) if args.live else None
         record = _run_record(sim, args, overrides, total)
         log = _open_log(out_dir, record, sim)
+        if live is not None:
+            log.logs.append(live)
         progress = None if args.no_progress else Progress(total)
         writing = [0.0]
 
@@ -502,7 +527,9 @@ class RunLogs:
         paths, failure = [], None
         for log in self.logs:
             try:
-                paths.append(log.finish(complete, stopped))
+                path = log.finish(complete, stopped)
+                if path is not None:  # a live view writes no file
+                    paths.append(path)
             except OSError as err:
                 failure = failure or err
         if failure is not None:
@@ -516,6 +543,17 @@ def _run_record(sim: Any, args: argparse.Namespace, overrides: dict, total: floa
     schedule = [(0.0, {name: 0.0 for name in INPUT_NAMES})] + [(t, dict(v)) for t, v in scenario.schedule]
     return make_record("crane-sim run", sim, {**scenario.params, **overrides}, t_start=sim.t, planned_t_end=total,
                        output_step=args.output_step, commands=schedule, scenario=args.scenario)
+
+
+def _open_live(sim: Any, port: int, rate: float) -> Any:
+    """The live view of ``run --live`` (``crane_sim.live_views``: the Foxglove WebSocket server of the
+    ``live`` extra); asked for, so a missing extra is an error, not a note."""
+    plugin = plugins(LIVE_VIEWS)[0]
+    open_view, extra, err = load_plugin(plugin)
+    if open_view is None:
+        hint = f": {install_hint(extra)}" if extra else ""
+        raise InputError(f"`--live`: the live view cannot be imported ({err}){hint}")
+    return open_view(sim, port, rate)
 
 
 def _open_log(out_dir: Path, record: RunRecord, sim: Any) -> RunLogs:
@@ -720,6 +758,13 @@ def _build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argumen
     run.add_argument("--magnify", type=positive_float, default=MAGNIFY, metavar="K",
                      help="deflections of the structure drawn K times their size in the pictures "
                           "(default: %(default)g)")
+    run.add_argument("--live", action="store_true",
+                     help="serve the run over Foxglove's WebSocket protocol on 127.0.0.1 as it goes, paced to "
+                          "real time (needs the `live` extra; layout docs/foxglove/crane-live.json)")
+    run.add_argument("--live-port", type=_port, default=8765, metavar="N",
+                     help="port of the live view (default: %(default)s; 0: any free port, printed)")
+    run.add_argument("--live-rate", type=_rate, default=1.0, metavar="R",
+                     help="real-time factor of the live view (default: %(default)s; 0: as fast as the run goes)")
     run.set_defaults(func=cmd_run)
 
     bench = sub.add_parser("bench", help="core speed benchmarks (BENCHMARKS.md)",

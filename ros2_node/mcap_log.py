@@ -35,6 +35,20 @@ from mcap_ros2._dynamic import serialize_dynamic
 from crane_model.errors import InputError
 from crane_model.run_record import RunRecord, read_record, record_fields
 
+from .frames import (
+    BASE_FRAME,
+    DECK_FRAME,
+    DECK_SIZE,
+    LOAD_FRAME,
+    ROPE_POINTS,
+    VESSEL_SIZE,
+    WORLD_FRAME,
+    element_ends,
+    element_frames,
+    element_lines,
+    frame_tree,
+    quaternion,
+)
 from .log_reader import LogError
 
 NODE = "crane_sim"
@@ -63,9 +77,15 @@ QOS_RELIABLE = (
 QOS_BEST_EFFORT = QOS_RELIABLE.replace("reliability: 1", "reliability: 2")
 
 
+# Standard message definitions the ROS 2 wheels of PyPI lack (tf2_msgs), shipped with the package in
+# the installed layout (share/<pkg>/msg/<Type>.msg): searched after the installed packages, so a ROS
+# installation's own copy wins.
+BUNDLED_SHARE = Path(__file__).with_name("share")
+
+
 def _share_dirs() -> list[Path]:
     dirs = [Path(p) / "share" for p in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if p]
-    return [*dirs, Path(sys.prefix) / "share"]
+    return [*dirs, Path(sys.prefix) / "share", BUNDLED_SHARE]
 
 
 @cache
@@ -120,7 +140,6 @@ def message_definition(type_name: str) -> str:
     return "\n".join(parts) + "\n"
 
 
-BASE_FRAME = "crane_base"  # the crane base's own axes {A}, origin at the pedestal foot, moving with the base
 WRENCH = "geometry_msgs/msg/WrenchStamped"
 WRENCH_OUTPUTS = tuple(f"base_{kind}_local_{a}" for kind in ("force", "torque") for a in "xyz")
 
@@ -332,6 +351,53 @@ def marker_array(geo: dict[str, Any], t: float) -> dict[str, Any]:
     return {"markers": [structure, ropes, load]}
 
 
+# --------------------------------------------------------------------------- frames (/tf): names and tree in frames.py
+TF = "tf2_msgs/msg/TFMessage"
+
+
+def tf_message(tree: list[tuple[str, str, Any, Any]], t: float) -> dict[str, Any]:
+    """``tf2_msgs/TFMessage`` (as a dict) of a :func:`frame_tree` at time t."""
+    return {"transforms": [
+        {"header": {"stamp": stamp(t), "frame_id": parent}, "child_frame_id": child,
+         "transform": {"translation": _vector(translation), "rotation": quaternion(rotation)}}
+        for parent, child, translation, rotation in tree]}
+
+
+def _vector(p) -> dict[str, float]:
+    return {"x": float(p[0]), "y": float(p[1]), "z": float(p[2])}
+
+
+def frame_markers(geo: dict[str, Any], names: list[str], ends: dict[int, list[Any]], t: float) -> dict[str, Any]:
+    """``visualization_msgs/MarkerArray`` (as a dict) in the frames of ``/tf``: each rigid element a
+    line from its origin to its children's origins and to the rope points it carries (``ends``,
+    :func:`element_lines`), in its own frame and ``frame_locked``, so that a viewer moves it with
+    the frame; the load in ``load``, the deck in ``deck``, the crane vessel's deck in ``crane_base``,
+    the ropes (drum, apex, boom head, hook) in ``world``."""
+    orange = {"r": 0.9, "g": 0.6, "b": 0.1, "a": 1.0}
+    markers = []
+    for b, tips in element_lines(geo, ends):
+        lines = []
+        for tip in tips:
+            lines += [_point((0.0, 0.0, 0.0)), _point(tip)]
+        markers.append({"header": {"stamp": stamp(t), "frame_id": names[b]}, "ns": "structure", "id": b,
+                        "type": 5, "action": 0, "points": lines, "pose": {"orientation": {"w": 1.0}},
+                        "scale": {"x": 0.4}, "color": orange, "frame_locked": True})
+    header = {"stamp": stamp(t), "frame_id": WORLD_FRAME}
+    markers.append({"header": header, "ns": "ropes", "id": 0, "type": 4, "action": 0,
+                    "points": [_point(geo[k]) for k in ROPE_POINTS],
+                    "pose": {"orientation": {"w": 1.0}}, "scale": {"x": 0.08},
+                    "color": {"r": 0.2, "g": 0.2, "b": 0.2, "a": 1.0}})
+    markers.append({"header": {"stamp": stamp(t), "frame_id": LOAD_FRAME}, "ns": "load", "id": 0, "type": 1,
+                    "action": 0, "pose": {"orientation": {"w": 1.0}}, "scale": {"x": 2.0, "y": 2.0, "z": 2.0},
+                    "color": {"r": 0.8, "a": 1.0}, "frame_locked": True})
+    for frame, ns, size, color in ((DECK_FRAME, "deck", DECK_SIZE, {"g": 0.4, "b": 0.8, "a": 0.6}),
+                                   (BASE_FRAME, "crane_vessel", VESSEL_SIZE, {"r": 0.5, "g": 0.5, "b": 0.5, "a": 0.6})):
+        markers.append({"header": {"stamp": stamp(t), "frame_id": frame}, "ns": ns, "id": 0, "type": 1,
+                        "action": 0, "pose": {"position": {"z": -size[2] / 2.0}, "orientation": {"w": 1.0}},
+                        "scale": {"x": size[0], "y": size[1], "z": size[2]}, "color": color, "frame_locked": True})
+    return {"markers": markers}
+
+
 def joint_state(names: list[str], y, efforts, t: float) -> dict[str, Any]:
     """``sensor_msgs/JointState`` (as a dict): every coordinate's position, velocity and effort
     (``Simulator.joint_efforts``: the sde moment for a flexible coordinate, 0 for the others)."""
@@ -352,7 +418,8 @@ class RunLog:
     """The log of a run (``crane-sim run``), written as the run goes, with the node's topics:
     ``/clock``, every output on ``~/<output>``, ``~/load_position`` and ``~/base_wrench`` at every recorded row, every
     command on ``~/<input>`` at the time it applied, and, given the run's simulator and rows with
-    ``"state"``, ``~/joint_states`` at every row, ``~/markers`` every ``marker_every`` rows and
+    ``"state"``, ``~/joint_states`` and ``/tf`` (every frame, :func:`frame_tree`) at every row,
+    ``~/markers`` (in those frames, :func:`frame_markers`) every ``marker_every`` rows and
     ``/diagnostics`` at the start and the end.
 
     ``RunLog(path, record, sim=sim)``: ``record`` is the run's :class:`RunRecord` (``make_record``),
@@ -372,6 +439,7 @@ class RunLog:
         self.sim = sim
         self.model = sim.model
         self.marker_every = marker_every
+        self.frames = element_frames(self.model)
         self.rows = 0
         self.states = 0  # rows written with their state (joint states, markers)
         self.t_first: float | None = None
@@ -405,8 +473,11 @@ class RunLog:
         model, log, sim = self.model, self.log, self.sim
         log.write(topic("joint_states"), "sensor_msgs/msg/JointState",
                   joint_state(list(model.coordinate_names), y, sim.joint_efforts(y, t), t), t)
+        geo = sim.geometry(y, t)
+        log.write("/tf", TF, tf_message(frame_tree(geo, self.frames), t), t)
         if self.rows % self.marker_every == 0:
-            log.write(topic("markers"), "visualization_msgs/msg/MarkerArray", marker_array(sim.geometry(y, t), t), t)
+            log.write(topic("markers"), "visualization_msgs/msg/MarkerArray",
+                      frame_markers(geo, self.frames, element_ends(model, geo), t), t)
         if self.states == 0:
             self._diagnostics(t, LEVEL_OK, "running")
         self.states += 1

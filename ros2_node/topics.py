@@ -57,7 +57,10 @@ def _topics() -> tuple[Topic, ...]:
               f"force and moment of the crane on its base at the pedestal foot, frame `{BASE_FRAME}` "
               "(the base's own axes)"),
         Topic("~/markers", "visualization_msgs/msg/MarkerArray", "out",
-              "structure, ropes and load, frame `world` (in a run's log: every 10th row)"),
+              "structure, ropes and load (in a log: in the `/tf` frames, every 10th row; live: frame `world`)"),
+        Topic("/tf", "tf2_msgs/msg/TFMessage", "out",
+              "every rigid element's pose, the load and the deck (docs/interfaces.md, Frames); in the MCAP logs "
+              "only: rclpy has no tf2_msgs here"),
         Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", "out",
               "simulation time, late updates, dropped commands, pending parameters"),
     ]

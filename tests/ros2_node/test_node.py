@@ -20,6 +20,7 @@ from mcap_ros2.decoder import DecoderFactory
 from ros_sandbox import namespace_prefix
 
 from crane_model.signals import INPUT_NAMES
+from ros2_node.replay import python_type
 
 HERE = Path(__file__).resolve().parent
 DOMAIN_ID = "57"
@@ -110,7 +111,7 @@ def test_node_log_decodes_completely_with_both_readers(session):
         count = reader.get_summary().statistics.message_count
     assert sum(topics.values()) == count
     for name in ("/clock", "/crane_sim/load_z", "/crane_sim/joint_states", "/crane_sim/load_position",
-                 "/crane_sim/base_wrench", "/crane_sim/hoist_speed_cmd", "/crane_sim/markers"):
+                 "/crane_sim/base_wrench", "/crane_sim/hoist_speed_cmd", "/crane_sim/markers", "/tf"):
         assert topics.get(name, 0) > 10, name
     assert topics.get("/diagnostics", 0) >= 3
     n = 0
@@ -133,8 +134,9 @@ def run_log(tmp_path_factory) -> Path:
 def _recorded_counts(log: Path) -> dict[str, int]:
     with open(log, "rb") as f:
         recorded: dict[str, int] = {}
-        for _, channel, _ in make_reader(f).iter_messages():
-            recorded[channel.topic] = recorded.get(channel.topic, 0) + 1
+        for schema, channel, _ in make_reader(f).iter_messages():
+            if python_type(schema.name) is not None:  # /tf (tf2_msgs, not installed) is not republished
+                recorded[channel.topic] = recorded.get(channel.topic, 0) + 1
     return recorded
 
 
