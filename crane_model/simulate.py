@@ -409,6 +409,16 @@ class Simulator:
         efforts[:ns] = -self.data.stiffness[:ns] * y[:ns]
         return efforts
 
+    def drive_loads(self, y: Any = None, t: Any = None) -> dict[str, float]:
+        """What the rope drives hold at state ``y`` and time ``t`` (the current ones by default):
+        ``hoist_drum`` the hoist rope's torque on the drum reversed, T r (N m, eq. 30's F[drum]; the
+        torque a held drum's brake or drive gives, the drum's own inertia torque J theta'' not in it),
+        ``luffing_winch`` the luffing rope's tension (N), which the winch hauls against.  The
+        simulator's state is left as it was."""
+        self._evaluated(y, t)
+        return {"hoist_drum": -float(self.data.scal[Scal.ROPE_TORQUE]),
+                "luffing_winch": float(self.data.scal[Scal.LUFF_TENSION])}
+
     def mass_matrix(self, y: Any = None, t: Any = None) -> np.ndarray:
         """The structure's mass matrix A of eq. (32) (n_struct x n_struct) at state ``y`` and time ``t``
         (the current ones by default); the simulator's state is left as it was."""

@@ -137,3 +137,15 @@ def test_luffing_rope_keys_are_checked():
     with pytest.raises(cm.SpecError, match=r"`deck.friction_coefficient`: out of range, got -0.1"):
         cm.load_spec(overrides={"deck": {"friction_coefficient": -0.1}})
 
+
+
+def test_drive_loads_of_a_hanging_load_are_the_rope_forces():
+    """Simulator.drive_loads at rest: the drum holds one fall's tension on its radius (m g / reeving x r,
+    statics of the hanging load) and the luffing winch the luffing rope's tension (the luff_rope_force output)."""
+    spec = cm.load_spec()
+    sim = cm.Simulator(cm.compile_model(spec, "K1W1J1"), load_start="hanging", base_motion="none",
+                       hoist_drive="kinematic", load_mass=12000.0)
+    loads = sim.drive_loads()
+    expected = 12000.0 * G / spec.hoist_rope.reeving * spec.hoist.drum_radius
+    assert loads["hoist_drum"] == pytest.approx(expected, rel=1e-9)  # the statics' residual is ~1e-12
+    assert loads["luffing_winch"] == pytest.approx(sim.outputs()["luff_rope_force"], rel=1e-12)
