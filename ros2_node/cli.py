@@ -18,11 +18,13 @@ from crane_model.cli import PROG, error, positive_float
 
 
 def add_node(sub) -> argparse.ArgumentParser:
-    """``crane-sim node [--ros-args ...]`` (entry point ``crane_sim.commands``: ``node``); every
+    """``crane-sim node [--lifecycle] [--ros-args ...]`` (entry point ``crane_sim.commands``: ``node``); every
     argument after ``node`` goes to rclpy unparsed (``pass_through``)."""
     parser = sub.add_parser("node", help="start the ROS 2 node crane_sim (arguments after --ros-args go to ROS)",
-                            description="Start the ROS 2 node crane_sim; everything from --ros-args on passes to "
-                                        "rclpy (remapping, namespace, -p parameters, --params-file).")
+                            description="Start the ROS 2 node crane_sim (--lifecycle: as a lifecycle node, "
+                                        "unconfigured until configured and activated); everything from "
+                                        "--ros-args on passes to rclpy (remapping, namespace, -p parameters, "
+                                        "--params-file).")
     parser.set_defaults(func=cmd_node, pass_through=True)
     return parser
 

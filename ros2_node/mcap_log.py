@@ -381,6 +381,8 @@ class RunLog:
         """Write the rows ``first:`` of ``history`` (``time``, every output, optionally ``state``)."""
         from crane_model.signals import OUTPUT_NAMES
 
+        from .std_messages import out_messages
+
         log = self.log
         states = history.get("state")
         for row in range(first, len(history["time"])):
@@ -395,16 +397,23 @@ class RunLog:
             log.write_load_position(t, float(history["load_x"][row]), float(history["load_y"][row]),
                                     float(history["load_z"][row]))
             log.write(topic("base_wrench"), WRENCH, base_wrench(t, {n: history[n][row] for n in WRENCH_OUTPUTS}), t)
+            values = {n: history[n][row] for n in OUTPUT_NAMES}
+            for name, type_name, message in out_messages(t, values):  # the node's ~/out/ topics
+                log.write(topic(name), type_name, message, t)
             if states is not None:
-                self._write_state(states[row], t)
+                self._write_state(states[row], t, values)
             self.rows += 1
             self.t_last = t
         log.flush()
 
-    def _write_state(self, y, t: float) -> None:
+    def _write_state(self, y, t: float, values: dict[str, Any]) -> None:
+        from .std_messages import JOINT_STATE, joints_only
+
         model, log, sim = self.model, self.log, self.sim
-        log.write(topic("joint_states"), "sensor_msgs/msg/JointState",
-                  joint_state(list(model.coordinate_names), y, sim.joint_efforts(y, t), t), t)
+        efforts = sim.joint_efforts(y, t)
+        log.write(topic("joint_states"), JOINT_STATE, joint_state(list(model.coordinate_names), y, efforts, t), t)
+        log.write(topic("out/joint_states"), JOINT_STATE,
+                  joints_only(model.coordinate_names, y, efforts, sim.drive_loads(y, t), values, t), t)
         if self.rows % self.marker_every == 0:
             log.write(topic("markers"), "visualization_msgs/msg/MarkerArray", marker_array(sim.geometry(y, t), t), t)
         if self.states == 0:

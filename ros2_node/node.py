@@ -13,6 +13,13 @@ dropped with a throttled warning and counted on ``/diagnostics``.  Every
 output goes out on ``~/<output>``, with ``~/joint_states``,
 ``~/load_position``, ``~/base_wrench`` (in the base's own axes), ``~/markers``,
 ``/clock`` and ``/diagnostics``; header stamps are simulation time.  Nothing here computes physics.
+
+Beside them the standard messages (``std_messages``): ``~/velocity_controller/commands``
+(``std_msgs/Float64MultiArray``, ros2_control's form, validated as the per-drive topics),
+``~/in/base_odometry`` and ``~/in/base_accel`` (the base motion; a silent source is extrapolated
+for ``command_timeout``, then its last pose is held at rest, never 0) and the ``~/out/`` topics.
+``crane-sim node --lifecycle`` (or ``-p lifecycle:=true``) makes it a lifecycle node
+(:class:`CraneSimLifecycleNode`); the plain node (:class:`CraneSimNode`) stays the default.
 """
 
 from __future__ import annotations
@@ -25,32 +32,40 @@ import time
 from collections import deque
 from typing import Any
 
+import numpy as np
 import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import Point, PointStamped, WrenchStamped
+from geometry_msgs.msg import AccelStamped, Point, PointStamped, WrenchStamped
+from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.clock import Clock as RosClock
 from rclpy.clock import ClockType
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException
+from rclpy.lifecycle import LifecycleNode, State, TransitionCallbackReturn
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.publisher import Publisher
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
+from rclpy.service import Service
 from rclpy.signals import SignalHandlerOptions
+from rclpy.subscription import Subscription
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
+from std_msgs.msg import Bool, Float64, Float64MultiArray
 from std_srvs.srv import SetBool, Trigger
 from visualization_msgs.msg import MarkerArray
 
 import crane_model as cm
+from crane_model.base_pose import base_inputs, rotation, rpy_from_quaternion
 from crane_model.build import build_simulator, spec_for
 from crane_model.discretization import MAX_SDES
 from crane_model.run_record import RunRecord, make_record
 from crane_model.signals import (
     ALIASES,
+    BASE_DOFS,
     BY_NAME,
     INPUTS,
     LIMIT_MESSAGES,
@@ -63,6 +78,7 @@ from crane_model.simulate import check_value
 
 from .mcap_log import (
     APPLIED_NAME,
+    BASE_FRAME,
     WRENCH,
     McapLog,
     base_wrench,
@@ -71,6 +87,21 @@ from .mcap_log import (
     joint_state,
     marker_array,
     stamp,
+    topic,
+)
+from .std_messages import (
+    BOOL,
+    IN_ACCEL,
+    IN_ODOMETRY,
+    JOINT_STATE,
+    ODOMETRY,
+    OUT_TOPICS,
+    VELOCITY_COMMANDS,
+    VELOCITY_JOINTS,
+    WORLD_FRAME,
+    joints_only,
+    out_messages,
+    parse_joint_order,
 )
 
 NODE_NAME = "crane_sim"
@@ -95,17 +126,24 @@ NODE_PARAMETERS: tuple[Signal, ...] = (
     Signal("command_timeout", "s", "a command topic silent for longer counts as 0", default=0.5,
            minimum=0.0, maximum=3600.0),
     Signal("mcap_path", "", "MCAP log of every topic; empty = no log", kind="string", default=""),
+    Signal("velocity_controller_joints", "", "the joints of ~/velocity_controller/commands, in its order",
+           kind="string", default="slew,luffing,hoist"),
+    Signal("lifecycle", "", "a lifecycle (managed) node: configure, activate, deactivate, cleanup",
+           kind="bool", default=False),
 )
 ALL_PARAMETERS = (*PARAMETERS, *NODE_PARAMETERS)
 NODE_BY_NAME = {sig.name: sig for sig in NODE_PARAMETERS}
 REAL_PARAMETERS = frozenset(sig.name for sig in ALL_PARAMETERS if sig.kind == "real")
 RUNTIME_PARAMETERS = ("update_period", "real_time_factor", "publish_clock", "command_timeout")
-READ_ONLY_PARAMETERS = ("mcap_path",)  # the log is opened once, at start, and goes on across resets
+# the log is opened once, at start (a lifecycle node: at configure), and goes on across resets; the kind
+# of node is chosen before it exists (-p lifecycle:=true or crane-sim node --lifecycle)
+READ_ONLY_PARAMETERS = ("mcap_path", "velocity_controller_joints", "lifecycle")
 # what `ros2 param describe` shows for strings that have no list of choices
 STRING_CONSTRAINTS = {
     "discretization": f"KxWyJz with x, y, z whole numbers from 0 to {MAX_SDES} (e.g. K3W3J3); 0 = rigid",
     "spec_file": "empty, or the path of a readable crane spec TOML (loaded when set)",
     "mcap_path": "empty, or the path of the MCAP file to write",
+    "velocity_controller_joints": f"one to three of {', '.join(VELOCITY_JOINTS)}, comma-separated, each once",
 }
 LEVEL_OK, LEVEL_WARN, LEVEL_ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
 WARN_EVERY = 2.0  # s of wall time between repeated warnings of one kind
@@ -145,6 +183,87 @@ class LateUpdates:
     def behind(self, now: float) -> bool:
         late = self.recent(now)
         return late > 0 and late > self.share * len(self._recent)
+
+
+STD_INPUTS = (VELOCITY_COMMANDS, IN_ODOMETRY, IN_ACCEL)
+STD_TYPES = {JOINT_STATE: JointState, WRENCH: WrenchStamped, ODOMETRY: Odometry, BOOL: Bool}
+BASE_POSES = frozenset(f"base_{dof}" for dof in BASE_DOFS)
+
+
+def _vector(v) -> np.ndarray:
+    return np.array([v.x, v.y, v.z], dtype=float)
+
+
+def odometry_state(msg: Odometry) -> tuple[np.ndarray, tuple[float, ...], np.ndarray, np.ndarray]:
+    """The base's pose, velocity and angular velocity in {0} from ``~/in/base_odometry``: frame
+    ``world`` (or empty), child ``crane_base`` (or empty), the twist in the child's axes as
+    nav_msgs/Odometry has it.  ValueError says what is wrong."""
+    if msg.header.frame_id not in (WORLD_FRAME, ""):
+        raise ValueError(f"header.frame_id {msg.header.frame_id!r}: expected {WORLD_FRAME!r}")
+    if msg.child_frame_id not in (BASE_FRAME, ""):
+        raise ValueError(f"child_frame_id {msg.child_frame_id!r}: expected {BASE_FRAME!r}")
+    o = msg.pose.pose.orientation
+    quat = (o.x, o.y, o.z, o.w)
+    R = rotation(*rpy_from_quaternion(*quat))
+    return (_vector(msg.pose.pose.position), quat, R @ _vector(msg.twist.twist.linear),
+            R @ _vector(msg.twist.twist.angular))
+
+
+def accel_world(msg: AccelStamped, state) -> tuple[np.ndarray, np.ndarray]:
+    """The base's acceleration and angular acceleration in {0} from ``~/in/base_accel``: frame
+    ``world``, or ``crane_base`` (or empty) for the base's own axes, turned by its last pose."""
+    lin, ang = _vector(msg.accel.linear), _vector(msg.accel.angular)
+    if msg.header.frame_id == WORLD_FRAME:
+        return lin, ang
+    if msg.header.frame_id not in (BASE_FRAME, ""):
+        raise ValueError(f"header.frame_id {msg.header.frame_id!r}: expected {WORLD_FRAME!r} or {BASE_FRAME!r}")
+    R = rotation(*rpy_from_quaternion(*state[1]))
+    return R @ lin, R @ ang
+
+
+@dataclasses.dataclass(frozen=True)
+class BaseSource:
+    """The last base motion of ~/in/base_odometry (and ~/in/base_accel): the state (position,
+    quaternion, velocity, angular velocity in {0}), the acceleration, the simulation time of the pose
+    and the wall times they came."""
+
+    state: tuple
+    accel: tuple | None
+    t: float
+    wall: float
+    accel_wall: float | None = None
+
+    def inputs(self, with_accel: bool = True) -> dict[str, float]:
+        accel = self.accel if with_accel and self.accel is not None else ((0.0,) * 3, (0.0,) * 3)
+        return base_inputs(*self.state, *accel)
+
+    def check(self) -> None:
+        """Every base input in its range (the signal table's check, InputError naming it)."""
+        for name, value in self.inputs().items():
+            check_value(name, value)
+
+    def extrapolated(self, t: float, with_accel: bool) -> dict[str, float]:
+        """The base inputs at simulation time t, from the pose with its rates and accelerations held
+        (constant acceleration), each kept within its range."""
+        b = self.inputs(with_accel)
+        dt = max(0.0, t - self.t)
+        out = {}
+        for dof in BASE_DOFS:
+            x, v, a = b[f"base_{dof}"], b[f"base_{dof}_dot"], b[f"base_{dof}_ddot"]
+            for name, value in ((f"base_{dof}", x + v * dt + 0.5 * a * dt * dt), (f"base_{dof}_dot", v + a * dt),
+                                (f"base_{dof}_ddot", a)):
+                sig = BY_NAME[name]
+                out[name] = min(max(value, sig.minimum), sig.maximum)
+        return out
+
+    def held(self, applied: dict[str, float]) -> dict[str, float]:
+        """At rest in the last pose applied."""
+        b = self.inputs(False)
+        out = {}
+        for dof in BASE_DOFS:
+            out[f"base_{dof}"] = applied.get(f"base_{dof}", b[f"base_{dof}"])
+            out[f"base_{dof}_dot"] = out[f"base_{dof}_ddot"] = 0.0
+        return out
 
 
 def _time_msg(t: float) -> Time:
@@ -192,6 +311,12 @@ def check_node_parameter(name: str, value: Any) -> Any:
         if value:
             spec_for(value)  # the builder's own loading: raises naming spec_file, the file's problems
         return value
+    if name == "velocity_controller_joints":
+        try:
+            parse_joint_order(value) if isinstance(value, str) else parse_joint_order("")
+        except ValueError as err:
+            raise cm.InputError(f"`{name}`: {err}, got {value!r}") from None
+        return value
     sig = NODE_BY_NAME.get(name)
     if sig is None:
         return check_value(name, value)  # the signal table's own check (range, choices)
@@ -226,16 +351,26 @@ def make_simulator(values: dict[str, Any]) -> cm.Simulator:
     return build_simulator(core_parameters(values))
 
 
-class CraneSimNode(Node):
-    def __init__(self, **kwargs: Any):
-        # undeclared parameters reach _on_set_parameters, which refuses them by name (rclpy's own
-        # refusal reads "Invalid access to undeclared parameter(s): []")
-        super().__init__(NODE_NAME, allow_undeclared_parameters=True, **kwargs)
+class _CraneSim:
+    """The node's behaviour, for the plain node (:class:`CraneSimNode`: configured and stepping at
+    start) and the lifecycle node (:class:`CraneSimLifecycleNode`: configure compiles the model and
+    finds the static state, activate starts stepping, deactivate pauses, cleanup frees the model,
+    its publishers and the log)."""
+
+    sim: cm.Simulator | None
+    timer: Any
+
+    def _setup(self) -> None:
+        """What both kinds of node do when made: the parameters and their callbacks."""
         self.values = self._declare_parameters()
+        self.velocity_order = parse_joint_order(self.values["velocity_controller_joints"])
         self.pending: dict[str, Any] = {}  # accepted changes of core parameters, applied on ~/reset
         self.next_sim: cm.Simulator | None = None  # built from them when they were checked
         self._checked: tuple[dict[str, Any], cm.Simulator | None] = ({}, None)
-        self.sim = make_simulator(self.values)
+        self.sim = None
+        self.timer = None
+        self.log: McapLog | None = None
+        self._entities: list[Any] = []  # publishers, subscriptions and services, made by configure
         self.add_pre_set_parameters_callback(self._reals_as_floats)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._after_set_parameters)
@@ -245,46 +380,81 @@ class CraneSimNode(Node):
         self._sim_time_warned = False
         if self.get_parameter("use_sim_time").value:
             self._warn_use_sim_time()
-
-        self.last_command: dict[str, tuple[float, float]] = {}  # name -> (value, wall time received)
-        self.dropped: dict[str, int] = {s.name: 0 for s in INPUTS}
+        self.dropped: dict[str, int] = {s.name: 0 for s in INPUTS} | {name: 0 for name in STD_INPUTS}
         self._warned: dict[str, float] = {}
-        self.paused = False
         self.failure: str | None = None
         self.late = LateUpdates()
         self.updates = 0
+        self.resets = 0
+
+    def _configure(self) -> None:
+        """Build the simulator (compile and statics) and open the log; make the topics and services."""
+        if self.next_sim is not None:  # parameters set before: built and checked when they were set
+            self.sim, self.next_sim = self.next_sim, None
+            self.values.update(self.pending)
+            self.pending.clear()
+        else:
+            self.sim = make_simulator(self.values)
+        self.last_command: dict[str, tuple[float, float]] = {}  # name -> (value, wall time received)
+        self.base_source: BaseSource | None = None  # ~/in/base_odometry and ~/in/base_accel
+        self.paused = False
+        self.failure = None
         self.applied: dict[str, float] = {}
         # what the core was given and when, for replay --resimulate: only the part since the last
         # flush is in memory, the rest is in the log (an hour of commands changing at 100 Hz is
         # 360 000 entries); without a log nothing is kept
         self.schedule: list[tuple[float, dict[str, float]]] = []
         self._last_flush = time.monotonic()
-        self.resets = 0
-        self.log: McapLog | None = None
         if self.values["mcap_path"]:
             try:
-                self.log = McapLog(self.values["mcap_path"], self._metadata())
+                # one chunk per flush (FLUSH_EVERY s of every topic is well under 16 MiB): a chunk closed
+                # early by size would add its index entry to the writer's memory for the rest of the run
+                self.log = McapLog(self.values["mcap_path"], self._metadata(), chunk_size=16 * 1024 * 1024)
             except OSError as err:
                 raise cm.InputError(f"`mcap_path`: cannot be written, got {self.values['mcap_path']!r}; "
-                                    f"{err.strerror or err}") from err
+                                    f"{err.strerror or err}") from None
 
-        self.pub = {name: self.create_publisher(Float64, f"~/{name}", 10) for name in OUTPUT_NAMES}
-        self.joint_pub = self.create_publisher(JointState, "~/joint_states", 10)
-        self.load_pub = self.create_publisher(PointStamped, "~/load_position", 10)
-        self.wrench_pub = self.create_publisher(WrenchStamped, "~/base_wrench", 10)
-        self.marker_pub = self.create_publisher(MarkerArray, "~/markers", 10)
-        self.clock_pub = self.create_publisher(Clock, "/clock", QoSProfile(depth=10,
-                                                                          reliability=ReliabilityPolicy.BEST_EFFORT))
-        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        for sig in INPUTS:
-            self.create_subscription(Float64, f"~/{sig.name}", lambda msg, s=sig: self._on_command(s, msg), 10)
-        self.create_service(Trigger, "~/reset", self._on_reset)
-        self.create_service(SetBool, "~/pause", self._on_pause)
-        self.timer = self.create_timer(self.values["update_period"], self._on_timer, clock=self.steady_clock)
+        pub = self.create_publisher
+        self.pub = {name: pub(Float64, f"~/{name}", 10) for name in OUTPUT_NAMES}
+        self.joint_pub = pub(JointState, "~/joint_states", 10)
+        self.load_pub = pub(PointStamped, "~/load_position", 10)
+        self.wrench_pub = pub(WrenchStamped, "~/base_wrench", 10)
+        self.marker_pub = pub(MarkerArray, "~/markers", 10)
+        self.std_pub = {name: pub(STD_TYPES[type_name], f"~/{name}", 10) for name, type_name in OUT_TOPICS}
+        self.clock_pub = pub(Clock, "/clock", QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
+        self.diag_pub = pub(DiagnosticArray, "/diagnostics", 10)
+        subs = [self.create_subscription(Float64, f"~/{sig.name}", lambda msg, s=sig: self._on_command(s, msg), 10)
+                for sig in INPUTS]
+        subs += [self.create_subscription(Float64MultiArray, f"~/{VELOCITY_COMMANDS}", self._on_velocity, 10),
+                 self.create_subscription(Odometry, f"~/{IN_ODOMETRY}", self._on_base_odometry, 10),
+                 self.create_subscription(AccelStamped, f"~/{IN_ACCEL}", self._on_base_accel, 10)]
+        services = [self.create_service(Trigger, "~/reset", self._on_reset),
+                    self.create_service(SetBool, "~/pause", self._on_pause)]
+        self._entities = [*self.pub.values(), self.joint_pub, self.load_pub, self.wrench_pub, self.marker_pub,
+                          *self.std_pub.values(), self.clock_pub, self.diag_pub, *subs, *services]
         self._publish(self.sim.outputs())
-        self.get_logger().info(f"{self.sim.model.name}: static state at t = 0; stepping every "
-                               f"{self.values['update_period']:g} s at real-time factor "
+        self.get_logger().info(f"{self.sim.model.name}: static state at t = 0")
+
+    def _activate(self) -> None:
+        self.timer = self.create_timer(self.values["update_period"], self._on_timer, clock=self.steady_clock)
+        self.get_logger().info(f"stepping every {self.values['update_period']:g} s at real-time factor "
                                f"{self.values['real_time_factor']:g}")
+
+    def _deactivate(self) -> None:
+        if self.timer is not None:
+            self.destroy_timer(self.timer)
+            self.timer = None
+
+    def _cleanup(self) -> None:
+        """Free what configure made: the log (closed in order), the topics, services and the model."""
+        self._deactivate()
+        self.close_log()
+        for entity in self._entities:
+            destroy = {Publisher: self.destroy_publisher, Subscription: self.destroy_subscription,
+                       Service: self.destroy_service}[type(entity)]
+            destroy(entity)
+        self._entities = []
+        self.sim = None
 
     # --- parameters
     def _declare_parameters(self) -> dict[str, Any]:
@@ -365,7 +535,7 @@ class CraneSimNode(Node):
         for name, value in changes.items():
             if name in RUNTIME_PARAMETERS:
                 self.values[name] = value
-                if name == "update_period":
+                if name == "update_period" and self.timer is not None:
                     self.destroy_timer(self.timer)
                     self.timer = self.create_timer(value, self._on_timer, clock=self.steady_clock)
             else:
@@ -410,12 +580,79 @@ class CraneSimNode(Node):
         if self.log is not None:
             self.log.write_float64([(sig.name, value)], self.sim.t)
 
+    def _drop(self, source: str, why: str) -> None:
+        self.dropped[source] += 1
+        self._warn(source, f"dropped a message on ~/{source}: {why} ({self.dropped[source]} dropped so far)")
+
+    def _on_velocity(self, msg: Float64MultiArray) -> None:
+        """``~/velocity_controller/commands``: one speed per joint of ``velocity_controller_joints``,
+        checked as the per-drive topics are; a message with any bad value is dropped whole."""
+        data = list(msg.data)
+        if len(data) != len(self.velocity_order):
+            self._drop(VELOCITY_COMMANDS, f"{len(data)} values, expected {len(self.velocity_order)} "
+                                          f"({self.values['velocity_controller_joints']})")
+            return
+        try:
+            values = {name: check_value(name, value) for name, value in zip(self.velocity_order, data, strict=True)}
+        except cm.InputError as err:
+            self._drop(VELOCITY_COMMANDS, str(err))
+            return
+        now = time.monotonic()
+        for name, value in values.items():
+            self.last_command[name] = (value, now)
+        if self.log is not None:
+            self.log.write_float64(values.items(), self.sim.t)
+
+    def _on_base_odometry(self, msg: Odometry) -> None:
+        try:
+            state = odometry_state(msg)
+            accel = self.base_source.accel if self.base_source is not None else None
+            source = BaseSource(state, accel, self.sim.t, time.monotonic())
+            source.check()
+        except (ValueError, cm.InputError) as err:
+            self._drop(IN_ODOMETRY, str(err))
+            return
+        self.base_source = source
+
+    def _on_base_accel(self, msg: AccelStamped) -> None:
+        if self.base_source is None:
+            self._drop(IN_ACCEL, f"no pose on ~/{IN_ODOMETRY} yet to take it with")
+            return
+        try:
+            accel = accel_world(msg, self.base_source.state)
+            source = dataclasses.replace(self.base_source, accel=accel, accel_wall=time.monotonic())
+            source.check()
+        except (ValueError, cm.InputError) as err:
+            self._drop(IN_ACCEL, str(err))
+            return
+        self.base_source = source
+
     def _commands(self, now: float) -> dict[str, float]:
+        """The inputs for the next advance: a command topic silent for ``command_timeout`` counts as 0,
+        but the base's pose never does: ~/in/base_odometry (when it has spoken) is extrapolated for
+        ``command_timeout``, then its last pose held at rest (with a warning); a silent ~/base_<dof>
+        holds its value, its rate and acceleration count as 0."""
         timeout = self.values["command_timeout"]
-        return {sig.name: (self.last_command[sig.name][0]
-                           if sig.name in self.last_command and now - self.last_command[sig.name][1] <= timeout
-                           else 0.0)
-                for sig in INPUTS}
+        out = {}
+        for sig in INPUTS:
+            value, when = self.last_command.get(sig.name, (0.0, -math.inf))
+            fresh = now - when <= timeout
+            out[sig.name] = value if fresh or sig.name in BASE_POSES else 0.0
+        source = self.base_source
+        if source is not None:
+            if now - source.wall <= timeout:
+                fresh_accel = source.accel_wall is not None and now - source.accel_wall <= timeout
+                out |= source.extrapolated(self.sim.t, fresh_accel)
+                self._held_warned = False
+            else:
+                if not getattr(self, "_held_warned", False):
+                    self._held_warned = True
+                    self.get_logger().warning(
+                        f"~/{IN_ODOMETRY} silent for more than command_timeout = {timeout:g} s: holding the "
+                        f"base's last pose at rest")
+                held = source.held(self.applied)
+                out |= held
+        return out
 
     # --- stepping
     def _on_timer(self) -> None:
@@ -490,7 +727,9 @@ class CraneSimNode(Node):
         if log is not None:
             log.write_load_position(t, point.point.x, point.point.y, point.point.z)
         self._publish_built(self.wrench_pub, f"/{NODE_NAME}/base_wrench", WRENCH, base_wrench(t, out))
-        self._publish_joints(t)
+        for name, type_name, message in out_messages(t, out):
+            self._publish_built(self.std_pub[name], topic(name), type_name, message)
+        self._publish_joints(t, out)
         if self.updates % 10 == 0:
             self._publish_markers()
 
@@ -501,10 +740,14 @@ class CraneSimNode(Node):
         if self.log is not None:
             self.log.write_serialized(topic_name, type_name, data, self.sim.t)
 
-    def _publish_joints(self, t: float) -> None:
+    def _publish_joints(self, t: float, out: dict[str, Any]) -> None:
         sim = self.sim
-        self._publish_built(self.joint_pub, f"/{NODE_NAME}/joint_states", "sensor_msgs/msg/JointState",
-                            joint_state(list(sim.model.coordinate_names), sim.y, sim.joint_efforts(), t))
+        names = sim.model.coordinate_names
+        efforts = sim.joint_efforts()
+        self._publish_built(self.joint_pub, f"/{NODE_NAME}/joint_states", JOINT_STATE,
+                            joint_state(list(names), sim.y, efforts, t))
+        self._publish_built(self.std_pub["out/joint_states"], topic("out/joint_states"), JOINT_STATE,
+                            joints_only(names, sim.y, efforts, sim.drive_loads(), out, t))
 
     def _publish_markers(self) -> None:
         self._publish_built(self.marker_pub, f"/{NODE_NAME}/markers", "visualization_msgs/msg/MarkerArray",
@@ -544,6 +787,7 @@ class CraneSimNode(Node):
             return response
         self.failure = None
         self.last_command.clear()
+        self.base_source = None
         self.resets += 1
         self._publish(self.sim.outputs())
         response.success = True
@@ -564,8 +808,72 @@ class CraneSimNode(Node):
             self.log = None
 
 
+class CraneSimNode(_CraneSim, Node):
+    """The plain node: configured (model compiled, static state found) and stepping once made."""
+
+    def __init__(self, **kwargs: Any):
+        # undeclared parameters reach _on_set_parameters, which refuses them by name (rclpy's own
+        # refusal reads "Invalid access to undeclared parameter(s): []")
+        super().__init__(NODE_NAME, allow_undeclared_parameters=True, **kwargs)
+        self._setup()
+        if self.values["lifecycle"]:
+            raise cm.InputError("`lifecycle`: true given in a params file; choose the lifecycle node with "
+                                "-p lifecycle:=true or crane-sim node --lifecycle")
+        self._configure()
+        self._activate()
+
+
+class CraneSimLifecycleNode(_CraneSim, LifecycleNode):
+    """The lifecycle node (``-p lifecycle:=true`` or ``crane-sim node --lifecycle``): unconfigured at
+    start, its parameters declared; ``configure`` compiles the model, finds the static state, opens the
+    log and makes the topics and services (publishing the static state once); ``activate`` starts
+    stepping; ``deactivate`` stops it (the state stays); ``cleanup`` closes the log and frees the model;
+    ``shutdown`` from any state ends cleanly.  A configure that fails (a model that cannot be built)
+    returns FAILURE with the reason in the log, and the node stays unconfigured."""
+
+    def __init__(self, **kwargs: Any):
+        super().__init__(NODE_NAME, allow_undeclared_parameters=True, **kwargs)
+        self._setup()
+
+    def on_configure(self, state: State) -> TransitionCallbackReturn:
+        try:
+            self._configure()
+        except cm.CraneError as err:
+            self.get_logger().error(f"configure failed: {err}")
+            self._cleanup()
+            return TransitionCallbackReturn.FAILURE
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: State) -> TransitionCallbackReturn:
+        self._activate()
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_deactivate(self, state: State) -> TransitionCallbackReturn:
+        self._deactivate()
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_cleanup(self, state: State) -> TransitionCallbackReturn:
+        self._cleanup()
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state: State) -> TransitionCallbackReturn:
+        self._cleanup()
+        return TransitionCallbackReturn.SUCCESS
+
+
+def lifecycle_requested(args: list[str]) -> tuple[bool, list[str]]:
+    """Whether the lifecycle node is asked for (``--lifecycle`` before ``--ros-args``, or
+    ``-p lifecycle:=true`` among them), and the arguments for rclpy (``--lifecycle`` taken out)."""
+    ros = args.index("--ros-args") if "--ros-args" in args else len(args)
+    flag = "--lifecycle" in args[:ros]
+    rest = [a for i, a in enumerate(args) if not (a == "--lifecycle" and i < ros)]
+    given = any(a.replace(" ", "") in ("lifecycle:=true", "lifecycle:=True") for a in rest[ros:])
+    return flag or given, rest
+
+
 def main(args: list[str] | None = None) -> int:
-    """``crane-sim node [--ros-args ...]``: run the node until Ctrl-C or SIGTERM."""
+    """``crane-sim node [--lifecycle] [--ros-args ...]``: run the node until Ctrl-C or SIGTERM."""
+    managed, args = lifecycle_requested(list(args or []))
     # Ctrl-C and SIGTERM only raise a flag: the callback running then finishes (a message being
     # logged is never cut in half), the loop ends, and the log is closed in order
     try:
@@ -578,7 +886,7 @@ def main(args: list[str] | None = None) -> int:
         signal.signal(sig, lambda *_: stop.append(True))
     node = None
     try:
-        node = CraneSimNode()
+        node = CraneSimLifecycleNode() if managed else CraneSimNode()
         while not stop and rclpy.ok():
             rclpy.spin_once(node, timeout_sec=0.05)
     except (KeyboardInterrupt, ExternalShutdownException):

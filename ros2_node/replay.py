@@ -40,7 +40,7 @@ MAX_GAP = 60.0  # s of simulated time between two messages that republish waits 
 # only these, never a type named by a file
 KNOWN_TYPES = frozenset({FLOAT64, "rosgraph_msgs/msg/Clock", "geometry_msgs/msg/PointStamped", WRENCH,
                          "sensor_msgs/msg/JointState", "visualization_msgs/msg/MarkerArray",
-                         "diagnostic_msgs/msg/DiagnosticArray"})
+                         "diagnostic_msgs/msg/DiagnosticArray", "nav_msgs/msg/Odometry", "std_msgs/msg/Bool"})
 
 
 @dataclass

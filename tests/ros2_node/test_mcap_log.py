@@ -17,7 +17,7 @@ from ros2_node.mcap_log import SEPARATOR, message_definition, read_metadata
 T_END, STEP = 2.0, 0.01
 TYPES = {"std_msgs/msg/Float64", "rosgraph_msgs/msg/Clock", "geometry_msgs/msg/PointStamped",
          "geometry_msgs/msg/WrenchStamped", "sensor_msgs/msg/JointState", "visualization_msgs/msg/MarkerArray",
-         "diagnostic_msgs/msg/DiagnosticArray"}
+         "diagnostic_msgs/msg/DiagnosticArray", "nav_msgs/msg/Odometry", "std_msgs/msg/Bool"}
 
 
 @pytest.fixture(scope="module")

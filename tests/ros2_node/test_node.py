@@ -387,7 +387,8 @@ def test_use_sim_time_is_warned_about_once_and_ignored_for_stepping(param_sessio
     """With use_sim_time:=true the node's timer ran on the /clock it publishes itself, so /clock
     stayed at 0; now it steps on the steady clock and says so once."""
     result, log = param_session
-    assert result["clock_advanced"] >= 1.0
+    # the client waited for clock >= c0 + 1.0; clock - c0 can round to 1 - 1e-16 (sec + nanosec * 1e-9)
+    assert result["clock_advanced"] >= 1.0 - 1e-9
     assert log.count("use_sim_time is true") == 1  # at start; setting it again later does not repeat it
 
 
