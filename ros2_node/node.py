@@ -123,7 +123,8 @@ NODE_PARAMETERS: tuple[Signal, ...] = (
     Signal("real_time_factor", "1", "simulated time per wall time; 0 = as fast as the core goes",
            default=1.0, minimum=0.0, maximum=1000.0),
     Signal("publish_clock", "", "publish /clock (simulation time)", kind="bool", default=True),
-    Signal("command_timeout", "s", "a command topic silent for longer counts as 0", default=0.5,
+    Signal("command_timeout", "s", "a drive's command topic silent for longer counts as 0 (a base pose is "
+           "held, ~/in/base_odometry extrapolated for this long, then held)", default=0.5,
            minimum=0.0, maximum=3600.0),
     Signal("mcap_path", "", "MCAP log of every topic; empty = no log", kind="string", default=""),
     Signal("velocity_controller_joints", "", "the joints of ~/velocity_controller/commands, in its order",
