@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from crane_model.signals import INPUTS, OUTPUTS, Signal
 
 from .mcap_log import BASE_FRAME, NODE, WRENCH
+from .std_messages import ACCEL, IN_ACCEL, IN_ODOMETRY, MULTI_ARRAY, OUT_TOPICS, VELOCITY_COMMANDS
 
 __all__ = ["TOPICS", "Topic", "resolved", "topic_table_markdown"]
 
@@ -63,7 +64,19 @@ def _topics() -> tuple[Topic, ...]:
               "only: rclpy has no tf2_msgs here"),
         Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", "out",
               "simulation time, late updates, dropped commands, pending parameters"),
+        Topic(f"~/{VELOCITY_COMMANDS}", MULTI_ARRAY, "in",
+              "ros2_control style: slew, luffing, hoist speed demands in the order of `velocity_controller_joints`"),
+        Topic(f"~/{IN_ODOMETRY}", "nav_msgs/msg/Odometry", "in",
+              "base motion: pose of `crane_base` in `world`, twist in `crane_base`'s axes (REP-103/105)"),
+        Topic(f"~/{IN_ACCEL}", ACCEL, "in", "base acceleration, frame `world` or `crane_base`"),
     ]
+    meaning = {"out/joint_states": "the joints only (slew, luffing, luffing winch, hoist drum, every sde): "
+                                   "position, velocity, effort; frame `crane_base`",
+               "out/hook_load": "force of the hoist rope system on the hook, along the falls, frame `world`",
+               "out/base_wrench": f"the crane's wrench on its base at the pedestal foot, frame `{BASE_FRAME}`",
+               "out/load_odometry": "the load's position and velocity, frame `world`, child `load`",
+               "out/load_on_deck": "the load touches the supply-vessel deck"}
+    rows += [Topic(f"~/{name}", kind, "out", meaning[name]) for name, kind in OUT_TOPICS]
     return tuple(rows)
 
 
