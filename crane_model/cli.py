@@ -61,7 +61,7 @@ FIRST_PARTY: dict[str, dict[str, tuple[str, str]]] = {
         "node": ("ros2_node.cli:add_node", "ros"),
     },
     RUN_LOGS: {"mcap": ("ros2_node.cli:open_run_log", "ros")},
-    BENCHMARKS: {"fmu": ("fmu.cli:bench_fmu", "fmu")},
+    BENCHMARKS: {"fmu": ("fmu.cli:bench_fmu", "fmu"), "node": ("ros2_node.cli:bench_node", "ros")},
 }
 # The extra that installs a module (by its top-level name): pyproject.toml's optional dependencies
 EXTRA_OF_MODULE = {
@@ -512,7 +512,13 @@ def cmd_bench(args: argparse.Namespace) -> int:
             if plugin.name == "fmu":
                 return _bench_part(plugin, args)
         return error("bench: --fmu-start: the FMU adapter is not installed")
-    cases = [c.strip() for c in args.cases.split(",") if c.strip()]
+    if args.node:  # the ROS adapter's node at real time only (bench_node reads --cases and --duration)
+        for plugin in plugins(BENCHMARKS):
+            if plugin.name == "node":
+                return _bench_part(plugin, args)
+        return error("bench: --node: the ROS 2 adapter is not installed")
+    given = ",".join(B.DEFAULT_CASES) if args.cases is None else args.cases
+    cases = [c.strip() for c in given.split(",") if c.strip()]
     if not cases:
         return error(f"`cases`: no case given, got {args.cases!r}; expected e.g. K0W0J0,K1W1J1,K3W3J3")
     try:
@@ -524,7 +530,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
           f"warm-up; a run is one whole run_scenario call (statics, stability check, RK4, outputs every 0.01 s)")
     print(B.format_table(rows), end="")
     for plugin in plugins(BENCHMARKS):  # the adapters' parts: the FMU in FMPy against the core
-        if plugin.name == "fmu" and args.no_fmu:
+        if (plugin.name == "fmu" and args.no_fmu) or plugin.name == "node":  # the node's: with --node only
             continue
         status = _bench_part(plugin, args)
         if status:
@@ -679,8 +685,9 @@ def _build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argumen
     bench.add_argument("--repeat", type=positive_int, default=5, help="timed runs per case (default: %(default)s)")
     bench.add_argument("--t-end", type=positive_float, default=40.0, metavar="S",
                        help="simulated duration per run in s (default: %(default)s)")
-    bench.add_argument("--cases", default=",".join(B.DEFAULT_CASES), metavar="LIST",
-                       help="comma-separated discretizations (default: %(default)s)")
+    bench.add_argument("--cases", default=None, metavar="LIST",
+                       help=f"comma-separated discretizations (default: {','.join(B.DEFAULT_CASES)}; "
+                            f"with --node K1W1J1,K3W3J3)")
     bench.add_argument("--no-fmu", action="store_true",
                        help="skip the FMU benchmark (FMPy co-simulation against the core)")
     bench.add_argument("--fmu-start", type=positive_int, nargs="?", const=10, default=None, metavar="N",
@@ -690,6 +697,12 @@ def _build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argumen
     bench.add_argument("--sweep", action="store_true",
                        help="instead: lifts per second on Dask, 1 and 2 local workers and a scheduler with 2 "
                             "worker processes over TCP (needs the `sweep` extra)")
+    bench.add_argument("--node", action="store_true",
+                       help="instead: the ROS 2 node at real time (1 ms physics, 100 Hz outputs) per case for "
+                            "--duration s: its CPU share, the jitter of /clock and of the output stamps, missed "
+                            "periods (needs the `ros` extra)")
+    bench.add_argument("--duration", type=positive_float, default=20.0, metavar="S",
+                       help="--node: wall seconds measured per case (default: %(default)s)")
     bench.set_defaults(func=cmd_bench)
 
     sweep = sub.add_parser("sweep", help="lifts over a grid of sea states on Dask; the operability table",

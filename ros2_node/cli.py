@@ -113,3 +113,27 @@ def open_run_log(out_dir: Path, record: Any, sim: Any):
     from .mcap_log import RunLog  # mcap and mcap-ros2-support: an ImportError names the `ros` extra
 
     return RunLog(Path(out_dir) / "results.mcap", record, sim)
+
+
+def bench_node(args: argparse.Namespace) -> int:
+    """``crane-sim bench --node [--cases LIST] [--duration S]`` (entry point ``crane_sim.benchmarks``:
+    ``node``): the node at real time per case, its CPU share and the jitter of its topics
+    (:mod:`ros2_node.bench`); exit status 1 when a case misses its CPU target."""
+    import rclpy  # noqa: F401  (the listener process's; missing, the `ros` extra is named before anything runs)
+
+    from crane_model import CraneError
+
+    from . import bench
+
+    cases = list(bench.DEFAULT_CASES) if args.cases is None else [c.strip() for c in args.cases.split(",") if c.strip()]
+    if not cases:
+        return error(f"`cases`: no case given, got {args.cases!r}; expected e.g. K1W1J1,K3W3J3")
+    try:
+        rows = bench.run_node_bench(cases, args.duration, log=lambda msg: print(f"{PROG}: bench: {msg}",
+                                                                                 file=sys.stderr))
+    except CraneError as err:
+        return error(f"bench: {err}")
+    except (OSError, RuntimeError) as err:  # the node did not start, or a run failed or hung
+        return error(f"bench: node: {err}")
+    print(bench.format_rows(rows), end="")
+    return 0 if all(row["status"] != "FAIL" for row in rows) else 1
