@@ -19,7 +19,8 @@ From the records (:func:`summarize`):
 - **missed periods**: updates the node's timer did not run (rcl skips a period it has overrun):
   the window's wall span over the period less the stamp span over the simulated step;
 - **lost messages**: stamp gaps of more than one step (sent but not received);
-- the achieved real-time factor (stamp span over source-time span).
+- the achieved real-time factor (stamp span over source-time span);
+- the CPU time per update (the node's CPU seconds over the updates the stamps count).
 
 The target: under 25 % of one core at K1W1J1 (issue 16); K3W3J3 has none.
 """
@@ -41,7 +42,7 @@ from crane_model.errors import InputError
 
 from .bench_listener import PHYSICS_STEP, STARTUP_TIMEOUT, UPDATE_PERIOD
 
-__all__ = ["CPU_TARGETS", "DEFAULT_CASES", "DOMAIN_ID", "format_rows", "run_node_bench", "summarize"]
+__all__ = ["CPU_TARGETS", "DEFAULT_CASES", "DOMAIN_ID", "format_rows", "private_network", "run_node_bench", "summarize"]
 
 DEFAULT_CASES: tuple[str, ...] = ("K1W1J1", "K3W3J3")
 CPU_TARGETS: dict[str, float] = {"K1W1J1": 0.25}  # share of one core the node may use at real time
@@ -52,7 +53,7 @@ TOPICS = {"clock": "/clock", "joint_states": "/crane_sim/joint_states"}
 INTERVALS = ("source", "receive", "stamp")  # the record's columns 1, 3 and 0 (bench_listener.record)
 
 
-def _private_network() -> list[str]:
+def private_network() -> list[str]:
     """``["unshare", "-n"]`` where a private network namespace (loopback only) can be made, else ``[]``."""
     if shutil.which("unshare") and shutil.which("ip"):
         probe = subprocess.run(["unshare", "-n", "true"], capture_output=True, timeout=10)
@@ -89,6 +90,11 @@ def summarize(raw: dict[str, Any], period: float = UPDATE_PERIOD, rtf: float = 1
                if len(rec) > 1 else 0,
                "rtf": float((stamp[-1] - stamp[0]) / (source[-1] - source[0])) if len(rec) > 1 else float("nan")}
         row[name] = out
+    # CPU per update: the share of a core less the periods the timer skipped (on a busy machine the node
+    # runs fewer updates, which lowers its share; this does not)
+    js = np.asarray(raw["series"]["joint_states"], dtype=float).reshape(-1, 4)[:, 0]
+    updates = round((js[-1] - js[0]) / step) if len(js) > 1 else 0
+    row["cpu_per_update"] = raw["node_cpu"] / updates if updates else float("nan")
     target = CPU_TARGETS.get(row["case"])
     row["target"] = target
     row["status"] = "-" if target is None else ("PASS" if row["cpu"] < target else "FAIL")
@@ -108,7 +114,7 @@ def run_node_bench(cases: Sequence[str] = DEFAULT_CASES, duration: float = 20.0,
     root = str(Path(__file__).resolve().parents[1])
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", ROS_DOMAIN_ID=DOMAIN_ID,
                PYTHONPATH=os.pathsep.join(filter(None, [root, os.environ.get("PYTHONPATH")])))
-    prefix = _private_network()
+    prefix = private_network()
     # the start-up, the settling, the window, and the node's orderly stop (its log closed) with room to spare
     timeout = STARTUP_TIMEOUT + SETTLE + duration + 60.0
     rows = []
@@ -138,7 +144,8 @@ def format_rows(rows: Sequence[dict[str, Any]]) -> str:
            f"{UPDATE_PERIOD * 1e3:g} ms; CPU = utime + stime of the node process over wall time (1.00 = one core); "
            f"jitter = |interval - {UPDATE_PERIOD * 1e3:g} ms|; load: the machine's 1-minute load average at the "
            f"window's start and end ({os.cpu_count()} cores)"]
-    head = (f"{'case':8} {'window [s]':>10} {'CPU [core]':>10} {'main thread':>11} {'missed':>6} {'lost':>5} "
+    head = (f"{'case':8} {'window [s]':>10} {'CPU [core]':>10} {'main thread':>11} {'per update [ms]':>15} "
+            f"{'missed':>6} {'lost':>5} "
             f"{'late (node)':>11} {'RTF':>6} {'load':>9} {'target':>7} {'result':>6}")
     out += [head, "-" * len(head)]
     for r in rows:
@@ -146,7 +153,8 @@ def format_rows(rows: Sequence[dict[str, Any]]) -> str:
         missed = max(r["clock"]["missed"], c["missed"])
         lost = r["clock"]["lost"] + c["lost"]
         target = "-" if r["target"] is None else f"< {r['target']:.2f}"
-        out.append(f"{r['case']:8} {r['wall']:10.1f} {r['cpu']:10.3f} {r['cpu_main']:11.3f} {missed:6d} {lost:5d} "
+        out.append(f"{r['case']:8} {r['wall']:10.1f} {r['cpu']:10.3f} {r['cpu_main']:11.3f} "
+                   f"{1e3 * r['cpu_per_update']:15.2f} {missed:6d} {lost:5d} "
                    f"{r['late_updates']:11d} {c['rtf']:6.3f} {r['load'][0]:4.1f}-{r['load'][1]:<4.1f} {target:>7} "
                    f"{r['status']:>6}")
     head = f"{'case':8} {'topic':24} {'interval':8} {'messages':>8} {'p50 [ms]':>9} {'p99 [ms]':>9} {'max [ms]':>9}"

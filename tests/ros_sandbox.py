@@ -6,14 +6,10 @@ inside a private network namespace (``unshare -n``, loopback only) where the mac
 
 from __future__ import annotations
 
-import shutil
-import subprocess
+from ros2_node.bench import private_network
 
 
 def namespace_prefix() -> list[str]:
-    """``["unshare", "-n"]`` where a private network namespace can be made here, else ``[]``."""
-    if shutil.which("unshare") and shutil.which("ip"):
-        probe = subprocess.run(["unshare", "-n", "true"], capture_output=True, timeout=10)
-        if probe.returncode == 0:
-            return ["unshare", "-n"]
-    return []
+    """``["unshare", "-n"]`` where a private network namespace can be made here, else ``[]``
+    (the probe that ``crane-sim bench --node`` makes too)."""
+    return private_network()

@@ -52,6 +52,7 @@ def test_jitter_lost_and_missed_updates_from_a_record():
     assert clock["stamp"]["max"] == pytest.approx(PERIOD, abs=1e-12)  # the lost message
     assert clock["rtf"] == pytest.approx(1.0 / 1.01, rel=1e-3)  # 100 steps of simulation in 101 periods
     assert row["cpu"] == pytest.approx(0.2) and row["status"] == "PASS"  # 2 CPU s in 10 wall s < 0.25
+    assert row["cpu_per_update"] == pytest.approx(2.0 / 100)  # 100 simulated steps in the record
     assert summarize(raw(record(), cpu=3.0))["status"] == "FAIL"
     assert summarize(raw(record(), case="K3W3J3", cpu=9.0))["status"] == "-"  # no target there
     text = format_rows([row])
