@@ -9,8 +9,9 @@ What it records, from the first ``/clock`` message on plus ``SETTLE`` s (start-u
 
 - per ``/clock`` and ``/crane_sim/joint_states`` message: the stamp (simulation time), the source
   time (the publisher's DDS write time, as rmw reports it in the message info: the node's own
-  timing, free of transport and of this process's executor), the receive time in this process
-  (``time.monotonic`` at the callback, what a subscriber sees);
+  timing, free of transport and of this process's executor), the rmw's receive time (kept, not
+  summarized) and the receive time in this process (``time.monotonic`` at the callback, what a
+  subscriber sees);
 - the node's CPU time (``utime + stime`` of ``/proc/PID/stat``, every thread of the process) and its
   main thread's, at the window's start and end, and this process's own;
 - the node's ``late_updates`` from the last ``/diagnostics`` message, and the machine's load average
