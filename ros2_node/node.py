@@ -48,7 +48,6 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.publisher import Publisher
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from rclpy.serialization import deserialize_message
 from rclpy.service import Service
 from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
@@ -420,6 +419,7 @@ class _CraneSim:
 
         pub = self.create_publisher
         self.pub = {name: pub(Float64, f"~/{name}", 10) for name in OUTPUT_NAMES}
+        self._float64 = Float64()
         self.joint_pub = pub(JointState, "~/joint_states", 10)
         self.load_pub = pub(PointStamped, "~/load_position", 10)
         self.wrench_pub = pub(WrenchStamped, "~/base_wrench", 10)
@@ -714,8 +714,10 @@ class _CraneSim:
         self.last_outputs = out
         t = self.sim.t
         log = self.log
+        value = self._float64  # one message, refilled: constructing 40 a step costs more than publishing them
         for name in OUTPUT_NAMES:
-            self.pub[name].publish(Float64(data=float(out[name])))
+            value.data = float(out[name])
+            self.pub[name].publish(value)
         if log is not None:
             log.write_float64(((name, out[name]) for name in OUTPUT_NAMES), t)
         stamp_msg = _time_msg(t)
@@ -738,9 +740,13 @@ class _CraneSim:
             self._publish_markers()
 
     def _publish_built(self, publisher, topic_name: str, type_name: str, message: dict[str, Any]) -> None:
-        """Publish and log a message built as a dict by ``mcap_log`` (one builder for the node and the run log)."""
+        """Publish and log a message built as a dict by ``mcap_log`` (one builder for the node and the run log).
+        A topic nobody subscribes to, with no log open, is skipped: encoding the dict to CDR in Python is most of
+        the node's cost at real time (BENCHMARKS.md), and a volatile topic without subscribers delivers nothing."""
+        if self.log is None and publisher.get_subscription_count() == 0:
+            return
         data = encode(type_name, message)
-        publisher.publish(deserialize_message(data, publisher.msg_type))
+        publisher.publish(data)  # the CDR bytes as they are (rclpy's publish_raw): no message object in between
         if self.log is not None:
             self.log.write_serialized(topic_name, type_name, data, self.sim.t)
 
@@ -878,6 +884,21 @@ def lifecycle_requested(args: list[str]) -> tuple[bool, list[str]]:
     return flag or given, rest
 
 
+def _executor():
+    """rclpy's C++ events executor, the node added once: ``rclpy.spin_once(node)`` adds and removes the
+    node on every call and the Python executor rebuilds its wait set each time (some 100 QoS event
+    handlers), which was half the node's CPU at real time (BENCHMARKS.md, the node's real-time cost:
+    0.38 -> 0.22 of a core at K1W1J1).  It is rclpy.experimental in Jazzy; without it, a
+    single-threaded executor, also added once."""
+    try:
+        from rclpy.experimental import EventsExecutor
+    except ImportError:  # an rclpy without it
+        from rclpy.executors import SingleThreadedExecutor
+
+        return SingleThreadedExecutor()
+    return EventsExecutor()
+
+
 def main(args: list[str] | None = None) -> int:
     """``crane-sim node [--lifecycle] [--ros-args ...]``: run the node until Ctrl-C or SIGTERM."""
     managed, args = lifecycle_requested(list(args or []))
@@ -894,8 +915,10 @@ def main(args: list[str] | None = None) -> int:
     node = None
     try:
         node = CraneSimLifecycleNode() if managed else CraneSimNode()
+        executor = _executor()
+        executor.add_node(node)
         while not stop and rclpy.ok():
-            rclpy.spin_once(node, timeout_sec=0.05)
+            executor.spin_once(timeout_sec=0.05)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except cm.CraneError as err:
