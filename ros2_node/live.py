@@ -147,6 +147,11 @@ class LiveView:
         self.rows = 0
         self._start: tuple[float, float] | None = None  # (wall, sim) time of the first row
 
+    def follow(self, sim) -> None:
+        """Serve ``sim`` from now on (the ROS node's reset to another model keeps its server)."""
+        self.sim, self.model = sim, sim.model
+        self.frames = fr.element_frames(self.model)
+
     @property
     def port(self) -> int:
         return self.server.port

@@ -133,6 +133,9 @@ NODE_PARAMETERS: tuple[Signal, ...] = (
            kind="string", default="slew,luffing,hoist"),
     Signal("lifecycle", "", "a lifecycle (managed) node: configure, activate, deactivate, cleanup",
            kind="bool", default=False),
+    Signal("live_port", "", "serve the scene and the outputs over Foxglove's WebSocket protocol on 127.0.0.1 at "
+           "this port (the `live` extra); -1 = off, 0 = any free port (logged)", default=-1.0,
+           minimum=-1.0, maximum=65535.0),
 )
 ALL_PARAMETERS = (*PARAMETERS, *NODE_PARAMETERS)
 NODE_BY_NAME = {sig.name: sig for sig in NODE_PARAMETERS}
@@ -140,7 +143,7 @@ REAL_PARAMETERS = frozenset(sig.name for sig in ALL_PARAMETERS if sig.kind == "r
 RUNTIME_PARAMETERS = ("update_period", "real_time_factor", "publish_clock", "command_timeout")
 # the log is opened once, at start (a lifecycle node: at configure), and goes on across resets; the kind
 # of node is chosen before it exists (-p lifecycle:=true or crane-sim node --lifecycle)
-READ_ONLY_PARAMETERS = ("mcap_path", "velocity_controller_joints", "lifecycle")
+READ_ONLY_PARAMETERS = ("mcap_path", "velocity_controller_joints", "lifecycle", "live_port")
 # what `ros2 param describe` shows for strings that have no list of choices
 STRING_CONSTRAINTS = {
     "discretization": f"KxWyJz with x, y, z whole numbers from 0 to {MAX_SDES} (e.g. K3W3J3); 0 = rigid",
@@ -373,6 +376,7 @@ class _CraneSim:
         self.sim = None
         self.timer = None
         self.log: McapLog | None = None
+        self.live = None  # the Foxglove live view (live_port), opened with the publishers
         self._entities: list[Any] = []  # publishers, subscriptions and services, made by configure
         self.add_pre_set_parameters_callback(self._reals_as_floats)
         self.add_on_set_parameters_callback(self._on_set_parameters)
@@ -417,6 +421,7 @@ class _CraneSim:
                 raise cm.InputError(f"`mcap_path`: cannot be written, got {self.values['mcap_path']!r}; "
                                     f"{err.strerror or err}") from None
 
+        self.live = self._open_live_view()
         pub = self.create_publisher
         self.pub = {name: pub(Float64, f"~/{name}", 10) for name in OUTPUT_NAMES}
         self._float64 = Float64()
@@ -738,6 +743,8 @@ class _CraneSim:
         self._publish_joints(t, out)
         if self.updates % 10 == 0:
             self._publish_markers()
+        if self.live is not None:
+            self.live.publish(t, out, self.sim.y)
 
     def _publish_built(self, publisher, topic_name: str, type_name: str, message: dict[str, Any]) -> None:
         """Publish and log a message built as a dict by ``mcap_log`` (one builder for the node and the run log).
@@ -791,6 +798,8 @@ class _CraneSim:
         try:
             if self.next_sim is not None:  # built and checked when the parameters were set
                 self.sim, self.next_sim = self.next_sim, None
+                if self.live is not None:
+                    self.live.follow(self.sim)
                 self.values.update(self.pending)
                 self.pending.clear()
             else:
@@ -812,7 +821,27 @@ class _CraneSim:
         response.success, response.message = True, "paused" if self.paused else "running"
         return response
 
+    def _open_live_view(self):
+        """The live view of ``live_port`` (ros2_node.live, the `live` extra), or None when it is off."""
+        port = self.values["live_port"]
+        if port < 0:
+            return None
+        if port != int(port):
+            raise cm.InputError(f"`live_port`: not a port, got {port!r}; expected -1 (off), 0 (any free) or 1..65535")
+        try:
+            from .live import LiveView
+        except ImportError:
+            raise cm.InputError("`live_port`: the live view needs the `live` extra: pip install "
+                                "'offshore-crane-sim[live]'") from None
+        view = LiveView(self.sim, int(port), rate=0.0)  # the node's timer paces it
+        self.get_logger().info(f"live view on {view.url} (Foxglove: Open connection, Foxglove WebSocket; layout "
+                               f"docs/foxglove/crane-live.json)")
+        return view
+
     def close_log(self) -> None:
+        if getattr(self, "live", None) is not None:
+            self.live.finish(True)
+            self.live = None
         if self.log is not None:
             self.log.add_metadata(APPLIED_NAME, {"commands": self.schedule, "resets": self.resets,
                                                  "t_end": self.sim.t, "complete": True})

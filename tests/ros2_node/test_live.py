@@ -15,9 +15,9 @@ import time
 from pathlib import Path
 
 import foxglove_layout
+import live_client
 import numpy as np
 import pytest
-import websockets
 from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
 
 from crane_model.cli import main
@@ -47,14 +47,7 @@ async def _watch(port: int, topics: list[str], wanted: int, timeout: float) -> t
     """Connect, wait for every output's channel, subscribe to ``topics``; returns the advertised channels
     by topic, ``{topic: [(time ns, payload)]}`` with ``wanted`` messages each, and the server times seen."""
     deadline = time.monotonic() + timeout
-    while True:
-        try:
-            ws = await websockets.connect(f"ws://127.0.0.1:{port}", subprotocols=[SUBPROTOCOL])
-            break
-        except OSError:
-            if time.monotonic() > deadline:
-                raise
-            await asyncio.sleep(0.2)
+    ws = await live_client.connect(port, deadline)
     channels: dict[str, dict] = {}
     got: dict[str, list] = {topic: [] for topic in topics}
     times = 0
