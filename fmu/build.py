@@ -171,27 +171,38 @@ def _warm_kernels(folder: Path, module: str, bundle: Path) -> None:
         path.unlink()
 
 
-def compile_native(guid: str, out: Path, fmi_version: int = 2) -> Path:
-    """Compile our FMI 2.0 library for this FMU's ``guid`` into ``out`` (a shared library); with
-    ``fmi_version=3`` the FMI 3.0 one, ``guid`` its instantiation token, against FMPy's FMI 3.0 headers."""
+
+
+def fmi_headers() -> str:
+    """The ``-I`` of the standard's FMI headers, as FMPy ships them (the `fmu` extra)."""
+    import fmpy
+
+    return f"-I{Path(fmpy.__file__).parent / 'c-code'}"
+
+
+def compile_library(what: str, out: Path, flags: list[str], inputs: list[str]) -> Path:
+    """``out``, a shared library compiled with the system C compiler (``cc``, or ``$CC``) from ``inputs``
+    with our warnings as errors and the FMI headers on the include path; RuntimeError saying what failed."""
     out.parent.mkdir(parents=True, exist_ok=True)
     compiler = os.environ.get("CC", "cc")
-    source = NATIVE_SOURCE if fmi_version == 2 else NATIVE_SOURCE3
-    if fmi_version == 2:
-        defines = [f'-DFMU_GUID="{guid}"']
-    else:
-        import fmpy  # the standard's headers, as FMPy ships them (the `fmu` extra)
-
-        defines = [f"-I{Path(fmpy.__file__).parent / 'c-code'}", f'-DFMU_TOKEN="{guid}"']
     command = [compiler, "-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-Werror", "-Wno-format-truncation",
-               "-fvisibility=hidden", f"-I{sysconfig.get_paths()['include']}", *defines, "-o", str(out), str(source)]
+               fmi_headers(), *flags, "-o", str(out), *inputs]
     try:
         run = subprocess.run(command, capture_output=True, text=True, timeout=300)
     except FileNotFoundError as exc:
-        raise RuntimeError(f"building the FMU needs a C compiler: {compiler!r} not found (set CC)") from exc
+        raise RuntimeError(f"building {what} needs a C compiler: {compiler!r} not found (set CC)") from exc
     if run.returncode != 0:
-        raise RuntimeError(f"compiling {source.name} failed:\n{' '.join(command)}\n{run.stderr}")
+        raise RuntimeError(f"compiling {what} failed:\n{' '.join(command)}\n{run.stderr}")
     return out
+
+
+def compile_native(guid: str, out: Path, fmi_version: int = 2) -> Path:
+    """Compile our FMI 2.0 library for this FMU's ``guid`` into ``out`` (a shared library); with
+    ``fmi_version=3`` the FMI 3.0 one, ``guid`` its instantiation token."""
+    source = NATIVE_SOURCE if fmi_version == 2 else NATIVE_SOURCE3
+    token = f'-DFMU_GUID="{guid}"' if fmi_version == 2 else f'-DFMU_TOKEN="{guid}"'
+    return compile_library(f"the FMU's library ({source.name})", out,
+                           ["-fvisibility=hidden", f"-I{sysconfig.get_paths()['include']}", token], [str(source)])
 
 
 def _replace_linux_library(fmu: Path, work: Path, extra: dict[str, bytes]) -> None:

@@ -41,6 +41,8 @@ from pathlib import Path
 from xml.dom import minidom
 from xml.etree.ElementTree import tostring
 
+from .build import compile_library
+
 NATIVE_DIR = Path(__file__).resolve().parent / "native"
 C_SOURCE = NATIVE_DIR / "fmi2_native.c"
 C_SOURCE_FMI3 = NATIVE_DIR / "fmi3_native.c"  # includes C_SOURCE
@@ -289,18 +291,9 @@ def link_library(work: Path, obj: Path, guid: str, fmi_version: int = 2) -> Path
     exports = work / "exports.map"
     exports.write_text(f"{{ global: fmi{fmi_version}*; local: *; }};\n")
     source = C_SOURCE if fmi_version == 2 else C_SOURCE_FMI3
-    out = work / "OffshoreCrane.so"
-    compiler = os.environ.get("CC", "cc")
-    command = [compiler, "-shared", "-fPIC", "-O2", "-std=c11", "-D_POSIX_C_SOURCE=200809L", "-Wall", "-Wextra",
-               "-Werror", "-Wno-format-truncation", f"-I{work}", f'-DFMU_GUID="{guid}"', "-o", str(out),
-               str(source), str(obj), f"-Wl,--version-script={exports}", "-Wl,--no-undefined", "-lm"]
-    try:
-        run = subprocess.run(command, capture_output=True, text=True, timeout=300)
-    except FileNotFoundError as exc:
-        raise RuntimeError(f"building the native FMU needs a C compiler: {compiler!r} not found (set CC)") from exc
-    if run.returncode != 0:
-        raise RuntimeError(f"linking the native FMU failed:\n{' '.join(command)}\n{run.stderr}")
-    return out
+    return compile_library("the native FMU", work / "OffshoreCrane.so",
+                           ["-std=c11", "-D_POSIX_C_SOURCE=200809L", f"-I{work}", f'-DFMU_GUID="{guid}"'],
+                           [str(source), str(obj), f"-Wl,--version-script={exports}", "-Wl,--no-undefined", "-lm"])
 
 
 def _parse_cases(discretizations: tuple[str, ...]) -> list[str]:

@@ -839,7 +839,7 @@ class _CraneSim:
         return view
 
     def close_log(self) -> None:
-        if getattr(self, "live", None) is not None:
+        if self.live is not None:
             self.live.finish(True)
             self.live = None
         if self.log is not None:

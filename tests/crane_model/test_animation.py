@@ -7,12 +7,11 @@ import re
 
 import numpy as np
 import pytest
+from PIL import Image
 
 from crane_model import animation, cli
 from crane_model.build import build_simulator
 from crane_model.scenarios import SCENARIOS
-
-PIL = pytest.importorskip("PIL.Image")
 
 T_END = 4.5  # s: past the section-3 lift-off (3.56 s) and peak eta (3.72 s)
 FPS = 4.0
@@ -27,7 +26,7 @@ def run_dir(tmp_path_factory):
 
 
 def test_run_writes_the_animation_with_one_frame_per_fps_at_simulated_speed(run_dir):
-    gif = PIL.open(run_dir / "lift.gif")
+    gif = Image.open(run_dir / "lift.gif")
     # independent count: one frame every 1 / FPS s of simulated time from t = 0 to T_END inclusive
     assert gif.n_frames == int(T_END * FPS + 1e-9) + 1
     assert gif.info["duration"] == pytest.approx(1000.0 / FPS, abs=10)  # GIF delays are whole 1/100 s
@@ -40,7 +39,7 @@ def test_the_still_shows_the_moment_of_peak_eta(run_dir):
     header = (run_dir / "results.csv").read_text().partition("\n")[0].split(",")
     eta = data[:, header.index("dynamic_coefficient")]
     t_peak = data[int(np.argmax(eta)), 0]
-    still = PIL.open(run_dir / "peak_eta.png")
+    still = Image.open(run_dir / "peak_eta.png")
     found = re.search(r"peak eta ([0-9.]+) at t = ([0-9.]+) s; deflections x([0-9.]+)", still.text["Description"])
     assert found, still.text
     assert float(found[2]) == pytest.approx(t_peak, abs=5e-4)  # printed with 3 decimals
@@ -65,14 +64,15 @@ def test_bad_picture_options_are_refused_before_the_run(tmp_path, capsys, option
     assert not (tmp_path / "results.csv").exists()
 
 
-def test_mp4_without_ffmpeg_is_refused_before_the_run(tmp_path, capsys):
+def test_mp4_is_written_with_ffmpeg_and_refused_before_the_run_without_it(tmp_path, capsys):
     from matplotlib import animation as mpl_animation
 
+    status = cli.main(["run", "--t-end", "0.5", "--out", str(tmp_path), "--animation-format", "mp4"])
     if mpl_animation.writers.is_available("ffmpeg"):
-        pytest.skip("ffmpeg is installed here: mp4 is written")
-    assert cli.main(["run", "--t-end", "0.5", "--out", str(tmp_path), "--animation-format", "mp4"]) == 2
-    assert "ffmpeg" in capsys.readouterr().err
-    assert not (tmp_path / "results.csv").exists()
+        assert status == 0 and (tmp_path / "lift.mp4").stat().st_size > 0
+    else:
+        assert status == 2 and "ffmpeg" in capsys.readouterr().err
+        assert not (tmp_path / "results.csv").exists()
 
 
 def test_frame_rows_play_at_simulated_speed():

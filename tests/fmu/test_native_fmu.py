@@ -10,23 +10,18 @@ from __future__ import annotations
 
 import math
 import re
-import shutil
 import subprocess
 import sys
 import zipfile
 from pathlib import Path
 
+import fmpy
 import numpy as np
 import pytest
 
 import crane_model as cm
 from crane_model.signals import OUTPUTS
-
-pytest.importorskip("pythonfmu")  # the model description is the pythonfmu slave's (build time only)
-if shutil.which("cc") is None:
-    pytest.skip("no C compiler", allow_module_level=True)
-
-from fmu.native_build import build_native_fmu  # noqa: E402
+from fmu.native_build import build_native_fmu  # the model description is the pythonfmu slave's (build time only)
 
 MASTER = Path(__file__).with_name("native_master.c")
 DT = 0.01
@@ -203,7 +198,6 @@ def test_starts_in_milliseconds(native):
 
 
 def test_fmpy_validates_and_simulates_it(native):
-    fmpy = pytest.importorskip("fmpy")
     from fmpy.validation import validate_fmu
 
     assert validate_fmu(str(native["fmu"])) == []
@@ -238,7 +232,6 @@ print(*observer.last_real_values(i, [refs["load_z"], refs["hoist_rope_force"]]))
 
 
 def test_libcosim_runs_it(native, lift, tmp_path):
-    pytest.importorskip("libcosimpy")
     script = tmp_path / "cosim.py"
     script.write_text(COSIM_SCRIPT)
     run = subprocess.run([sys.executable, str(script), str(native["fmu"]), repr(LIFT.params["initial_boom_angle"])],
@@ -278,7 +271,6 @@ def test_fmi3_has_the_fmi2_variables(native, native3):
 
 
 def test_fmi3_validates_and_simulates_as_the_core(native3):
-    fmpy = pytest.importorskip("fmpy")
     from fmpy.validation import validate_fmu
 
     assert validate_fmu(str(native3)) == []
@@ -292,7 +284,6 @@ def test_fmi3_validates_and_simulates_as_the_core(native3):
 
 
 def test_fmi3_serialised_state_continues_bit_for_bit_in_another_instance(native3, tmp_path):
-    pytest.importorskip("fmpy")
     from fmpy import extract, read_model_description
     from fmpy.fmi3 import FMU3Slave
 

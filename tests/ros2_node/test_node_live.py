@@ -9,7 +9,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
 from ros_sandbox import namespace_prefix
 
 HERE = Path(__file__).resolve().parent
@@ -19,7 +18,6 @@ PORT = 18765
 
 
 def test_the_node_serves_its_outputs_live_at_simulation_time(tmp_path):
-    pytest.importorskip("foxglove")
     script = (
         "ip link set lo up 2>/dev/null; "
         f"{CRANE_SIM} node --ros-args -p load_start:=hanging -p base_motion:=none -p live_port:={PORT} "

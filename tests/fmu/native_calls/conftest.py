@@ -13,11 +13,8 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # fmu_driver, fmi_host, the test modules
 
 from fmpy import extract  # noqa: E402
-from fmu_driver import Driver  # noqa: E402
 
-pytest.importorskip("pythonfmu")  # the native model description is the pythonfmu slave's (build time)
-
-from fmu.native_build import build_native_fmu  # noqa: E402
+from fmu.native_build import build_native_fmu  # noqa: E402  (the model description is the pythonfmu slave's)
 
 CARRIED = ("K0W0J0", "K1W1J1", "K2W2J2", "K0W4J1")  # what the imported tests initialize
 
@@ -33,15 +30,4 @@ def unzipped_fmu(fmu_path, tmp_path_factory) -> str:
     return extract(str(fmu_path), unzipdir=str(tmp_path_factory.mktemp("native_unzipped")))
 
 
-@pytest.fixture
-def driver(fmu_path):
-    made: list[Driver] = []
-
-    def make(name: str = "crane", **start: object) -> Driver:
-        d = Driver(fmu_path, name, **start)
-        made.append(d)
-        return d
-
-    yield make
-    for d in made:
-        d.close()
+# `driver` is tests/fmu/conftest.py's: a test here gets it with this directory's `fmu_path`
