@@ -29,7 +29,7 @@ import pytest
 from fmpy import extract
 from fmpy.fmi1 import FMICallException
 from fmpy_instance import Instance
-from fuzz_budget import LONG, examples
+from fuzz_budget import LONG, examples, report
 
 NATIVE_DIR = Path(__file__).resolve().parents[2] / "fmu" / "native"
 HERE = Path(__file__).resolve().parent
@@ -140,6 +140,8 @@ def test_defect6_every_flipped_bit_of_a_serialized_state_is_refused(unzipped, na
         fmu.restore(good)  # and the good bytes are still taken
         fmu.step(0.05, 0.01)
         print(f"{name}: {len(positions)} flips of a {len(good)}-byte state, all refused")
+        report(f"state-byte flips: {name}", flips=len(positions), refused=len(positions) - len(accepted),
+               accepted=len(accepted), state_bytes=len(good))
     finally:
         fmu.close()
 

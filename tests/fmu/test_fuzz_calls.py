@@ -16,7 +16,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from fuzz_budget import examples
+from fuzz_budget import examples, report
 from hypothesis import Phase, given, settings
 from hypothesis import strategies as st
 
@@ -149,4 +149,5 @@ def test_fuzz_fmi_call_sequences(unzipped_fmu):
 
     fuzz()
     print(f"fuzz: {FIGURES}")
+    report("FMI call sequences: " + ("native" if "native" in str(unzipped_fmu) else "pythonfmu"), **FIGURES)
     assert FIGURES["hosts"] == examples(2)

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import test_fuzz_calls as crane_fuzz
 from fmpy import extract
-from fuzz_budget import examples
+from fuzz_budget import examples, report
 from hypothesis import Phase, given, settings
 from hypothesis import strategies as st
 
@@ -36,4 +36,5 @@ def test_fuzz_vessel_fmi_call_sequences(vessel_fmu, tmp_path_factory, monkeypatc
 
     fuzz()
     print(f"vessel fuzz: {figures}")
+    report("vessel FMU call sequences", **figures)
     assert figures["hosts"] == examples(2, long=500)  # long: 500 hosts x 20 sessions = 10,000 sessions
