@@ -4,7 +4,7 @@ set_state, advance and run.
 Every generated case must end in a result or in one of the documented errors (SpecError,
 InputError, StaticsError, StepError) with a message of the house form (a key path in backticks,
 what is wrong, what was expected); a refused call must leave the simulator's state as it was.
-``fuzz_budget.examples`` sizes each test: a few thousand cases in ``make test``, ten times as many
+``fuzz_budget.examples`` sizes each test: a few thousand cases in ``make test``, 10,000 per test
 with ``CRANE_FUZZ=long``.
 """
 
@@ -63,7 +63,7 @@ def assert_house_message(error: cm.CraneError) -> None:
         assert text.startswith("`") and "expected" in text, text
 
 
-@settings(max_examples=examples(800))
+@settings(max_examples=examples(800, long=10_000))
 @given(spec_overrides())
 def test_spec_dicts_load_or_say_what_is_wrong(override):
     try:
@@ -74,7 +74,7 @@ def test_spec_dicts_load_or_say_what_is_wrong(override):
         assert isinstance(spec, cm.CraneSpec)
 
 
-@settings(max_examples=examples(400))
+@settings(max_examples=examples(400, long=10_000))
 @given(st.one_of(st.text(max_size=300), st.binary(max_size=300).map(lambda b: b.decode("latin-1"))))
 def test_spec_files_of_any_text_load_or_say_what_is_wrong(tmp_path_factory, text):
     path = tmp_path_factory.mktemp("spec") / "crane.toml"
@@ -108,7 +108,7 @@ def parameter_sets(draw):
     return params
 
 
-@settings(max_examples=examples(150))
+@settings(max_examples=examples(150, long=10_000))
 @given(parameter_sets())
 def test_simulator_parameters_build_a_simulator_or_say_why(model, params):
     try:
@@ -156,7 +156,7 @@ def edit(array: np.ndarray, how) -> object:
     return a.astype(how[1])
 
 
-@settings(max_examples=examples(300))
+@settings(max_examples=examples(300, long=10_000))
 @given(field=st.sampled_from(["t", "y", "inputs", "base_in", "hook_clearance"]), how=ARRAY_EDITS,
        value=SCALARS)
 def test_set_state_is_all_or_nothing(running, field, how, value):
@@ -181,7 +181,7 @@ def test_set_state_is_all_or_nothing(running, field, how, value):
 INPUT_VALUES = st.dictionaries(st.one_of(st.sampled_from(INPUT_NAMES), st.text(max_size=6)), NUMBERS, max_size=3)
 
 
-@settings(max_examples=examples(300))
+@settings(max_examples=examples(300, long=10_000))
 @given(t_end=TIMES, inputs=INPUT_VALUES)
 def test_advance_takes_a_step_or_changes_nothing(running, t_end, inputs):
     sim, good = running
@@ -204,7 +204,7 @@ SCHEDULES = st.one_of(
 )
 
 
-@settings(max_examples=examples(200))
+@settings(max_examples=examples(200, long=10_000))
 @given(t_end=TIMES, output_step=st.one_of(st.floats(0.005, 0.5), NUMBERS),
        schedule=SCHEDULES)
 def test_run_records_a_history_or_changes_nothing(running, t_end, output_step, schedule):

@@ -394,7 +394,7 @@ def test_generated_files_give_a_result_or_one_error_line(tmp_path: Path, capsys)
     from hypothesis import given, settings
     from hypothesis import strategies as st
 
-    @settings(max_examples=examples(80), deadline=None)
+    @settings(max_examples=examples(80, long=10_000), deadline=None)
     @given(data=st.data())
     def run(data):
         write(tmp_path / "operability.csv", data.draw(st.sampled_from([OPERABILITY, ""])) or _generated_csv(
