@@ -452,6 +452,48 @@ class _EndSweep(_Stop):
         os._exit(EXIT_ERROR)  # no cluster shutdown to wait for: the workers are gone
 
 
+class _Interrupted(BaseException):
+    """Raised in the main thread by ``_EndCommand`` when SIGINT or SIGTERM arrives; a BaseException,
+    like KeyboardInterrupt, so that no ``except Exception`` (a check's failure in verify) takes it."""
+
+
+def _end_children() -> None:
+    """Kill this process's child processes (and theirs): a pool's workers, a build's warm-up, a
+    benchmark's node, which otherwise outlive a stopped command and go on computing."""
+    try:
+        import psutil
+    except ImportError:  # the core's own install has no psutil, and starts no processes
+        return
+    from multiprocessing import resource_tracker
+
+    tracker = getattr(resource_tracker._resource_tracker, "_pid", None)  # ends by itself, cleaning up
+    children = [c for c in _quietly(psutil.Process().children, [], recursive=True) if c.pid != tracker]
+    for child in children:
+        with contextlib.suppress(psutil.Error):
+            child.kill()
+    # waited for, not reaped: their owners (multiprocessing, subprocess) reap them, and a child reaped
+    # here would look alive to them for ever (a ProcessPoolExecutor's shutdown then spins)
+    deadline = time.monotonic() + 1.0
+    while time.monotonic() < deadline and any(_quietly(c.status, psutil.STATUS_ZOMBIE) != psutil.STATUS_ZOMBIE
+                                              for c in children):
+        time.sleep(0.01)
+
+
+class _EndCommand(_Stop):
+    """SIGINT and SIGTERM end any command that does not stop by itself (paper, verify, bench,
+    build-fmu, replay, operability) within a second: its child processes killed first, then
+    ``_Interrupted`` raised in the main thread, so files being written are closed by their ``with``
+    blocks and ``main`` says what stopped it, with status 2 (issue 23: every command stoppable).
+    ``run`` and ``sweep`` put their own handlers inside this one while they work."""
+
+    def _on_signal(self, number: int, _frame: Any) -> None:
+        import signal
+
+        self.signal = signal.Signals(number).name
+        _end_children()
+        raise _Interrupted(self.signal)
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     overrides = dict(args.set or [])
     fixed = sorted(set(overrides) & set(MODEL_PARAMETERS))
@@ -1051,13 +1093,26 @@ def main(argv: list[str] | None = None) -> int:
         argv = sys.argv[1:] if argv is None else list(argv)
         command = commands.get(argv[0]) if argv else None
         if command is not None and command.get_default("pass_through"):
-            args = argparse.Namespace(command=argv[0], rest=argv[1:], func=command.get_default("func"))
+            args = argparse.Namespace(command=argv[0], rest=argv[1:], func=command.get_default("func"),
+                                      pass_through=True)
         else:
             args = parser.parse_args(argv)
     except SystemExit as exc:  # --help, --version or a usage error: argparse has printed it
         if exc.code is None:
             return 0
         return exc.code if isinstance(exc.code, int) else EXIT_ERROR
+    if getattr(args, "pass_through", False):  # the node: rclpy handles its signals
+        return _call(args)
+    try:
+        with _EndCommand():
+            return _call(args)
+    except _Interrupted as stopped:
+        sys.stdout.flush()
+        return error(f"{args.command}: interrupted by {stopped}; files it had finished are whole, the rest "
+                     "was not written")
+
+
+def _call(args: argparse.Namespace) -> int:
     try:
         return args.func(args)
     except ImportError as err:

@@ -10,15 +10,17 @@ what was expected. Only the standard library.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import stat
 import tomllib
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 from .errors import InputError
 
-__all__ = ["is_regular", "read_bytes", "read_text", "read_toml"]
+__all__ = ["is_regular", "read_bytes", "read_text", "read_toml", "written_whole"]
 
 
 def read_bytes(path: str | os.PathLike, *, what: str, limit: int) -> bytes:
@@ -83,3 +85,20 @@ def is_regular(path: str | os.PathLike) -> bool:
         return stat.S_ISREG(Path(path).stat().st_mode)
     except OSError:
         return False
+
+
+@contextlib.contextmanager
+def written_whole(path: str | os.PathLike) -> Iterator[Path]:
+    """A temporary path beside ``path`` (same suffix, so writers that infer the format from it work),
+    moved onto ``path`` by ``os.replace`` when the block ends, removed when it raises: a reader sees the
+    old file or the whole new one, never a part, whatever stops the writer (issue 23: a command ended
+    by SIGTERM leaves what it had written readable)."""
+    target = Path(path)
+    temporary = target.with_name(f".{target.stem}.{os.getpid()}.partial{target.suffix}")
+    try:
+        yield temporary
+        os.replace(temporary, target)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            temporary.unlink()
+        raise

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from .errors import InputError
+from .files import written_whole
 from .run_record import RunRecord, read_record, record_fields
 from .signals import BY_NAME, OUTPUT_NAMES, Signal
 from .spec import RULES
@@ -56,7 +57,8 @@ def write_csv(history: Mapping[str, np.ndarray], path: str | os.PathLike, record
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     data = np.column_stack(_columns(history, CSV_COLUMNS))
-    np.savetxt(path, data, fmt="%.10g", delimiter=",", header=",".join(CSV_COLUMNS), comments="")
+    with written_whole(path) as partial:
+        np.savetxt(partial, data, fmt="%.10g", delimiter=",", header=",".join(CSV_COLUMNS), comments="")
     columns = [("time", "s", "simulation time")]
     columns += [(name, BY_NAME[name].unit, BY_NAME[name].description
                  + (" (1 = true, 0 = false)" if BY_NAME[name].kind == "bool" else "")) for name in OUTPUT_NAMES]
@@ -113,7 +115,8 @@ def write_csv_metadata(path: str | os.PathLike, columns: Iterable[tuple[str, str
         **(extra or {}),
     }
     target = csv_metadata_path(path)
-    target.write_text(json.dumps(meta, indent=1) + "\n", encoding="utf-8")
+    with written_whole(target) as partial:
+        partial.write_text(json.dumps(meta, indent=1) + "\n", encoding="utf-8")
     return target
 
 
@@ -161,7 +164,8 @@ def plot_history(
         ax.set_title(BY_NAME[name].description, fontsize="medium")
         _legend(ax, histories)
         path = out / f"{prefix}{stem}.png"
-        fig.savefig(path, dpi=DPI)
+        with written_whole(path) as partial:
+            fig.savefig(partial, dpi=DPI)
         plt.close(fig)
         written.append(path)
 
@@ -172,7 +176,8 @@ def plot_history(
     _legend(axes[0], histories)
     fig.suptitle("load z, its second derivative, hoist rope force and dynamic coefficient")
     path = out / f"{prefix}overview.png"
-    fig.savefig(path, dpi=DPI)
+    with written_whole(path) as partial:
+        fig.savefig(partial, dpi=DPI)
     plt.close(fig)
     written.append(path)
     return written

@@ -46,6 +46,7 @@ from importlib import metadata
 from pathlib import Path
 
 import crane_model
+from crane_model.files import written_whole
 
 from . import offshore_crane
 
@@ -131,18 +132,17 @@ def build_fmu(out_dir: str | Path = ".", model: str = "crane", fmi_version: int 
         reqs = tmp / "requirements.txt"
         reqs.write_text("\n".join(requirements()) + "\n", encoding="utf-8")
         target = out_dir / FMU_NAME
-        if target.exists():
-            target.unlink()
-        try:
-            built = FmuBuilder.build_FMU(script, dest=target, project_files=[bundle, marker, stamp, reqs],
-                                         canGetAndSetFMUstate=True, canSerializeFMUstate=True)
-        finally:
-            _forget_build_modules(tmp, script.stem, package)
-        # pythonfmu leaves every __pycache__ out: numba's cache goes in with our library
-        cache = {f"resources/{path.relative_to(tmp).as_posix()}": path.read_bytes()
-                 for path in sorted(bundle.rglob("__pycache__/*.nb[ic]"))}
-        _replace_linux_library(Path(built), tmp / "native", cache)
-    return Path(built)
+        with written_whole(target) as partial:  # the old FMU or the whole new one, never pythonfmu's half
+            try:
+                built = FmuBuilder.build_FMU(script, dest=partial, project_files=[bundle, marker, stamp, reqs],
+                                             canGetAndSetFMUstate=True, canSerializeFMUstate=True)
+            finally:
+                _forget_build_modules(tmp, script.stem, package)
+            # pythonfmu leaves every __pycache__ out: numba's cache goes in with our library
+            cache = {f"resources/{path.relative_to(tmp).as_posix()}": path.read_bytes()
+                     for path in sorted(bundle.rglob("__pycache__/*.nb[ic]"))}
+            _replace_linux_library(Path(built), tmp / "native", cache)
+    return target
 
 
 # run in a process of its own, from the build folder: what an FMU instance does first
@@ -228,7 +228,7 @@ def _replace_linux_library(fmu: Path, work: Path, extra: dict[str, bytes]) -> No
     replaced = {f"binaries/linux64/{identifier}.so": library.read_bytes(),
                 **{f"sources/{path.name}": path.read_bytes() for path in (NATIVE_SOURCE, NATIVE_HEADER, LIVE_HEADER)},
                 **extra}
-    with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as z:
+    with written_whole(fmu) as partial, zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
         for info, data in entries:
             if info.filename not in replaced:
                 z.writestr(info, data)
@@ -259,7 +259,7 @@ def fmu3_from(fmu2: Path, out_dir: Path) -> Path:
              f"binaries/{FMI3_PLATFORM}/{offshore_crane.MODEL_NAME}.so": library,
              **{f"sources/{path.name}": path.read_bytes() for path in (NATIVE_SOURCE3, NATIVE_HEADER, LIVE_HEADER)}}
     target = out_dir / FMU3_NAME
-    with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as z:
+    with written_whole(target) as partial, zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
         for name, data in entries:  # the FMI 2.0 binaries and library source go: they are FMI 2.0's
             if name not in added and not name.startswith(("binaries/", "sources/")):
                 z.writestr(name, data)

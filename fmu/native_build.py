@@ -41,6 +41,8 @@ from pathlib import Path
 from xml.dom import minidom
 from xml.etree.ElementTree import tostring
 
+from crane_model.files import written_whole
+
 from .build import compile_library
 
 NATIVE_DIR = Path(__file__).resolve().parent / "native"
@@ -370,7 +372,7 @@ def build_native_fmu(out_dir: str | Path = ".", *, discretizations: tuple[str, .
                 "layout_digest": meta["digest"]}, indent=1).encode(),
             **images,
         }
-        with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as z:
+        with written_whole(target) as partial, zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
             for name, data in files.items():
                 info = zipfile.ZipInfo(name, date_time=(2026, 1, 1, 0, 0, 0))
                 info.external_attr = (0o755 if name.endswith(".so") else 0o644) << 16  # unzip keeps the modes

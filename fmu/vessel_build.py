@@ -28,6 +28,7 @@ from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 import crane_model
+from crane_model.files import written_whole
 from crane_model.sea import vessel_motion as vm
 
 from . import build, offshore_crane, vessel
@@ -77,17 +78,16 @@ def build_vessel_fmu(out_dir: str | Path = ".") -> Path:
             (tmp / name).write_text(text + "\n", encoding="utf-8")
             markers.append(tmp / name)
         target = out_dir / FMU_NAME
-        if target.exists():
-            target.unlink()
-        try:
-            built = FmuBuilder.build_FMU(script, dest=target, project_files=[bundle, tmp / f"{crane_module}.py",
-                                                                             *markers], canGetAndSetFMUstate=True,
-                                         canSerializeFMUstate=True)
-        finally:
-            build._forget_build_modules(tmp, script.stem, package)
-            build._forget_build_modules(tmp, crane_module, package)
-        build._replace_linux_library(Path(built), tmp / "native", {})
-    return Path(built)
+        with written_whole(target) as partial:  # the old FMU or the whole new one, never pythonfmu's half
+            try:
+                built = FmuBuilder.build_FMU(script, dest=partial, project_files=[bundle, tmp / f"{crane_module}.py",
+                                                                                  *markers], canGetAndSetFMUstate=True,
+                                             canSerializeFMUstate=True)
+            finally:
+                build._forget_build_modules(tmp, script.stem, package)
+                build._forget_build_modules(tmp, crane_module, package)
+            build._replace_linux_library(Path(built), tmp / "native", {})
+    return target
 
 
 # --------------------------------------------------------------------------- the system
@@ -215,7 +215,7 @@ def build_system(out_dir: str | Path = ".") -> Path:
     ssd = system_structure_ssd()
     (out_dir / "OspSystemStructure.xml").write_text(osp_system_structure(), encoding="utf-8")
     target = out_dir / SSP_NAME
-    with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as z:
+    with written_whole(target) as partial, zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
         z.writestr("SystemStructure.ssd", ssd)
         z.write(crane_fmu, f"resources/{crane_fmu.name}")
         z.write(vessel_fmu, f"resources/{vessel_fmu.name}")

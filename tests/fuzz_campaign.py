@@ -69,7 +69,7 @@ def parse(output: str) -> dict:
             current["invalid"] += int(m.group(3))
         elif current is not None and (m := STAT_STOP.match(line)):
             current["stopped"] = m.group(1)
-    outcome = re.findall(r"=+ (.*(?:passed|failed|error).*) in [\d.]+s", output)
+    outcome = re.findall(r"^=*\s*(\d+ (?:passed|failed|error).*?) in [\d.]+s", output, re.M)
     return {"tests": tests, "figures": figures, "summary": outcome[-1] if outcome else ""}
 
 

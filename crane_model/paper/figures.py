@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..files import written_whole
 from ..report import DPI, _pyplot
 from .cases import CONVERGENCE_SERIES, ONE_FLEXIBLE
 
@@ -91,7 +92,8 @@ def _figure(histories: Mapping[str, History], quantities: Sequence[str], title: 
         end = max(float(h["time"][-1]) for h in histories.values())
         axes[-1].set_xlim(0.0, end)
     fig.suptitle(title)
-    fig.savefig(path, dpi=DPI)
+    with written_whole(path) as partial:
+        fig.savefig(partial, dpi=DPI)
     plt.close(fig)
     return path
 
@@ -158,6 +160,7 @@ def convergence_figure(table: Mapping[str, Sequence[Mapping[str, float]]], out_d
     axes[-1].set_xlabel("number of sdes in the discretized component(s)")
     fig.suptitle("Convergence with the number of sdes (section-3 lift; frequencies with the load hanging)")
     path = out / "convergence.png"
-    fig.savefig(path, dpi=DPI)
+    with written_whole(path) as partial:
+        fig.savefig(partial, dpi=DPI)
     plt.close(fig)
     return path

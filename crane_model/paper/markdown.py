@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from ..files import written_whole
 from ..kinematics import PAPER_EQ33
 from ..scenarios import SCENARIOS
 from ..spec import CraneSpec
@@ -435,5 +436,6 @@ def write_report(result, spec: CraneSpec, parts: Sequence[str], max_sdes: int, m
                   "Each verdict follows from the figures by the rule stated where it is discussed below.", ""]
     lines += body
     path = Path(path)
-    path.write_text("\n".join(lines))
+    with written_whole(path) as partial:
+        partial.write_text("\n".join(lines))
     return path

@@ -13,6 +13,7 @@ import re
 from collections.abc import Sequence
 from pathlib import Path
 
+from ..files import written_whole
 from .core import CheckResult, Figure
 
 TITLE = "# Verification report: offshore-crane-sim against independent references"
@@ -71,7 +72,8 @@ def draw(figure: Figure, path: Path) -> Path:
     if len(figure.series) > 1:
         ax.legend()
     fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
+    with written_whole(path) as partial:
+        fig.savefig(partial, dpi=DPI)
     plt.close(fig)
     return path
 
@@ -139,5 +141,6 @@ def write_report(results: Sequence[CheckResult], out_dir: str | os.PathLike, wal
         if r.error:
             lines += ["```", r.error.rstrip(), "```", ""]
     path = out / "report.md"
-    path.write_text("\n".join(lines), encoding="utf-8")
+    with written_whole(path) as partial:
+        partial.write_text("\n".join(lines), encoding="utf-8")
     return [path, *paths], drawn

@@ -172,13 +172,21 @@ def test_set_state_is_all_or_nothing(running, field, how, value):
         assert_house_message(err)
         assert same(sim.get_state(), good)
         return
-    try:  # taken: it is a state the simulator can go on from, or stops cleanly
-        sim.advance(sim.t + 0.01)
+    taken = sim.get_state()
+    try:  # taken: it is a state the simulator can go on from, stops cleanly, or (at the last time
+        sim.advance(sim.t + 0.01)  # allowed, 1e7 s) refuses to go past it, changing nothing
     except cm.StepError:
         pass
+    except cm.InputError as err:
+        assert_house_message(err)
+        assert same(sim.get_state(), taken)
 
 
-INPUT_VALUES = st.dictionaries(st.one_of(st.sampled_from(INPUT_NAMES), st.text(max_size=6)), NUMBERS, max_size=3)
+# any name but advance's own parameters (t_end, rollback): advance(1.0, **{"t_end": 0.0}) is Python's
+# TypeError for a doubled argument before advance runs (found by the long mode), not an input
+INPUT_VALUES = st.dictionaries(st.one_of(st.sampled_from(INPUT_NAMES),
+                                         st.text(max_size=6).filter(lambda n: n not in ("t_end", "rollback"))),
+                               NUMBERS, max_size=3)
 
 
 @settings(max_examples=examples(300, long=10_000))

@@ -390,7 +390,7 @@ def _generated_csv(draw, columns: list[str]) -> str:
 def test_generated_files_give_a_result_or_one_error_line(tmp_path: Path, capsys):
     """Whatever the scatter, metocean and operability files hold, the command ends with status 0 or 2,
     no traceback, and a status of 2 comes with one `crane-sim: error:` line."""
-    from fuzz_budget import examples
+    from fuzz_budget import examples, report
     from hypothesis import given, settings
     from hypothesis import strategies as st
 
@@ -412,8 +412,12 @@ def test_generated_files_give_a_result_or_one_error_line(tmp_path: Path, capsys)
         if code == 2:
             lines = [line for line in err.splitlines() if line.strip()]
             assert lines and (lines[-1].startswith("crane-sim: error: ") or lines[0].startswith("usage: ")), err
+        counts["inputs"] += 1
+        counts["accepted" if code == 0 else "refused"] += 1
 
+    counts = {"inputs": 0, "accepted": 0, "refused": 0}
     run()
+    report("scatter, metocean and operability files", **counts)
 
 
 def test_a_limit_below_the_alpha_table_is_not_workable_without_alpha(tmp_path: Path):

@@ -12,7 +12,7 @@ import tomllib
 from pathlib import Path
 
 import pytest
-from fuzz_budget import examples
+from fuzz_budget import examples, report
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -72,14 +72,23 @@ def mutated(draw, text: str) -> bytes:
     return bytes(data)
 
 
-def bounded(call, *args):
-    """``call(*args)``: a result or InputError/SpecError, within PER_INPUT_S."""
+def bounded(call, *args, counts: dict | None = None) -> None:
+    """``call(*args)``: a result or InputError/SpecError, within PER_INPUT_S; ``counts`` tallies the
+    inputs, the accepted and the refused (for fuzz_budget.report)."""
     start = time.monotonic()
+    outcome = "accepted"
     try:
         call(*args)
     except (InputError, SpecError):
-        pass
+        outcome = "refused"
     assert time.monotonic() - start < PER_INPUT_S, f"{call.__name__} took {time.monotonic() - start:.1f} s"
+    if counts is not None:
+        counts["inputs"] += 1
+        counts[outcome] += 1
+
+
+def tally() -> dict:
+    return {"inputs": 0, "accepted": 0, "refused": 0}
 
 
 def test_fuzz_rao_csv(tmp_path_factory):
@@ -89,9 +98,11 @@ def test_fuzz_rao_csv(tmp_path_factory):
     @given(mutated(PSV_CSV))
     def check(data):
         path.write_bytes(data)
-        bounded(read_raos_csv, path)
+        bounded(read_raos_csv, path, counts=counts)
 
+    counts = tally()
     check()
+    report("RAO CSV files", **counts)
 
 
 def test_fuzz_rao_toml(tmp_path_factory):
@@ -101,9 +112,11 @@ def test_fuzz_rao_toml(tmp_path_factory):
     @given(mutated(RAO_TOML))
     def check(data):
         path.write_bytes(data)
-        bounded(read_raos_toml, path)
+        bounded(read_raos_toml, path, counts=counts)
 
+    counts = tally()
     check()
+    report("RAO TOML files", **counts)
 
 
 def test_fuzz_sweep_files(tmp_path_factory):
@@ -119,9 +132,11 @@ def test_fuzz_sweep_files(tmp_path_factory):
             tomllib.loads(data.decode())
         except (UnicodeDecodeError, tomllib.TOMLDecodeError, RecursionError):
             pass
-        bounded(load_sweep, path)
+        bounded(load_sweep, path, counts=counts)
 
+    counts = tally()
     check()
+    report("sweep files", **counts)
 
 
 FLAG_VALUES = st.sampled_from(["-1", "0", "x", "", "1e3", "tcp://", "tcp://127.0.0.1:1", "tcp://[::1]:99999",
@@ -149,5 +164,9 @@ def test_fuzz_sweep_and_operability_flags(tmp_path_factory, capsys, command):
         err = capsys.readouterr().err
         assert time.monotonic() - start < PER_INPUT_S + 6  # a scheduler probe waits up to 5 s
         assert status == 2 and "Traceback" not in err and err.count("error:") == 1, (argv, err)
+        counts["inputs"] += 1
+        counts["refused"] += 1
 
+    counts = tally()
     check()
+    report(f"{command} flags", **counts)
