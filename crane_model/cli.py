@@ -426,26 +426,7 @@ class _EndSweep(_Stop):
     def _on_signal(self, number: int, _frame: Any) -> None:
         import signal
 
-        try:
-            from multiprocessing import resource_tracker
-
-            import psutil  # distributed's own dependency: a serial sweep without it has no workers to end
-
-            # the nannies stopped first, so that none starts a worker again; then every worker and the
-            # nannies killed. Python's resource tracker is left to end by itself (it cleans up the
-            # workers' semaphores) when this process's end closes its pipe
-            tracker = getattr(resource_tracker._resource_tracker, "_pid", None)
-            nannies = [child for child in psutil.Process().children() if child.pid != tracker]
-            for nanny in nannies:
-                with contextlib.suppress(psutil.Error):
-                    nanny.suspend()
-            workers = [worker for nanny in nannies for worker in _quietly(nanny.children, [], recursive=True)]
-            for child in (*workers, *nannies):
-                with contextlib.suppress(psutil.Error):
-                    child.kill()
-            psutil.wait_procs([*nannies, *workers], timeout=1.0)
-        except ImportError:
-            pass
+        _end_children()
         sys.stdout.flush()
         print(f"{PROG}: error: sweep: interrupted by {signal.Signals(number).name}; the cases finished are in "
               f"{self.out}/cases, and the same command resumes from them", file=sys.stderr, flush=True)
@@ -467,7 +448,14 @@ def _end_children() -> None:
     from multiprocessing import resource_tracker
 
     tracker = getattr(resource_tracker._resource_tracker, "_pid", None)  # ends by itself, cleaning up
-    children = [c for c in _quietly(psutil.Process().children, [], recursive=True) if c.pid != tracker]
+
+    def descendants() -> list[psutil.Process]:
+        return [c for c in _quietly(psutil.Process().children, [], recursive=True) if c.pid != tracker]
+
+    for child in descendants():  # all stopped first, so that none (a Dask nanny) starts another
+        with contextlib.suppress(psutil.Error):
+            child.suspend()
+    children = descendants()
     for child in children:
         with contextlib.suppress(psutil.Error):
             child.kill()

@@ -128,6 +128,15 @@ def test_bench_ends_within_2s_of_sigterm(tmp_path):
     _assert_stopped(run, "bench")
 
 
+def test_bench_sweep_ends_within_2s_of_sigterm_with_its_dask_processes(tmp_path):
+    """The Dask nannies are stopped before any worker is killed: a nanny restarted its killed worker,
+    and the bench took 4.8 s to end."""
+    run = _stop(["bench", "--sweep"], lambda err, parent: "bench: --sweep: local" in err and
+                len(parent.children(recursive=True)) >= 2, tmp_path / "nothing", settle=1.0)
+    assert len(run["children"]) >= 2
+    _assert_stopped(run, "bench")
+
+
 @pytest.fixture(scope="module")
 def long_log(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("long_run")
