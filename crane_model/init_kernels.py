@@ -31,7 +31,7 @@ from numba import njit
 from .dynamics import evaluate
 from .jit import KERNEL
 from .layout import N_TAIL, BaseMotion, Coord, Par, Point, Scal, Sim
-from .simulate import STABILITY_MARGIN, UNSTABLE_RATE  # the Python set-up's constants, one definition
+from .simulate import MIN_INTERNAL_STEP, STABILITY_MARGIN, UNSTABLE_RATE  # the Python set-up's constants
 from .statics import BACKTRACKS, MAX_ITERATIONS, RESIDUAL_TOLERANCE, TOLERANCE
 from .stepping import deck_anchor_update, load_base_inputs
 
@@ -53,6 +53,7 @@ class InitStatus(IntEnum):
     UNSTABLE = 7  # the static state's linearisation grows (info: GROWTH)
     EIGENVALUES = 8  # the QR iteration did not converge
     STEP_TOO_LARGE = 9  # internal_step beyond the stability limit (info: STABLE_STEP)
+    STEP_TOO_SMALL = 10  # 0 < internal_step < MIN_INTERNAL_STEP (simulate.check_step_count; issue 23, defect 2)
 
 
 class Info(IntEnum):
@@ -707,6 +708,9 @@ def setup_simulation(model, data, setup, mat, work, info):
     nq = ns + N_TAIL
     n = 2 * nq
     t0 = setup[Setup.START_TIME]
+    requested = setup[Setup.INTERNAL_STEP]
+    if 0.0 < requested < MIN_INTERNAL_STEP:  # refused before any work, as simulate.check_step_count does
+        return InitStatus.STEP_TOO_SMALL
     info[Info.PSI_MIN] = model.par[Par.PSI_MIN]
     info[Info.PSI_MAX] = model.par[Par.PSI_MAX]
     if not model.par[Par.PSI_MIN] <= setup[Setup.INITIAL_BOOM] <= model.par[Par.PSI_MAX]:
@@ -729,7 +733,6 @@ def setup_simulation(model, data, setup, mat, work, info):
         return status
     _rate(model, data, t0, y, ydot)  # the scratch at the state itself, not a perturbed one
     stable = info[Info.STABLE_STEP]
-    requested = setup[Setup.INTERNAL_STEP]
     if requested == 0.0:
         step = STABILITY_MARGIN * min(stable, 0.01 / STABILITY_MARGIN)
     elif requested > stable:

@@ -192,6 +192,8 @@ def variable_header(description_xml: str, digest: str, cases: list[str], spec_na
         f"#define MAX_SDES {disc.MAX_SDES}",
         f"#define MAX_TIME {_c_number(simulate.MAX_TIME)}",
         f"#define MAX_SUBSTEPS {offshore_crane.MAX_SUBSTEPS}",
+        f"#define MIN_INTERNAL_STEP {_c_number(simulate.MIN_INTERNAL_STEP)}",
+        f"#define MAX_STEPS_PER_SECOND {simulate.MAX_STEPS_PER_SECOND:d}",
         f"#define NEWTON_ITERATIONS {IK.MAX_ITERATIONS}",
         f"#define STEP_OUTPUT_NOT_FINITE {stepping.OUTPUT_NOT_FINITE}",
         f"#define N_STEP_STATUS {len(status_text)}",

@@ -533,7 +533,8 @@ class Fmi2Bridge:
 
     def _check_values(self, vrs: list[int], values: list[float]) -> None:
         """Every value in its variable's range before any is set (issue 23, defect 11): NaN, an
-        infinity or a value out of range is refused at once, naming the variable, and nothing changes."""
+        infinity or a value out of range is refused at once, naming the variable, and nothing changes;
+        so is an ``internal_step`` below the core's floor (``simulate.check_step_count``, defect 2)."""
         for vr, value in zip(vrs, values, strict=True):
             name = self._variable[vr].name
             lo, hi, unit = self._range_of(name)
@@ -541,6 +542,12 @@ class Fmi2Bridge:
                 held = self._variable[vr].getter()
                 raise Refused(f"{self.CALLS['set_real']} refused: `{name}`: out of range, got {value!r}; expected a "
                               f"finite number from {lo:g} to {hi:g} ({unit}); `{name}` keeps {held!r}")
+            if name == "internal_step":  # the core's RK4 step floor, now and not at initialization (defect 2)
+                try:
+                    cm.simulate.check_step_count(value)
+                except cm.InputError as exc:
+                    held = self._variable[vr].getter()
+                    raise Refused(f"{self.CALLS['set_real']} refused: {exc}; `{name}` keeps {held!r}") from exc
 
     @_answers
     def set_real(self, vrs: list[int], values: list[float]):

@@ -11,8 +11,9 @@
  * crane_model/init_kernels.py), advances it (stepping.rollout) or computes its outputs
  * (stepping.outputs).  This file holds no physics: it keeps the FMU's variables (the table
  * crane_variables.h, generated from crane_model/signals.py), checks values against the signal
- * table's ranges, reads the compiled model the parameters select (resources/models/<case>.img,
- * written at build time), and answers every call with a status and a logged message.
+ * table's ranges and internal_step against the core's floor, reads the compiled model the parameters
+ * select (resources/models/<case>.img, written at build time), and answers every call with a status
+ * and a logged message.
  *
  * Every instance owns its memory (several instances per process, no global state).  FMU states are
  * copies of the instance's variables and of the simulation's whole data, so a restored state
@@ -386,6 +387,34 @@ static void refuse_real(Instance *inst, const char *prefix, const Variable *var,
                value, var->min, var->max, var->unit);
 }
 
+/* the shortest %g form of `value` that reads back as it (Python's repr: 1e-09, not 1.0000000000000001e-09) */
+static void shortest(char *out, size_t size, double value)
+{
+    for (int digits = 1; digits <= 17; digits++) {
+        snprintf(out, size, "%.*g", digits, value);
+        if (strtod(out, NULL) == value) return;
+    }
+}
+
+/* the core's floor on the RK4 step (crane_model/simulate.py check_step_count; issue 23, defect 2): 0 is
+ * the simulator's choice, a positive step must be at least MIN_INTERNAL_STEP, or one simulated second
+ * would take more than MAX_STEPS_PER_SECOND RK4 steps (1e-12 s never ended) */
+static int step_count_ok(const Variable *var, double value)
+{
+    return !(var->causality == C_PARAMETER && var->index == P_INTERNAL_STEP && value > 0.0
+             && value < MIN_INTERNAL_STEP);
+}
+
+/* the core's message for a step below the floor */
+static void step_floor_text(char *out, size_t size, double value)
+{
+    char got[32];
+    shortest(got, sizeof got, value);
+    snprintf(out, size, "`internal_step`: too small, got %s; expected 0 (the simulator's choice) or at least %g s: "
+             "a smaller step needs more than %d RK4 steps per simulated second (the paper takes 1 ms)", got,
+             MIN_INTERNAL_STEP, MAX_STEPS_PER_SECOND);
+}
+
 static const Variable *param(int index)
 {
     for (int i = 0; i < N_VARIABLES; i++)
@@ -548,6 +577,12 @@ static fmi2Status initialize(Instance *inst)
         logf_error(inst, "%sstatic initial state (%s): the eigenvalues of its linearisation did not converge",
                    INIT_PREFIX, model);
         break;
+    case INIT_STEP_TOO_SMALL: {
+        char text[512];
+        step_floor_text(text, sizeof text, v->params[P_INTERNAL_STEP]);
+        logf_error(inst, "%s%s", INIT_PREFIX, text);
+        break;
+    }
     case INIT_STEP_TOO_LARGE:
         logf_error(inst, "%s`internal_step`: too large for RK4 stability of %s, got %.17g; expected at most %.4g s "
                    "(the largest stable step of the linearised model at the static state), or 0 to let the simulator "
@@ -827,10 +862,17 @@ FMI2_EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[
     if (check_vrs(inst, "fmi2SetReal", vr, nvr, K_REAL, 1) != fmi2OK) return fmi2Error;
     for (size_t i = 0; i < nvr; i++) {  /* every value checked before any is taken (issue 23, defect 11) */
         const Variable *var = &VARIABLES[vr[i]];
-        if (real_ok(var, value[i])) continue;
+        if (real_ok(var, value[i]) && step_count_ok(var, value[i])) continue;
         const double held = var->causality == C_PARAMETER ? inst->v.params[var->index] : inst->v.inputs[var->index];
-        logf_error(inst, "fmi2SetReal refused: `%s`: out of range, got %.17g; expected a finite number from %g to %g "
-                   "(%s); `%s` keeps %.17g", var->name, value[i], var->min, var->max, var->unit, var->name, held);
+        if (!real_ok(var, value[i])) {
+            logf_error(inst, "fmi2SetReal refused: `%s`: out of range, got %.17g; expected a finite number from %g to "
+                       "%g (%s); `%s` keeps %.17g", var->name, value[i], var->min, var->max, var->unit, var->name, held);
+        } else {  /* in range, but below the RK4 step floor: refused now, not at initialization */
+            char text[512], kept[32];
+            step_floor_text(text, sizeof text, value[i]);
+            shortest(kept, sizeof kept, held);
+            logf_error(inst, "fmi2SetReal refused: %s; `%s` keeps %s", text, var->name, kept);
+        }
         return fmi2Error;
     }
     for (size_t i = 0; i < nvr; i++) {
