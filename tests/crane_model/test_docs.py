@@ -62,3 +62,42 @@ def test_import_crane_model_loads_no_application_or_adapter():
             "'ros2_node', 'rclpy', 'pythonfmu', 'mcap', 'crane_model.verification'))))")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=ROOT)
     assert done.stdout.strip() == "[]", done.stdout + done.stderr
+
+
+def test_sweep_md_states_the_input_limits_the_code_applies(tmp_path):
+    """docs/sweep.md's "Input limits" (issue 23, defects 1, 7 and 8) takes every number from the code: a
+    changed limit fails here until the page says it."""
+    import argparse
+
+    from crane_model import cli, files
+    from crane_model.errors import InputError
+    from crane_model.sea import sweep, sweep_file, vessel
+    from crane_model.spec import MAX_SPEC_BYTES
+
+    section = (DOCS / "sweep.md").read_text().split("\n## Input limits\n", 1)[1].split("\n## ", 1)[0]
+    for row, limit in (("sweep file", sweep_file.MAX_SWEEP_BYTES), ("crane spec (`spec`)", MAX_SPEC_BYTES),
+                       ("RAO file (`raos`)", vessel.MAX_RAO_BYTES)):
+        assert limit % 2**20 == 0 and f"| {row} | {limit} bytes ({limit // 2**20} MiB) |" in section, row
+    assert f"within {sweep.SCHEDULER_TIMEOUT:g} s (`crane_model.sea.sweep.SCHEDULER_TIMEOUT`)" in section
+    assert f"an exclusive lock on `DIR/{sweep.LOCK_FILE}`" in section
+    assert "| `--workers N` | an integer 0..4096 " in section
+    assert cli._workers("0") == 0 and cli._workers("4096") == 4096
+    for bad in ("-1", "4097"):
+        with pytest.raises(argparse.ArgumentTypeError):
+            cli._workers(bad)
+    assert "at most 100000 each, above" in section and "integer in [1, 100000]" in (DOCS / "sweep.md").read_text()
+    # nesting: the parser's own depth, a few hundred levels (the page's figures), 3000 refused by name
+    assert "about 490 nested arrays or 330 nested inline tables" in section
+    shallow, deep = tmp_path / "shallow.toml", tmp_path / "deep.toml"
+    shallow.write_text("a = " + "[" * 200 + "]" * 200 + "\nb = " + "{c = " * 150 + "1" + "}" * 150)
+    deep.write_text("a = " + "[" * 3000 + "]" * 3000)
+    parsed = files.read_toml(shallow, what="sweep file", limit=sweep_file.MAX_SWEEP_BYTES)
+    assert set(parsed) == {"a", "b"}
+    with pytest.raises(InputError, match="nested too deep"):
+        files.read_toml(deep, what="sweep file", limit=sweep_file.MAX_SWEEP_BYTES)
+    with pytest.raises(InputError, match="not a regular file"):  # regular files only, as the page says
+        files.read_bytes("/dev/zero", what="sweep file", limit=sweep_file.MAX_SWEEP_BYTES)
+    binary = tmp_path / "binary.toml"
+    binary.write_bytes(b"a = 1\n\x00")
+    with pytest.raises(InputError, match="NUL byte at offset 6"):
+        files.read_toml(binary, what="sweep file", limit=sweep_file.MAX_SWEEP_BYTES)
