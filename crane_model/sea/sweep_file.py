@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import files
+from ..compile import MAX_SEA_COMPONENTS
 from ..errors import InputError, SpecError, problem
 
 CASE_FORMAT = "crane-sim-sweep-case/2"  # 2: deck height from the geometry, boom-tip V_C, C at lift-off
@@ -34,6 +35,10 @@ SPECTRA = ("jonswap", "pierson_moskowitz")
 # a sweep file is settings and grid lists: a few hundred bytes, a grid of thousands of values a few tens of
 # kB; 1 MB is far beyond any sweep and small enough that reading and parsing it takes milliseconds
 MAX_SWEEP_BYTES = 1024 * 1024
+# cells x seeds (the largest number of seeds for adaptive ones): about 0.8 s of a core each, so a
+# million lifts are days on a workstation; refused before the grid is expanded (a 9 kB file of
+# 58 million cells x 100000 seeds ended in a MemoryError)
+MAX_CASES = 1_000_000
 DISCRETIZATION_HINT = "a string KxWyJz, e.g. 'K3W3J3'"
 
 # section -> key -> (required, description of the allowed range) ; the order here is the order of docs/sweep.md
@@ -419,7 +424,8 @@ def parse_sweep(data: Mapping[str, Any], base: str | os.PathLike = ".", path: st
         count = c.number(sweep, "sweep.seeds", 1, 100000, integer=True)
         seeds = tuple(range(count)) if count is not None else None
     hook_speed = c.numbers(sweep, "sweep.hook_speed", 0.0, 5.0, low_open=True, unit="m/s")
-    n_components = c.number(sweep, "sweep.n_components", 1, 10000, default=DEFAULT_COMPONENTS, integer=True)
+    n_components = c.number(sweep, "sweep.n_components", 1, MAX_SEA_COMPONENTS, default=DEFAULT_COMPONENTS,
+                            integer=True)
     output_step = c.number(sweep, "sweep.output_step", 0.0, 1.0, default=0.01, low_open=True, unit="s")
     spec = sweep.get("spec")
     spec_path: str | None = None
@@ -483,6 +489,12 @@ def parse_sweep(data: Mapping[str, Any], base: str | os.PathLike = ".", path: st
                               "(U) in every cell; choose en13852 or api2c for a decided hook-speed criterion")
         warnings.warn(f"{path}: {geometry_notes[-1]}", stacklevel=2)
 
+    if hook_speed and hs and tp and heading and load_mass and seeds:
+        runs = adaptive.max if adaptive else len(seeds)
+        cases = math.prod(map(len, (hs, tp, heading, load_mass, hook_speed))) * runs
+        if cases > MAX_CASES:
+            c.bad("sweep.grid", "too many cases", f"{cases} (cells x {runs} seeds)",
+                  f"at most {MAX_CASES} cases; split the sweep or take fewer values or seeds")
     if c.problems:
         raise SweepFileError(c.problems, path)
     assert discretization and duration and seeds and hook_speed and hs and tp and heading and load_mass

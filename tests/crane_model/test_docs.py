@@ -85,7 +85,12 @@ def test_sweep_md_states_the_input_limits_the_code_applies(tmp_path):
     for bad in ("-1", "4097"):
         with pytest.raises(argparse.ArgumentTypeError):
             cli._workers(bad)
-    assert "at most 100000 each, above" in section and "integer in [1, 100000]" in (DOCS / "sweep.md").read_text()
+    assert "integer in [1, 100000]" in (DOCS / "sweep.md").read_text()
+    from crane_model.compile import MAX_SEA_COMPONENTS
+
+    assert f"is at most {sweep_file.MAX_CASES} (`crane_model.sea.sweep_file.MAX_CASES`" in section
+    assert f"`n_components` is at most {MAX_SEA_COMPONENTS} (`crane_model.compile.MAX_SEA_COMPONENTS`" in section
+    assert f"| `n_components` | - | no (64) | integer in [1, {MAX_SEA_COMPONENTS}] |" in (DOCS / "sweep.md").read_text()
     # nesting: the parser's own depth, a few hundred levels (the page's figures), 3000 refused by name
     assert "about 490 nested arrays or 330 nested inline tables" in section
     shallow, deep = tmp_path / "shallow.toml", tmp_path / "deep.toml"

@@ -50,7 +50,7 @@ def _refs(description: Path) -> dict[str, list[int]]:
     kinds = {"Real": "real", "Boolean": "bool", "String": "string", "Integer": "int"}
     for v in ET.parse(description).getroot().find("ModelVariables"):
         if v.get("name") == "internal_step":
-            continue  # a tiny RK4 step would make a session minutes long, not wrong
+            continue  # below 1 us it is refused (test_step_limits); at 1 us a 0.3 s step is seconds of work
         kind = next(kinds[child.tag] for child in v if child.tag in kinds)
         refs[kind].append(int(v.get("valueReference")))
     return refs

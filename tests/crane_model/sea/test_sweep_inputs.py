@@ -72,6 +72,36 @@ def test_defect1_sweep_of_dev_zero_is_refused_at_once(tmp_path, capsys):
         load_sweep(big)
 
 
+def test_defect1_a_small_file_of_too_many_cases_is_refused_before_the_grid_is_expanded(tmp_path, capsys):
+    """A 9 kB sweep file of 199 hs x 290 tp x 1000 load masses x 100000 seeds ended in a MemoryError
+    traceback from grid_cells; now it is one error line within seconds, naming the count and the limit,
+    and so is an n_components the model cannot take (4097 was accepted, and every case failed)."""
+    import re
+
+    from crane_model.sea.sweep_file import MAX_CASES
+
+    text = DEMO.read_text()
+    grid = {"hs": [round(0.1 * k, 1) for k in range(1, 200)], "tp": [round(1.0 + 0.1 * k, 1) for k in range(290)],
+            "load_mass": [1000.0 + k for k in range(1000)]}
+    for key, values in grid.items():
+        text = re.sub(rf"(?m)^{key} = \[[^\]]*\]", f"{key} = {values}", text)
+    text = re.sub(r"(?m)^seeds = .*$", "seeds = 100000", text)
+    big = tmp_path / "many.toml"
+    big.write_text(text)
+    assert big.stat().st_size < 20_000
+    for name in ("psv.csv", "barge.csv"):
+        if (DEMO.parent / name).exists():
+            (tmp_path / name).write_text((DEMO.parent / name).read_text())
+    err = one_error(capsys, ["sweep", str(big), "--out", str(tmp_path / "o")], seconds=20)
+    cases = 199 * 290 * 1000 * 100000
+    assert f"`sweep.grid`: too many cases, got '{cases} (cells x 100000 seeds)'" in err, err
+    assert f"at most {MAX_CASES} cases" in err
+    components = tmp_path / "components.toml"
+    components.write_text(re.sub(r"(?m)^n_components = \d+", "n_components = 4097", DEMO.read_text()))
+    with pytest.raises(SpecError, match="`sweep.n_components`.*4097.*4096"):
+        load_sweep(components)
+
+
 def test_defect1_every_table_goes_through_the_guarded_reader(tmp_path):
     for reader in (read_raos_csv, read_raos_toml, annual.load_scatter, annual.load_metocean, annual.load_cells):
         with pytest.raises(InputError, match="not a regular file"):
