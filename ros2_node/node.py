@@ -39,6 +39,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import AccelStamped, Point, PointStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType, SetParametersResult
+from rcl_interfaces.srv import SetParameters, SetParametersAtomically
 from rclpy.clock import Clock as RosClock
 from rclpy.clock import ClockType
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
@@ -74,6 +75,7 @@ from crane_model.signals import (
     Signal,
 )
 from crane_model.simulate import check_value
+from crane_model.stepping import interval_steps
 
 from .frames import element_frames, frame_tree
 from .mcap_log import (
@@ -112,6 +114,13 @@ NODE_NAME = "crane_sim"
 # second on a machine loaded 3x): real time at the paper's 1 ms and 10 ms updates is 10 of them, and
 # real_time_factor = 1000 at 1 ms and 10 ms updates 10,000 (issue 23, defect 2)
 MAX_TICK_STEPS = 20_000
+# the wall time one update may take, whatever an RK4 step costs: MAX_TICK_STEPS counts steps, but a step of
+# K10W10J10 costs ~0.4 ms and one of K40W40J40 ~15 ms (20,000 of them: 8 s and 300 s in one compiled call,
+# SIGTERM unseen), so an update runs in slices of about SLICE_WALL s and stops after TICK_WALL s, short of
+# its target: the simulation then runs slower than real_time_factor and /diagnostics says so (late updates)
+TICK_WALL = 0.5
+SLICE_WALL = 0.05
+FIRST_SLICE_STEPS = 16  # steps of the first slice of a simulator, before its cost per step is known
 
 
 # the node's parameters beyond the signal table's (ros2_node.node_parameters: stated without rclpy, so
@@ -166,6 +175,7 @@ class LateUpdates:
         return late > 0 and late > self.share * len(self._recent)
 
 
+VALUE_TYPES = frozenset(t.value for t in Parameter.Type)  # the type numbers of rcl_interfaces/ParameterValue
 STD_INPUTS = (VELOCITY_COMMANDS, IN_ODOMETRY, IN_ACCEL)
 STD_TYPES = {JOINT_STATE: JointState, WRENCH: WrenchStamped, ODOMETRY: Odometry, BOOL: Bool}
 BASE_POSES = frozenset(f"base_{dof}" for dof in BASE_DOFS)
@@ -373,6 +383,7 @@ class _CraneSim:
         self.add_pre_set_parameters_callback(self._reals_as_floats)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._after_set_parameters)
+        self._guard_parameter_services()
         # the node is the clock source: it steps on the steady clock, never on the /clock it publishes
         # (with use_sim_time a ROS-time timer would wait for itself and /clock would stay at 0)
         self.steady_clock = RosClock(clock_type=ClockType.STEADY_TIME)
@@ -383,6 +394,7 @@ class _CraneSim:
         self._warned: dict[str, float] = {}
         self.failure: str | None = None
         self.late = LateUpdates()
+        self._step_wall: dict[int, float] = {}  # the wall time of one RK4 step of the simulator (by id)
         self.updates = 0
         self.resets = 0
 
@@ -496,6 +508,63 @@ class _CraneSim:
         value = check_node_parameter(sig.name, raw)
         self.declare_parameter(sig.name, value, parameter_descriptor(sig), ignore_override=True)
         return value
+
+    def _guard_parameter_services(self) -> None:
+        """rclpy's set_parameters services turn each message into a Parameter first, and a type number no
+        ROS type has (``ParameterValue(type=255)``) raised ValueError there, out of the executor: one
+        message ended the node with a traceback (issue 23, the parameter fuzz).  Such a parameter is
+        refused by name here; the rest of the request goes to rclpy's callback as before."""
+        for service in self.services:
+            if service.srv_type in (SetParameters, SetParametersAtomically):
+                service.callback = self._guarded(service.callback, service.srv_type is SetParametersAtomically)
+
+    @staticmethod
+    def _guarded(callback, atomic: bool):
+        def refusal(p) -> SetParametersResult:
+            return SetParametersResult(successful=False, reason=(
+                f"`{p.name}`: not a parameter value, got type number {p.value.type}; expected one of "
+                f"{', '.join(f'{t.value} ({t.name})' for t in Parameter.Type)}"))
+
+        def guarded(request, response):
+            bad = [p for p in request.parameters if p.value.type not in VALUE_TYPES]
+            if not bad:
+                return callback(request, response)
+            if atomic:
+                response.result = refusal(bad[0])
+                return response
+            for p in request.parameters:
+                if p.value.type in VALUE_TYPES:
+                    response.results.extend(callback(SetParameters.Request(parameters=[p]),
+                                                     SetParameters.Response()).results)
+                else:
+                    response.results.append(refusal(p))
+            return response
+
+        return guarded
+
+    def set_parameters_atomically(self, parameter_list: list[Parameter]) -> SetParametersResult:
+        """rclpy's, with a refusal that names the parameter: rclpy's own reasons for a wrong type ("Wrong
+        parameter type, expected 'Type.DOUBLE' got 'Type.STRING'") and for NOT_SET ("Static parameter
+        cannot be undeclared") name none (issue 23, the parameter fuzz: a refusal says which and why)."""
+        result = super().set_parameters_atomically(parameter_list)
+        if not result.successful and not any(f"`{p.name}`" in result.reason or (p.name and p.name in result.reason)
+                                             for p in parameter_list):
+            culprit = self._culprit(parameter_list)
+            expected = ""
+            if self.has_parameter(culprit.name):
+                d = self.describe_parameter(culprit.name)
+                expected = f"; expected {d.additional_constraints or Parameter.Type(d.type).name}"
+            result.reason = f"`{culprit.name}`: {result.reason}, got {culprit.type_.name} {culprit.value!r}{expected}"
+        return result
+
+    def _culprit(self, parameter_list: list[Parameter]) -> Parameter:
+        """The first parameter whose type its descriptor refuses (else the first)."""
+        for p in parameter_list:
+            if self.has_parameter(p.name):
+                d = self.describe_parameter(p.name)
+                if not d.dynamic_typing and (p.type_ == Parameter.Type.NOT_SET or p.type_.value != d.type):
+                    return p
+        return parameter_list[0]
 
     def _reals_as_floats(self, params: list[Parameter]) -> list[Parameter]:
         # `ros2 param set /crane_sim load_mass 8000` sends an integer: a real parameter stores it as a float
@@ -686,7 +755,7 @@ class _CraneSim:
             self.applied.update(changed)
         try:
             if rtf > 0.0:
-                out = self.sim.advance(self.sim.t + rtf * period, **commands)
+                out = self._advance_within(self.sim.t + rtf * period, commands, start)
             else:  # as fast as the core goes, within the update period
                 chunk = 10.0 * self.sim.internal_step
                 out = self.sim.advance(self.sim.t + chunk, **commands)
@@ -705,6 +774,30 @@ class _CraneSim:
             self._diagnostics()
         if self.log is not None and now - self._last_flush >= FLUSH_EVERY:
             self._flush_log(now)
+
+    def _advance_within(self, target: float, commands: dict[str, float], start: float) -> dict[str, Any]:
+        """Advance towards ``target`` in the steps one call would take, in slices of about SLICE_WALL s of
+        wall time, and no further once TICK_WALL s have passed since ``start`` (short of the target, a
+        late update): one update takes at most about TICK_WALL + SLICE_WALL s at any cost per step."""
+        sim = self.sim
+        a = sim.t
+        n, h = interval_steps(a, target, sim.internal_step)
+        cost = self._step_wall.get(id(sim))
+        k = FIRST_SLICE_STEPS if cost is None else max(1, int(SLICE_WALL / max(cost, 1e-9)))
+        if k >= n:  # the usual update: one call, as before
+            return sim.advance(target, **commands)
+        done, inputs = 0, commands
+        while True:
+            k = min(k, n - done)
+            t0 = time.monotonic()
+            out = sim.advance(target if done + k == n else a + (done + k) * h, **inputs)
+            now = time.monotonic()
+            done, inputs = done + k, {}
+            cost = (now - t0) / k
+            self._step_wall = {id(sim): cost}
+            if done == n or now - start >= TICK_WALL:
+                return out
+            k = max(1, int(SLICE_WALL / max(cost, 1e-9)))
 
     def _flush_log(self, now: float) -> None:
         """The commands applied since the last flush go to the log as one metadata record, and the
