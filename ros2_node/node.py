@@ -354,9 +354,20 @@ def core_parameters(values: dict[str, Any]) -> dict[str, Any]:
     return params
 
 
+_BUILDING = [0]  # builds going on: main's signal handler ends one at once
+
+
 def make_simulator(values: dict[str, Any]) -> cm.Simulator:
-    """The simulator that the node's parameter values describe (raises CraneError with the reason)."""
-    return build_simulator(core_parameters(values))
+    """The simulator that the node's parameter values describe (raises CraneError with the reason).
+
+    A build (compile, statics, stability check) takes 1 s at K1W1J1 and 20-30 s at K40W40J40, in a
+    parameter callback or at start; SIGINT or SIGTERM during it raises KeyboardInterrupt there, so the
+    node still ends within 2 s (issue 23), its log closed (a build at start comes before the log)."""
+    _BUILDING[0] += 1
+    try:
+        return build_simulator(core_parameters(values))
+    finally:
+        _BUILDING[0] -= 1
 
 
 class _CraneSim:
@@ -1035,8 +1046,14 @@ def main(args: list[str] | None = None) -> int:
         print(f"crane-sim: node: bad --ros-args: {str(err).split(', at /')[0]}", file=sys.stderr)
         return 2
     stop = []
+
+    def on_signal(*_: Any) -> None:
+        stop.append(True)
+        if _BUILDING[0]:  # a build is long Python work between compiled calls: end it now
+            raise KeyboardInterrupt
+
     for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda *_: stop.append(True))
+        signal.signal(sig, on_signal)
     node = None
     try:
         node = CraneSimLifecycleNode() if managed else CraneSimNode()

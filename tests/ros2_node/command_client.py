@@ -38,7 +38,7 @@ def main(pid: int, seconds: float, stop: str | None = None) -> None:
     hoist = node.create_publisher(Float64, "/crane_sim/hoist_speed_cmd", 10)
     start = time.monotonic()
     while seen["clock"] is None:
-        if time.monotonic() - start > 60:
+        if time.monotonic() - start > 300:  # a node start on a loaded machine (compile, statics) can take minutes
             raise TimeoutError("no /clock from the node")
         rclpy.spin_once(node, timeout_sec=0.05)
     start = time.monotonic()

@@ -92,3 +92,17 @@ def test_defect2_the_node_refuses_a_tick_too_heavy_at_start(tmp_path):
                              "wait $NODE; echo early_exit=$?")
     assert "early_exit=2" in run["out"], run["out"][-3000:]
     assert "`real_time_factor`: too fast for update_period = 0.01 s and internal_step = 1e-06 s" in run["log"]
+
+
+def test_defect2_the_node_ends_within_2s_of_sigterm_while_it_builds_a_fine_discretization(tmp_path):
+    """Setting discretization = K40W40J40 builds the simulator in the parameter callback (20-30 s of
+    statics); SIGTERM during it was seen only after it, 20-30 s later. Now it ends the build."""
+    client = (f"timeout 400 {sys.executable} {HERE / 'stop_client.py'} --send discretization K40W40J40; "
+              "sleep 2")
+    run = _node_then_sigterm(tmp_path, ["-p", "load_start:=hanging", "-p", "internal_step:=0.0"], client)
+    assert run["client"] == {"sent": ["discretization", "K40W40J40"]}, run["out"][-3000:]
+    print(f"node, SIGTERM while building K40W40J40: ended {run['stop']:.2f} s after it", file=sys.__stderr__)
+    assert "accepted; applies at the next ~/reset" not in run["log"]  # the build was cut, not finished
+    assert run["exit"] == "0" and run["stop"] < 2.0, run["log"][-3000:]
+    _assert_log_closed(run["mcap"])
+
