@@ -159,9 +159,17 @@ def note(message: str) -> None:
     print(f"{PROG}: {message}", file=sys.stderr)
 
 
+def _ascii(text: str) -> str:
+    """``text`` for a number's conversion: ASCII only (Python's float() and int() also read non-ASCII
+    digits, ``'\uff13'`` as 3: a flag's number is written in ASCII, issue 23's defect 12)."""
+    if not text.isascii():
+        raise ValueError(f"not ASCII: {text!r}")
+    return text
+
+
 def positive_float(text: str) -> float:
     try:
-        value = float(text)
+        value = float(_ascii(text))
     except ValueError:
         raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
     if not (math.isfinite(value) and value > 0):
@@ -171,7 +179,7 @@ def positive_float(text: str) -> float:
 
 def positive_int(text: str) -> int:
     try:
-        value = int(text)
+        value = int(_ascii(text))
     except ValueError:
         raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
     if value < 1:
@@ -184,7 +192,7 @@ def _checked(convert: Callable[[str], Any], ok: Callable[[Any], bool], expected:
     was ``expected``."""
     def parse(text: str) -> Any:
         try:
-            value = convert(text)
+            value = convert(_ascii(text))
         except ValueError:
             value = None
         if value is None or not ok(value):
@@ -196,6 +204,7 @@ def _checked(convert: Callable[[str], Any], ok: Callable[[Any], bool], expected:
 
 _port = _checked(int, lambda v: 0 <= v <= 65535, "a port: an integer 0..65535 (0: any free)")
 _rate = _checked(float, lambda v: math.isfinite(v) and v >= 0, "a real-time factor: a number >= 0")
+non_negative_float = _checked(float, lambda v: math.isfinite(v) and v >= 0, "a finite number >= 0")
 
 
 def _assignment(text: str) -> tuple[str, Any]:
@@ -205,9 +214,9 @@ def _assignment(text: str) -> tuple[str, Any]:
     if not sep or not name:
         raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
     try:
-        value: Any = float(raw)
+        value: Any = float(_ascii(raw))
     except ValueError:
-        value = raw
+        value = raw  # a string: the signal table refuses it where a number is expected
     return name, value
 
 
@@ -756,7 +765,7 @@ _workers = _checked(int, lambda v: 0 <= v <= 4096, "a number of worker processes
 
 def _finite_float(text: str) -> float:
     try:
-        value = float(text)
+        value = float(_ascii(text))
     except ValueError:
         raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
     if not math.isfinite(value):
@@ -825,7 +834,12 @@ def cmd_paper(args: argparse.Namespace) -> int:
     import matplotlib  # noqa: F401  (the `plot` extra: asked for before the runs, not after them)
 
     from .paper import PARTS, reproduce_paper
+    from .sea.sweep import check_out_dir
 
+    try:  # before the runs: a bad --out named at once, not after them
+        check_out_dir(args.out, create=False)
+    except CraneError as err:
+        return error(str(err))
     parts = args.part or list(PARTS)
     progress = None if args.no_progress else WorkProgress()
     print(f"{PROG}: paper: {', '.join(parts)} into {args.out} (the first run on a machine also compiles "
@@ -860,10 +874,15 @@ def cmd_verify(args: argparse.Namespace) -> int:
         names = check_names(args.check)
     except CraneError as err:
         return error(str(err))
+    from .sea.sweep import check_out_dir
+
     try:  # before the checks run, not after
+        check_out_dir(args.out, create=False)
         Path(args.out).mkdir(parents=True, exist_ok=True)
+    except CraneError as err:
+        return error(str(err))
     except OSError as err:
-        return error(f"cannot write the report into {args.out!r}: {err}")
+        return error(f"`--out`: cannot write the report into {args.out!r}: {err}")
     print(f"{PROG}: verify: {len(names)} checks into {args.out} (the first run on a machine also compiles the "
           f"model code, a few minutes)", file=sys.stderr)
     start = time.perf_counter()

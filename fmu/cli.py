@@ -48,8 +48,18 @@ def add_build_fmu(sub) -> argparse.ArgumentParser:
 
 
 def cmd_build_fmu(args: argparse.Namespace) -> int:
+    from crane_model.sea.sweep import check_out_dir
+
     from .build import build_fmu  # pythonfmu: an ImportError names the `fmu` extra
 
+    try:  # before any build: a bad --out is named at once, not after minutes of compiling
+        check_out_dir(args.out, create=False)
+    except CraneError as err:
+        return error(f"build-fmu: {err}")
+    for option, given in (("--discretizations", args.discretizations), ("--cpu", args.cpu)):
+        if given is not None and not given.strip(" ,"):  # empty: not the default
+            return error(f"build-fmu: `{option}`: empty, got {given!r}; expected a value (leave the option out "
+                         f"for the default)")
     if args.ssp and args.model != "vessel":
         return error("build-fmu: --ssp builds the crane-on-vessel system: give --model vessel")
     native_only = {"--discretizations": args.discretizations, "--spec": args.spec, "--cpu": args.cpu}
@@ -63,7 +73,8 @@ def cmd_build_fmu(args: argparse.Namespace) -> int:
             from . import native_build
 
             path = native_build.build_native_fmu(
-                args.out, spec_file=args.spec, cpu=args.cpu or native_build.DEFAULT_CPU, fmi_version=args.fmi_version,
+                args.out, spec_file=args.spec, fmi_version=args.fmi_version,
+                cpu=native_build.DEFAULT_CPU if args.cpu is None else args.cpu,
                 discretizations=tuple(d.strip() for d in args.discretizations.split(",") if d.strip())
                 if args.discretizations else native_build.DEFAULT_DISCRETIZATIONS,
                 log=lambda msg: print(f"{PROG}: build-fmu: {msg}", file=sys.stderr))

@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from crane_model.cli import PROG, error, positive_float
+from crane_model.cli import PROG, error, non_negative_float, positive_float
 
 
 def add_node(sub) -> argparse.ArgumentParser:
@@ -35,8 +35,22 @@ def help_requested(rest: list[str]) -> bool:
     return any(arg in ("-h", "--help") for arg in rest[:ros])
 
 
+NODE_OPTIONS = ("-h", "--help", "--lifecycle")  # the node's own options; rclpy's come after --ros-args
+
+
+def unknown_options(rest: list[str]) -> list[str]:
+    """The arguments before ``--ros-args`` that are none of the node's own options (rclpy would ignore
+    them: a misspelled ``--lifecyle`` would start a node that is not a lifecycle node)."""
+    ros = rest.index("--ros-args") if "--ros-args" in rest else len(rest)
+    return [arg for arg in rest[:ros] if arg not in NODE_OPTIONS]
+
+
 def cmd_node(args: argparse.Namespace) -> int:
     rest = list(getattr(args, "rest", []))
+    unknown = unknown_options(rest)
+    if unknown:
+        return error(f"node: unknown argument {unknown[0]!r} before --ros-args; expected {', '.join(NODE_OPTIONS)} "
+                     f"(ROS arguments go after --ros-args, e.g. `{PROG} node --ros-args -p load_mass:=20000.0`)")
     if help_requested(rest):
         # answered here, before node.py (and with it rclpy) is imported: a request for help must not
         # start the node or join a DDS domain on the host's network (issue 23, defect 9)
@@ -68,7 +82,7 @@ def add_replay(sub) -> argparse.ArgumentParser:
                       help="--recover FILE OUT: write OUT, a complete, indexed copy of FILE as far as it is "
                            "intact (a log of a killed process has no summary: indexed readers need one)")
     replay.add_argument("--rate", type=positive_float, default=1.0, help="republish rate (default: %(default)s)")
-    replay.add_argument("--wait-for-subscribers", type=float, default=0.0, metavar="S",
+    replay.add_argument("--wait-for-subscribers", type=non_negative_float, default=0.0, metavar="S",
                         help="--republish first waits up to S s of wall time for a subscriber on every topic "
                              "(default: %(default)s: publish at once; the subscriber counts are printed)")
     replay.add_argument("--tolerance", type=positive_float, default=1e-6,
@@ -101,6 +115,9 @@ def cmd_replay(args: argparse.Namespace) -> int:
             print(f"republished {sum(counts.values())} messages on {len(counts)} topics")
             return 0
         if args.plot:
+            from crane_model.sea.sweep import check_out_dir
+
+            check_out_dir(args.out, create=False)  # before the log is read
             rec = replay.read_recording(args.file)
             if not rec.complete:
                 print(f"{PROG}: replay: {rec.status}", file=sys.stderr)

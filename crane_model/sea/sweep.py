@@ -74,6 +74,8 @@ def check_out_dir(out_dir: str | os.PathLike, *, create: bool = True) -> Path:
     regular file, not under /proc, /sys or /dev; else :class:`InputError`. Returns the resolved path."""
     name = os.fspath(out_dir)
     expected = "a writable directory (created when missing)"
+    if not name.strip():  # Path("") is the working directory: an empty --out is a mistake, not "here"
+        raise InputError(f"`--out`: empty, got {name!r}; expected {expected}")
     try:
         path = Path(name).resolve()
     except (OSError, ValueError, RuntimeError) as err:
