@@ -915,9 +915,22 @@ def build_parser() -> argparse.ArgumentParser:
     return _build_parser()[0]
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser; the arguments it does not know are quoted in its error (argparse joins them
+    with spaces: an empty argument showed as nothing, ``unrecognized arguments: ``)."""
+
+    def parse_args(self, args=None, namespace=None):  # noqa: ANN001, ANN201  (argparse's signature)
+        import shlex
+
+        parsed, extras = self.parse_known_args(args, namespace)
+        if extras:
+            self.error(f"unrecognized arguments: {' '.join(shlex.quote(a) for a in extras)}")
+        return parsed
+
+
 def _build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.ArgumentParser]]:
     """The parser and the parser of each command by name."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog=PROG, description="Offshore pedestal crane simulator (MRFEM).",
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
@@ -1089,6 +1102,20 @@ def _cannot_import(command: str, extra: str | None, err: ImportError) -> Callabl
     return handler
 
 
+def _one_value_each(command: argparse.ArgumentParser | None, args: argparse.Namespace) -> None:
+    """Refuse ``--opt=--`` as argparse does ``--opt --``: Python 3.11's argparse drops a value ``--``
+    and stores ``[]`` for an option of one value (``paper --out=--`` then ended in a TypeError
+    traceback), ``[[]]`` for a repeatable one."""
+    for action in command._actions if command is not None else ():
+        if not action.option_strings or action.nargs not in (None, "?"):
+            continue
+        value = getattr(args, action.dest, None)
+        values = value if isinstance(action, argparse._AppendAction) and isinstance(value, list) else [value]
+        if any(isinstance(v, list) for v in values):
+            command.error(f"argument {'/'.join(action.option_strings)}: expected one argument, got '--' (the end "
+                          f"of the options, not a value)")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``crane-sim``; returns the exit status (0 ok, 1 a replay that departs, 2 error).
 
@@ -1104,6 +1131,7 @@ def main(argv: list[str] | None = None) -> int:
                                       pass_through=True)
         else:
             args = parser.parse_args(argv)
+            _one_value_each(command, args)
     except SystemExit as exc:  # --help, --version or a usage error: argparse has printed it
         if exc.code is None:
             return 0

@@ -1,8 +1,9 @@
 """Fuzz ``crane-sim`` in-process with generated argument lists: no exception escapes, the exit status
 is 0, 1 or 2, and a status of 2 comes with a message on stderr.
 
-``node`` and ``replay --republish`` start ROS and are left out (DDS stays off this process); ``paper``,
-``bench`` and ``build-fmu`` are long jobs with their own tests."""
+``node`` and ``replay --republish`` start ROS and are left out here (DDS stays off this process); ``paper``,
+``bench`` and ``build-fmu`` are long jobs. tests/crane_model/test_subcommand_flags_fuzz.py fuzzes every
+subcommand's flags, these included, with their long work (and ROS) replaced by recorders."""
 
 from __future__ import annotations
 

@@ -490,3 +490,24 @@ def test_flags_fuzz_node_misspelled_option_refused(monkeypatch, capsys):
     _stubs("node", monkeypatch, rec)
     assert cli.main(["node", "--lifecyle"]) == 2
     assert "'--lifecyle'" in capsys.readouterr().err and not rec.where
+
+
+@pytest.mark.parametrize("argv", [["paper", "--out=--"], ["paper", "--part=--"], ["run", "--scenario=--"],
+                                  ["verify", "--check=--"], ["replay", "x.mcap", "--plot", "--out=--"]])
+def test_flags_fuzz_double_dash_value_refused(argv, places, monkeypatch, capsys):
+    """``--opt=--``: Python 3.11's argparse stores ``[]`` for it, and ``paper --out=--`` ended in a
+    TypeError traceback (``paper --part=--`` too); now refused as ``--opt --`` is, naming the option."""
+    rec = Recorder()
+    _stubs(argv[0], monkeypatch, rec)
+    monkeypatch.chdir(places["root"])
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err
+    option = next(a for a in argv if a.endswith("=--")).partition("=")[0]
+    assert f"argument {option}" in err and "Traceback" not in err and not rec.where, err
+
+
+def test_flags_fuzz_empty_stray_argument_named(capsys):
+    """``crane-sim verify ''``: argparse said ``unrecognized arguments: `` (an empty argument joined with
+    spaces shows as nothing); the arguments are quoted now."""
+    assert cli.main(["verify", "--no-plots", ""]) == 2
+    assert "unrecognized arguments: ''" in capsys.readouterr().err
