@@ -49,6 +49,7 @@ import argparse
 import contextlib
 import math
 import os
+import shlex
 import signal
 import time
 from pathlib import Path
@@ -192,9 +193,11 @@ def names_the_input(line: str, argv: list[str], parser: argparse.ArgumentParser)
         names.add(action.dest.replace("_", "-"))
         if action.metavar:
             names.add(str(action.metavar))
-    given = [part for a in argv[1:] for part in a.split("=", 1) if part]
+    given = [part for a in argv[1:] for part in a.split("=", 1)]
     names.update(part for part in given if len(part) > 1)
-    return any(name and name in line for name in names) or any(line.endswith(f" {part}") for part in given)
+    names.update(repr(part) for part in given)  # a value quoted: got 'x'
+    names.update(shlex.quote(part) for part in given if shlex.quote(part) != part)  # '' shows as ''
+    return any(name and name in line for name in names) or any(line.endswith(f" {part}") for part in given if part)
 
 
 def check_output(argv: list[str], status: object, err: str, parser: argparse.ArgumentParser) -> None:
