@@ -45,12 +45,38 @@ def unknown_options(rest: list[str]) -> list[str]:
     return [arg for arg in rest[:ros] if arg not in NODE_OPTIONS]
 
 
+ROS_FILE_OPTIONS = ("--params-file", "--log-config-file")  # rcl opens and reads these
+
+
+def unreadable_files(rest: list[str]) -> list[tuple[str, str]]:
+    """``(option, file)`` for each file rcl would read (after ``--ros-args``) that is not a regular file: rcl
+    opens a FIFO and waits for a writer without a word (issue 23, the FIFO of defect 8)."""
+    from crane_model.files import is_regular
+
+    ros = rest.index("--ros-args") if "--ros-args" in rest else len(rest)
+    bad = []
+    for i in range(ros, len(rest) - 1):
+        if rest[i] in ROS_FILE_OPTIONS:
+            try:
+                regular = is_regular(rest[i + 1])
+            except ValueError:  # a NUL byte in the name
+                regular = False
+            if not regular:
+                bad.append((rest[i], rest[i + 1]))
+    return bad
+
+
 def cmd_node(args: argparse.Namespace) -> int:
     rest = list(getattr(args, "rest", []))
     unknown = unknown_options(rest)
     if unknown:
         return error(f"node: unknown argument {unknown[0]!r} before --ros-args; expected {', '.join(NODE_OPTIONS)} "
                      f"(ROS arguments go after --ros-args, e.g. `{PROG} node --ros-args -p load_mass:=20000.0`)")
+    bad = unreadable_files(rest) if not help_requested(rest) else []
+    if bad:
+        option, name = bad[0]
+        return error(f"node: `{option}`: not a regular file (missing, a directory, a FIFO or a device), got "
+                     f"{name!r}; expected a YAML file")
     if help_requested(rest):
         # answered here, before node.py (and with it rclpy) is imported: a request for help must not
         # start the node or join a DDS domain on the host's network (issue 23, defect 9)

@@ -408,8 +408,15 @@ def test_fuzz_replay_flags(places, log_file, monkeypatch, capsys):
 
 
 NODE_WORDS = ["-h", "--help", "--lifecycle", "--lifecyle", "--ros-args", "-p", "load_mass:=nan", "step_size:=1e-12",
-              "lifecycle:=true", "--params-file", "/dev/zero", "-r", "__ns:=/x", "--", "-help", "--HELP", "", "\x00",
-              "--enclave", "x"]
+              "lifecycle:=true", "--params-file", "--params-file", "--log-config-file", "/dev/zero", "-r", "__ns:=/x",
+              "--", "-help", "--HELP", "", "\x00", "--enclave", "x"]
+
+
+def _regular(name: str) -> bool:
+    try:
+        return Path(name).is_file()
+    except ValueError:
+        return False
 
 
 def test_fuzz_node_arguments(places, monkeypatch, capsys):
@@ -424,14 +431,18 @@ def test_fuzz_node_arguments(places, monkeypatch, capsys):
         rest = argv[1:]
         ros = rest.index("--ros-args") if "--ros-args" in rest else len(rest)
         own = rest[:ros]
+        files = [rest[i + 1] for i in range(ros, len(rest) - 1) if rest[i] in ("--params-file", "--log-config-file")]
         if any(a not in NODE_OPTIONS for a in own):
             assert status == 2 and reached is None, (argv, status, err)
+        elif "-h" not in own and "--help" not in own and any(not _regular(f) for f in files):
+            assert status == 2 and reached is None and "not a regular file" in err, (argv, status, err)
         elif "-h" in own or "--help" in own:
             assert status == 0 and reached is None and out.startswith("usage: crane-sim node"), (argv, out)
         else:
             assert reached == "ros2_node.node.main", (argv, status, err)
 
-    words = st.lists(st.sampled_from(NODE_WORDS + [places["fifo"]]), max_size=6).map(lambda w: ["node", *w])
+    words = st.lists(st.sampled_from(NODE_WORDS + [places["fifo"], places["dir"], places["file"]]),
+                     max_size=6).map(lambda w: ["node", *w])
     counts = fuzz_command("node", words, monkeypatch, capsys, examples(80, long=10_000), places["root"], check)
     assert counts["refused"] and counts["ended_0"] and counts["accepted"], counts
 
@@ -514,3 +525,31 @@ def test_flags_fuzz_empty_stray_argument_named(capsys):
     spaces shows as nothing); the arguments are quoted now."""
     assert cli.main(["verify", "--no-plots", ""]) == 2
     assert "unrecognized arguments: ''" in capsys.readouterr().err
+
+
+ROS_ENV = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": "64"}
+
+
+def test_flags_fuzz_node_starts_refuse_bad_ros_args(places):
+    """Real node starts (in the project's sandbox: a private network namespace, DDS on localhost, domain 64),
+    a few: a bad -p value, a /dev/zero and a FIFO --params-file (rcl waited for the FIFO's writer without a
+    word: now refused before rclpy starts), a misspelled --lifecycle. Each ends at once with status 2 and
+    a line naming what is wrong, no traceback."""
+    import sys
+
+    from ros_sandbox import run_sandboxed
+
+    crane_sim = shlex.quote(str(Path(sys.executable).with_name("crane-sim")))
+    cases = [("--ros-args -p load_mass:=nan", "load_mass"), ("--ros-args --params-file /dev/zero", "/dev/zero"),
+             (f"--ros-args --params-file {shlex.quote(places['fifo'])}", "not a regular file"),
+             ("--lifecyle --ros-args", "--lifecyle")]
+    script = "".join(f"echo '=== {i}'; timeout -s TERM 30 {crane_sim} node {args} 2>&1; echo \"status=$?\"\n"
+                     for i, (args, _) in enumerate(cases))
+    root = str(Path(__file__).resolve().parents[2])
+    env = {**os.environ, **ROS_ENV, "PYTHONPATH": os.pathsep.join(filter(None, [root, os.environ.get("PYTHONPATH")]))}
+    out = run_sandboxed(script, env, 150, "the node starts with bad --ros-args")
+    parts = out.split("=== ")[1:]
+    assert len(parts) == len(cases), out
+    for part, (args, named) in zip(parts, cases, strict=True):
+        assert "status=2" in part and "Traceback" not in part and named in part, (args, part)
+    report("subcommand flags: node (real starts)", inputs=len(cases), refused=len(cases), accepted=0)
