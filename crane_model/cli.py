@@ -879,10 +879,8 @@ def cmd_verify(args: argparse.Namespace) -> int:
     try:  # before the checks run, not after
         check_out_dir(args.out, create=False)
         Path(args.out).mkdir(parents=True, exist_ok=True)
-    except CraneError as err:
-        return error(str(err))
-    except OSError as err:
-        return error(f"`--out`: cannot write the report into {args.out!r}: {err}")
+    except (CraneError, OSError) as err:
+        return error(f"cannot write the report into {args.out!r}: {err}")
     print(f"{PROG}: verify: {len(names)} checks into {args.out} (the first run on a machine also compiles the "
           f"model code, a few minutes)", file=sys.stderr)
     start = time.perf_counter()

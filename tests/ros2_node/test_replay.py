@@ -78,7 +78,7 @@ def test_replay_errors_are_clear(log, tmp_path, capsys):
     assert main(["replay", str(tmp_path / "missing.mcap"), "--republish"]) == 2
     assert "missing.mcap" in capsys.readouterr().err
     assert main(["replay", str(log), "--republish", "--wait-for-subscribers", "-1"]) == 2  # before any ROS
-    assert "`wait_for_subscribers`: not a duration, got -1.0" in capsys.readouterr().err
+    assert "argument --wait-for-subscribers: not a finite number >= 0, got '-1'" in capsys.readouterr().err
     bare = tmp_path / "bare.mcap"
     shutil.copy(log, bare)
     assert main(["replay", str(bare), "--plot", "--out", str(tmp_path / "p")]) == 0
