@@ -441,8 +441,11 @@ def test_fuzz_node_arguments(places, monkeypatch, capsys):
         else:
             assert reached == "ros2_node.node.main", (argv, status, err)
 
-    words = st.lists(st.sampled_from(NODE_WORDS + [places["fifo"], places["dir"], places["file"]]),
-                     max_size=6).map(lambda w: ["node", *w])
+    pool = st.sampled_from(NODE_WORDS + [places["fifo"], places["dir"], places["file"], places["spec"]])
+    own = st.lists(st.sampled_from(["-h", "--help", "--lifecycle", "--lifecycle", "--lifecyle", "-help"]), max_size=2)
+    # half the lists: the node's own options, --ros-args, then rclpy's; the rest any words in any order
+    words = st.one_of(st.tuples(own, st.lists(pool, max_size=5)).map(lambda p: ["node", *p[0], "--ros-args", *p[1]]),
+                      st.lists(pool, max_size=6).map(lambda w: ["node", *w]))
     counts = fuzz_command("node", words, monkeypatch, capsys, examples(80, long=10_000), places["root"], check)
     assert counts["refused"] and counts["ended_0"] and counts["accepted"], counts
 
