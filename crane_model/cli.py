@@ -159,9 +159,17 @@ def note(message: str) -> None:
     print(f"{PROG}: {message}", file=sys.stderr)
 
 
+def _ascii(text: str) -> str:
+    """``text`` for a number's conversion: ASCII only (Python's float() and int() also read non-ASCII
+    digits, ``'\uff13'`` as 3: a flag's number is written in ASCII, issue 23's defect 12)."""
+    if not text.isascii():
+        raise ValueError(f"not ASCII: {text!r}")
+    return text
+
+
 def positive_float(text: str) -> float:
     try:
-        value = float(text)
+        value = float(_ascii(text))
     except ValueError:
         raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
     if not (math.isfinite(value) and value > 0):
@@ -171,7 +179,7 @@ def positive_float(text: str) -> float:
 
 def positive_int(text: str) -> int:
     try:
-        value = int(text)
+        value = int(_ascii(text))
     except ValueError:
         raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
     if value < 1:
@@ -184,7 +192,7 @@ def _checked(convert: Callable[[str], Any], ok: Callable[[Any], bool], expected:
     was ``expected``."""
     def parse(text: str) -> Any:
         try:
-            value = convert(text)
+            value = convert(_ascii(text))
         except ValueError:
             value = None
         if value is None or not ok(value):
@@ -196,6 +204,7 @@ def _checked(convert: Callable[[str], Any], ok: Callable[[Any], bool], expected:
 
 _port = _checked(int, lambda v: 0 <= v <= 65535, "a port: an integer 0..65535 (0: any free)")
 _rate = _checked(float, lambda v: math.isfinite(v) and v >= 0, "a real-time factor: a number >= 0")
+non_negative_float = _checked(float, lambda v: math.isfinite(v) and v >= 0, "a finite number >= 0")
 
 
 def _assignment(text: str) -> tuple[str, Any]:
@@ -205,9 +214,9 @@ def _assignment(text: str) -> tuple[str, Any]:
     if not sep or not name:
         raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
     try:
-        value: Any = float(raw)
+        value: Any = float(_ascii(raw))
     except ValueError:
-        value = raw
+        value = raw  # a string: the signal table refuses it where a number is expected
     return name, value
 
 
@@ -756,7 +765,7 @@ _workers = _checked(int, lambda v: 0 <= v <= 4096, "a number of worker processes
 
 def _finite_float(text: str) -> float:
     try:
-        value = float(text)
+        value = float(_ascii(text))
     except ValueError:
         raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
     if not math.isfinite(value):
@@ -825,7 +834,12 @@ def cmd_paper(args: argparse.Namespace) -> int:
     import matplotlib  # noqa: F401  (the `plot` extra: asked for before the runs, not after them)
 
     from .paper import PARTS, reproduce_paper
+    from .sea.sweep import check_out_dir
 
+    try:  # before the runs: a bad --out named at once, not after them
+        check_out_dir(args.out, create=False)
+    except CraneError as err:
+        return error(str(err))
     parts = args.part or list(PARTS)
     progress = None if args.no_progress else WorkProgress()
     print(f"{PROG}: paper: {', '.join(parts)} into {args.out} (the first run on a machine also compiles "
@@ -860,9 +874,12 @@ def cmd_verify(args: argparse.Namespace) -> int:
         names = check_names(args.check)
     except CraneError as err:
         return error(str(err))
+    from .sea.sweep import check_out_dir
+
     try:  # before the checks run, not after
+        check_out_dir(args.out, create=False)
         Path(args.out).mkdir(parents=True, exist_ok=True)
-    except OSError as err:
+    except (CraneError, OSError) as err:
         return error(f"cannot write the report into {args.out!r}: {err}")
     print(f"{PROG}: verify: {len(names)} checks into {args.out} (the first run on a machine also compiles the "
           f"model code, a few minutes)", file=sys.stderr)
@@ -896,9 +913,22 @@ def build_parser() -> argparse.ArgumentParser:
     return _build_parser()[0]
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser; the arguments it does not know are quoted in its error (argparse joins them
+    with spaces: an empty argument showed as nothing, ``unrecognized arguments: ``)."""
+
+    def parse_args(self, args=None, namespace=None):  # noqa: ANN001, ANN201  (argparse's signature)
+        import shlex
+
+        parsed, extras = self.parse_known_args(args, namespace)
+        if extras:
+            self.error(f"unrecognized arguments: {' '.join(shlex.quote(a) for a in extras)}")
+        return parsed
+
+
 def _build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.ArgumentParser]]:
     """The parser and the parser of each command by name."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog=PROG, description="Offshore pedestal crane simulator (MRFEM).",
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
@@ -1070,6 +1100,20 @@ def _cannot_import(command: str, extra: str | None, err: ImportError) -> Callabl
     return handler
 
 
+def _one_value_each(command: argparse.ArgumentParser | None, args: argparse.Namespace) -> None:
+    """Refuse ``--opt=--`` as argparse does ``--opt --``: Python 3.11's argparse drops a value ``--``
+    and stores ``[]`` for an option of one value (``paper --out=--`` then ended in a TypeError
+    traceback), ``[[]]`` for a repeatable one."""
+    for action in command._actions if command is not None else ():
+        if not action.option_strings or action.nargs not in (None, "?"):
+            continue
+        value = getattr(args, action.dest, None)
+        values = value if isinstance(action, argparse._AppendAction) and isinstance(value, list) else [value]
+        if any(isinstance(v, list) for v in values):
+            command.error(f"argument {'/'.join(action.option_strings)}: expected one argument, got '--' (the end "
+                          f"of the options, not a value)")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``crane-sim``; returns the exit status (0 ok, 1 a replay that departs, 2 error).
 
@@ -1085,6 +1129,7 @@ def main(argv: list[str] | None = None) -> int:
                                       pass_through=True)
         else:
             args = parser.parse_args(argv)
+            _one_value_each(command, args)
     except SystemExit as exc:  # --help, --version or a usage error: argparse has printed it
         if exc.code is None:
             return 0
