@@ -207,6 +207,22 @@ _rate = _checked(float, lambda v: math.isfinite(v) and v >= 0, "a real-time fact
 non_negative_float = _checked(float, lambda v: math.isfinite(v) and v >= 0, "a finite number >= 0")
 
 
+def at_most(convert: Callable[[str], Any], high: float, expected: str) -> Callable[[str], Any]:
+    """``convert`` (positive_float, positive_int) with an upper bound: a figure no run needs is refused
+    at once, not after a start-up (``bench --repeat 1e9`` ran on)."""
+    def parse(text: str) -> Any:
+        value = convert(text)
+        if value > high:
+            raise argparse.ArgumentTypeError(f"not {expected}, got {text!r}")
+        return value
+
+    return parse
+
+
+_repeats = at_most(positive_int, 1000, "a number of timed runs: an integer 1..1000")
+_bench_seconds = at_most(positive_float, 3600.0, "a time in s: a number in (0, 3600]")
+
+
 def _assignment(text: str) -> tuple[str, Any]:
     """``NAME=VALUE`` -> ``(name, value)``; the value is a float when it parses as one, else a string."""
     name, sep, raw = text.partition("=")
@@ -978,15 +994,15 @@ def _build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argumen
     bench = sub.add_parser("bench", help="core speed benchmarks (BENCHMARKS.md)",
                            description="Time the paper's section-3 lift per discretization: one warm-up run, "
                                        "then REPEAT timed runs; report the median and the real-time factor.")
-    bench.add_argument("--repeat", type=positive_int, default=5, help="timed runs per case (default: %(default)s)")
-    bench.add_argument("--t-end", type=positive_float, default=40.0, metavar="S",
+    bench.add_argument("--repeat", type=_repeats, default=5, help="timed runs per case (default: %(default)s)")
+    bench.add_argument("--t-end", type=_bench_seconds, default=40.0, metavar="S",
                        help="simulated duration per run in s (default: %(default)s)")
     bench.add_argument("--cases", default=None, metavar="LIST",
                        help=f"comma-separated discretizations (default: {','.join(B.DEFAULT_CASES)}; "
                             f"with --node K1W1J1,K3W3J3)")
     bench.add_argument("--no-fmu", action="store_true",
                        help="skip the FMU benchmark (FMPy co-simulation against the core)")
-    bench.add_argument("--fmu-start", type=positive_int, nargs="?", const=10, default=None, metavar="N",
+    bench.add_argument("--fmu-start", type=_repeats, nargs="?", const=10, default=None, metavar="N",
                        help="instead: N (default 10) starts of the FMU (FMI 2.0, then 3.0), each in a fresh FMPy "
                             "host process that unzips it anew: instantiate, initialize and first step timed, exit "
                             "status checked")
@@ -997,7 +1013,7 @@ def _build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argumen
                        help="instead: the ROS 2 node at real time (1 ms physics, 100 Hz outputs) per case for "
                             "--duration s: its CPU share, the jitter of /clock and of the output stamps, missed "
                             "periods (needs the `ros` extra)")
-    bench.add_argument("--duration", type=positive_float, default=20.0, metavar="S",
+    bench.add_argument("--duration", type=_bench_seconds, default=20.0, metavar="S",
                        help="--node: wall seconds measured per case (default: %(default)s)")
     bench.set_defaults(func=cmd_bench)
 

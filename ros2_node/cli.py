@@ -14,7 +14,15 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from crane_model.cli import PROG, error, non_negative_float, positive_float
+from crane_model.cli import PROG, at_most, error, non_negative_float, positive_float
+
+
+def _least_rate(text: str) -> float:
+    """A republish rate of at least 0.001 (1e-300 was taken: a 10 s log would have taken 1e301 s)."""
+    value = positive_float(text)
+    if value < 1e-3:
+        raise argparse.ArgumentTypeError(f"not a republish rate: a number in [0.001, 1000], got {text!r}")
+    return value
 
 
 def add_node(sub) -> argparse.ArgumentParser:
@@ -107,7 +115,8 @@ def add_replay(sub) -> argparse.ArgumentParser:
     mode.add_argument("--recover", action="store_true",
                       help="--recover FILE OUT: write OUT, a complete, indexed copy of FILE as far as it is "
                            "intact (a log of a killed process has no summary: indexed readers need one)")
-    replay.add_argument("--rate", type=positive_float, default=1.0, help="republish rate (default: %(default)s)")
+    replay.add_argument("--rate", type=at_most(_least_rate, 1000.0, "a republish rate: a number in [0.001, 1000]"),
+                        default=1.0, help="republish rate, 0.001..1000 (default: %(default)s)")
     replay.add_argument("--wait-for-subscribers", type=non_negative_float, default=0.0, metavar="S",
                         help="--republish first waits up to S s of wall time for a subscriber on every topic "
                              "(default: %(default)s: publish at once; the subscriber counts are printed)")

@@ -373,3 +373,18 @@ def test_run_summary_warns_when_a_drive_reaches_a_limit(tmp_path, capsys):
     assert len(warnings) == 1 and "upper hoist limit" in warnings[0]
     at = float(warnings[0].split("t = ")[1].split(" s")[0])
     assert 2.0 < at < 10.0
+
+
+@pytest.mark.parametrize("argv, expected", [
+    (["bench", "--repeat", "1001"], "argument --repeat: not a number of timed runs: an integer 1..1000"),
+    (["bench", "--fmu-start", "1000000000"], "argument --fmu-start: not a number of timed runs"),
+    (["bench", "--t-end", "1e308"], "argument --t-end: not a time in s: a number in (0, 3600]"),
+    (["bench", "--node", "--duration", "1e9"], "argument --duration: not a time in s"),
+    (["replay", "x.mcap", "--republish", "--rate", "1e-300"], "argument --rate: not a republish rate"),
+])
+def test_figures_no_run_needs_are_refused_at_parse_time(argv, expected, capsys):
+    """Issue 23 (the flags fuzz's leftovers): bench --repeat 1e9 and --t-end 1e308 passed the CLI (the
+    core refused the time only after a start-up, naming `t_end`), and replay --rate 1e-300 would have
+    republished a 10 s log for 1e301 s."""
+    assert cli.main(argv) == 2
+    assert expected in capsys.readouterr().err
