@@ -22,5 +22,11 @@ def examples(n: int, long: int | None = None) -> int:
 
 
 def report(surface: str, **figures: int | float | str) -> None:
-    """One line on the real stderr (not captured by pytest): ``FUZZ {"surface": ..., **figures}``."""
-    print("FUZZ " + json.dumps({"surface": surface, **figures}), file=sys.__stderr__, flush=True)
+    """One line ``FUZZ {"surface": ..., **figures}`` on stderr (pytest shows it for a failed test) and,
+    when ``CRANE_FUZZ_REPORT`` names a file (tests/fuzz_campaign.py sets it), appended to that file."""
+    line = "FUZZ " + json.dumps({"surface": surface, **figures})
+    print(line, file=sys.stderr, flush=True)
+    target = os.environ.get("CRANE_FUZZ_REPORT")
+    if target:
+        with open(target, "a", encoding="utf-8") as f:
+            f.write(line + "\n")

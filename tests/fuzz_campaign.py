@@ -77,8 +77,10 @@ def run_surface(name: str, nodes: list[str], bound: float, out: Path) -> dict:
     missing = [n for n in nodes if not (ROOT / n.split("::")[0]).exists()]
     if missing:
         return {"surface": name, "status": "missing", "missing": missing, "wall": 0.0, "tests": {}, "figures": []}
-    env = {**os.environ, "CRANE_FUZZ": "long", "PYTHONPATH": str(ROOT)}
-    log = out / (re.sub(r"[^a-z0-9]+", "_", name.lower()).strip("_") + ".log")
+    stem = re.sub(r"[^a-z0-9]+", "_", name.lower()).strip("_")
+    log, counts = out / f"{stem}.log", out / f"{stem}.fuzz"
+    counts.unlink(missing_ok=True)
+    env = {**os.environ, "CRANE_FUZZ": "long", "PYTHONPATH": str(ROOT), "CRANE_FUZZ_REPORT": str(counts)}
     start = time.monotonic()
     cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--hypothesis-show-statistics", *nodes]
     with open(log, "w") as f:
@@ -91,7 +93,9 @@ def run_surface(name: str, nodes: list[str], bound: float, out: Path) -> dict:
             proc.wait()
             status = f"hang: killed after {bound:g} s"
     wall = time.monotonic() - start
-    result = {"surface": name, "status": status, "wall": round(wall, 1), "log": str(log), **parse(log.read_text())}
+    own = counts.read_text() if counts.exists() else ""  # the FUZZ lines of fuzz_budget.report
+    result = {"surface": name, "status": status, "wall": round(wall, 1), "log": str(log),
+              **parse(log.read_text() + "\n" + own)}
     print(f"{name}: {status} in {wall:.0f} s ({result['summary']})", file=sys.stderr, flush=True)
     return result
 
