@@ -23,7 +23,19 @@ from crane_model.sea.vessel import DATA, read_raos_csv, read_raos_toml
 
 ROOT = Path(__file__).resolve().parents[3]
 DEMO_TEXT = (ROOT / "examples" / "sweeps" / "demo.toml").read_text()
-PSV_CSV = "\n".join((DATA / "psv.csv").read_text().splitlines()[:40]) + "\n"  # a part: many rows, fast
+
+
+def _two_frequencies(table: str) -> str:
+    """The table's rows at its two lowest frequencies, every dof and heading: a full grid (the reader
+    takes it, so mutations reach past the grid check) that is small enough to fuzz fast."""
+    comments = [line for line in table.splitlines() if line.startswith("#")]
+    header, *rows = [line for line in table.splitlines() if line and not line.startswith("#")]
+    at = header.split(",").index("omega")
+    lowest = sorted({float(row.split(",")[at]) for row in rows})[:2]
+    return "\n".join([*comments, header, *(row for row in rows if float(row.split(",")[at]) in lowest)]) + "\n"
+
+
+PSV_CSV = _two_frequencies((DATA / "psv.csv").read_text())  # 144 rows
 RAO_TOML = "".join(f'[[rao]]\ndof = "{d}"\nomega = 1.0\nheading_deg = 0.0\namplitude = 0.5\nphase_deg = 0.0\n'
                    for d in ("surge", "sway", "heave", "roll", "pitch", "yaw"))
 PER_INPUT_S = 5.0  # one input's bound: a loader answers in milliseconds; a hang shows as a failure
@@ -89,6 +101,14 @@ def bounded(call, *args, counts: dict | None = None) -> None:
 
 def tally() -> dict:
     return {"inputs": 0, "accepted": 0, "refused": 0}
+
+
+def test_the_fuzzed_bases_are_accepted_as_they_are(tmp_path):
+    """The mutations start from files the readers take (the first RAO CSV base, a part of a table, was
+    refused as an incomplete grid, so 10,000 mutations of it tested only that refusal)."""
+    (tmp_path / "r.csv").write_text(PSV_CSV)
+    (tmp_path / "r.toml").write_text(RAO_TOML)
+    assert len(read_raos_csv(tmp_path / "r.csv")) and len(read_raos_toml(tmp_path / "r.toml"))
 
 
 def test_fuzz_rao_csv(tmp_path_factory):
