@@ -409,7 +409,9 @@ def test_bad_start_values_end_the_node_with_every_reason_and_status_2():
 
 @pytest.mark.parametrize("ros_args, reason", [
     (("-p", "load_mass"), "Couldn't parse parameter override rule"),
-    (("--params-file", "/nonexistent/params.yaml"), "Couldn't parse params file"),
+    # refused before rclpy starts (a FIFO there blocked the node: issue 23's flags fuzz)
+    (("--params-file", "/nonexistent/params.yaml"),
+     "`--params-file`: not a regular file (missing, a directory, a FIFO or a device), got '/nonexistent/params.yaml'"),
     (("-p", "discretization:=K10W10J10"), "`internal_step`: too large for RK4 stability of K10W10J10"),
     # a value for a parameter the node does not have was silently ignored
     (("-p", "no_such:=1", "-p", "lod_mass:=8000"),

@@ -27,11 +27,14 @@ T_END = 40.0
 
 def _run_and_signal(out: Path, sig: signal.Signals, after: float) -> subprocess.CompletedProcess:
     """``crane-sim run`` of the 40 s lift, sent ``sig`` ``after`` s of wall time into the integration
-    (counted from the line it prints before the model code loads)."""
+    (counted from the log's creation: the model code's loading and the statics take 1 s on a quiet
+    machine and many on a loaded one, and a signal before the run leaves nothing to test)."""
     proc = subprocess.Popen([CRANE_SIM, "run", "--t-end", str(T_END), "--out", str(out), "--no-progress"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:
-        proc.stderr.readline()  # "model code ..." : the run starts within a second
+        deadline = time.monotonic() + 600
+        while not (out / "results.mcap").exists() and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.05)
         time.sleep(after)
         proc.send_signal(sig)
         stdout, stderr = proc.communicate(timeout=120)
