@@ -709,6 +709,13 @@ def cmd_bench(args: argparse.Namespace) -> int:
     cases = [c.strip() for c in given.split(",") if c.strip()]
     if not cases:
         return error(f"`cases`: no case given, got {args.cases!r}; expected e.g. K0W0J0,K1W1J1,K3W3J3")
+    from .discretization import parse_discretization
+
+    for case in cases:  # before any start-up, naming the flag (the core's message named `discretization`)
+        try:
+            parse_discretization(case)
+        except CraneError as err:
+            return error(f"bench: --cases {args.cases!r}: {err}")
     try:
         rows = B.run_core_bench(cases, args.t_end, args.repeat,
                                 log=lambda msg: print(f"{PROG}: bench: {msg}", file=sys.stderr))
