@@ -88,14 +88,17 @@ def test_node_memory_stays_flat_under_commands_changing_at_100_hz(tmp_path):
     result, log, status = _node_with_commands(tmp_path, SOAK, signal.SIGTERM)
     assert status == 0, log[-3000:]
     rss = np.array(result["rss"])
-    settled = rss[rss[:, 0] >= 20.0]  # after the start-up allocations (the client starts at the node's first /clock)
+    # the second half: the start-up allocations (the client starts at the node's first /clock) settle
+    # in 20 s on a quiet machine, in 40 s at load 8 (213 -> 223 -> 224.8 -> 225.1 MiB at 0, 20, 40, 75 s,
+    # a decaying curve, where a leak grows as the commands do)
+    settled = rss[rss[:, 0] >= max(20.0, SOAK / 2)]
     slope = _theil_sen(settled[:, 0] / 60.0, settled[:, 1])  # MiB a minute
     meta = read_metadata(tmp_path / "node.mcap")
     changes = len(meta["commands"])
     updates = meta["t_end"] / 0.01  # real_time_factor 1 at update_period 0.01 s: 0.01 s of simulation each
     rate = changes / SOAK * 60.0  # changes a minute of wall time
-    print(f"node RSS over {SOAK:g} s at 100 Hz: {rss[0, 1]:.1f} -> {rss[-1, 1]:.1f} MiB, {slope:.3f} MiB/min after "
-          f"20 s; {changes} command changes in {updates:.0f} updates ({rate / 60.0:.0f} Hz), so a leak of "
+    print(f"node RSS over {SOAK:g} s at 100 Hz: {rss[0, 1]:.1f} -> {rss[-1, 1]:.1f} MiB, {slope:.3f} MiB/min over "
+          f"the second half; {changes} command changes in {updates:.0f} updates ({rate / 60.0:.0f} Hz), so a leak of "
           f"{0.6 * 2**20 / max(rate, 1.0):.0f} bytes a change would show; samples {result['rss']}", file=sys.stderr)
     # was 1.7 MiB a minute; what remains is mcap's chunk index, a few kB per 2 s flush (0.14 MiB/min over
     # the 30-minute soak), but over 55 s the allocator's steps of a few hundred kB make 0.19-0.29 (two runs
