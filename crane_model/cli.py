@@ -514,8 +514,12 @@ def cmd_run(args: argparse.Namespace) -> int:
         option = {"spec_file": "--spec", "discretization": "--discretization", "pedestal_model": "--pedestal-model"}
         return error(f"`{fixed[0]}`: fixed when the model is compiled, got --set {fixed[0]}=...; "
                      f"expected the option {option[fixed[0]]}")
-    if not args.out.strip():  # Path("") is the working directory: an empty --out is a mistake, not "here"
-        return error(f"`--out`: empty, got {args.out!r}; expected a writable directory (created when missing)")
+    from .sea.sweep import check_out_dir  # the checks every command's --out has (empty, a NUL, /proc, a file)
+
+    try:
+        check_out_dir(args.out, create=False)
+    except CraneError as err:
+        return error(str(err))
     out_dir = Path(args.out)
     with _Stop() as stop:
         return _run(args, overrides, out_dir, stop)

@@ -383,6 +383,7 @@ def test_run_summary_warns_when_a_drive_reaches_a_limit(tmp_path, capsys):
     (["replay", "x.mcap", "--republish", "--rate", "1e-300"], "argument --rate: not a republish rate"),
     (["bench", "--cases= 3 "], "bench: --cases ' 3 ': `discretization`: not of the form KxWyJz"),  # the long fuzz's
     (["run", "--out="], "`--out`: empty, got ''"),  # the long fuzz's: the run wrote into the working directory
+    (["run", "--out", "\x00"], "`--out`: not a usable path, got '\\x00'"),  # the long fuzz's: a ValueError traceback
 ])
 def test_figures_no_run_needs_are_refused_at_parse_time(argv, expected, capsys):
     """Issue 23 (the flags fuzz's leftovers): bench --repeat 1e9 and --t-end 1e308 passed the CLI (the
