@@ -439,23 +439,29 @@ def _quietly(call: Callable[..., Any], default: Any, **kwargs: Any) -> Any:
         return default
 
 
-class _EndSweep(_Stop):
-    """SIGINT and SIGTERM end a sweep at once, its worker processes first (a LocalCluster's, which
-    otherwise outlive it by a second or two): every case file is whole (written to a temporary name,
-    then renamed), so the part done stays, and the same command resumes from it (issue 23)."""
+class _EndAtOnce(_Stop):
+    """SIGINT and SIGTERM end the command at once, its child processes first (a LocalCluster's, which
+    a graceful shutdown would wait for: seconds, 6.5 s for ``bench --sweep`` at load 8), with one
+    error line, ``what`` and ``note`` saying what stays, and status 2 (issue 23)."""
 
-    def __init__(self, out: str):
+    def __init__(self, what: str, note: str = ""):
         super().__init__()
-        self.out = out
+        self.what, self.note = what, note
 
     def _on_signal(self, number: int, _frame: Any) -> None:
         import signal
 
         _end_children()
         sys.stdout.flush()
-        print(f"{PROG}: error: sweep: interrupted by {signal.Signals(number).name}; the cases finished are in "
-              f"{self.out}/cases, and the same command resumes from them", file=sys.stderr, flush=True)
+        print(f"{PROG}: error: {self.what}: interrupted by {signal.Signals(number).name}{self.note}",
+              file=sys.stderr, flush=True)
         os._exit(EXIT_ERROR)  # no cluster shutdown to wait for: the workers are gone
+
+
+def _end_sweep(out: str) -> _EndAtOnce:
+    """A sweep's: every case file is whole (written to a temporary name, then renamed), so the part done
+    stays, and the same command resumes from it."""
+    return _EndAtOnce("sweep", f"; the cases finished are in {out}/cases, and the same command resumes from them")
 
 
 class _Interrupted(BaseException):
@@ -700,7 +706,8 @@ def _open_log(out_dir: Path, record: RunRecord, sim: Any) -> RunLogs:
 
 def cmd_bench(args: argparse.Namespace) -> int:
     if args.sweep:
-        return B.run_sweep_bench(log=lambda msg: print(f"{PROG}: bench: {msg}", file=sys.stderr))
+        with _EndAtOnce("bench", "; it writes nothing"):
+            return B.run_sweep_bench(log=lambda msg: print(f"{PROG}: bench: {msg}", file=sys.stderr))
     if args.fmu_start:  # the FMU adapter's start-up figures only (bench_fmu reads the option)
         for plugin in plugins(BENCHMARKS):
             if plugin.name == "fmu":
@@ -777,7 +784,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     if args.workers != 0:
         import distributed  # noqa: F401
     try:
-        with _EndSweep(args.out):
+        with _end_sweep(args.out):
             result = run_sweep(cases, out, scheduler=args.scheduler, workers=args.workers,
                                serial=args.workers == 0, progress=None if args.no_progress else True, sweep=sweep)
     except CraneError as err:  # another sweep holds --out
