@@ -31,7 +31,7 @@ SURFACES: list[tuple[str, list[str], float]] = [
     ("sweep and operability flags",
      ["tests/crane_model/sea/test_input_fuzz.py::test_fuzz_sweep_and_operability_flags"], 3600),
     ("every subcommand's flags", ["tests/crane_model/test_subcommand_flags_fuzz.py",
-                                  "tests/crane_model/test_cli_fuzz.py"], 5400),
+                                  "tests/crane_model/test_cli_fuzz.py"], 7200),
     ("spec files, parameters, states, steps, runs", ["tests/crane_model/test_fuzz.py"], 3600),
     ("scatter and metocean files",
      ["tests/crane_model/sea/test_annual.py::test_generated_files_give_a_result_or_one_error_line"], 1800),
@@ -41,7 +41,8 @@ SURFACES: list[tuple[str, list[str], float]] = [
     ("crane FMU call sequences (pythonfmu, native)",
      ["tests/fmu/test_fuzz_calls.py", "tests/fmu/native_calls/test_native_fmi_calls.py::test_fuzz_fmi_call_sequences"],
      3600),
-    ("node parameter service", ["tests/ros2_node/test_node_param_fuzz.py"], 3600),
+    # 10,000 requests: about 41 min on a quiet machine, over an hour at load 8 (3600 s cut it there)
+    ("node parameter service", ["tests/ros2_node/test_node_param_fuzz.py"], 7200),
     ("live view WebSocket frames",
      ["tests/ros2_node/test_live_clients.py::test_fuzzed_frames_never_stop_the_live_view"], 5400),
     ("MCAP logs into replay and recover", ["tests/ros2_node/test_replay_fuzz.py"], 5400),
