@@ -51,6 +51,10 @@ def recover_log(source: str | os.PathLike, out: str | os.PathLike) -> Recovered:
     """Copy the readable part of ``source`` into a complete, indexed MCAP file ``out`` (see the module's
     docstring).  ``out`` appears only once complete (written beside it, then renamed); LogError for a
     source that is not an MCAP file or an ``out`` that is the source."""
+    name = os.fspath(out)
+    if not name.strip() or "\x00" in name:  # a NUL byte was a ValueError traceback (issue 23's flags fuzz)
+        raise LogError(f"{name!r}: not a usable path for the recovered log; expected a file path, not empty, "
+                       "without NUL bytes")
     source, out = Path(source), Path(out)
     if out.exists() and source.exists() and os.path.samefile(source, out):
         raise LogError(f"{out}: the output is the log itself; expected another path")

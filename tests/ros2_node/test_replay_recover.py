@@ -109,6 +109,8 @@ def test_recover_of_a_complete_log_copies_it_all(run_log, tmp_path, capsys):
     (["{src}", "{out}", "--plot"], "OUT.mcap is given with --recover only"),
     (["--recover", "{src}", "{src}"], "the output is the log itself"),
     (["--recover", "/dev/zero", "{out}"], "not a regular file"),
+    (["{src}", "\x00", "--recover"], "not a usable path for the recovered log"),  # a ValueError (the long fuzz)
+    (["{src}", " ", "--recover"], "not a usable path for the recovered log"),
 ])
 def test_recover_refuses_bad_paths(run_log, tmp_path, capsys, args, reason):
     src = tmp_path / "log.mcap"
