@@ -9,6 +9,14 @@ from __future__ import annotations
 from ros2_node.bench import private_network
 
 
+def ros_env(domain_id: str, **extra: str) -> dict[str, str]:
+    """This process's environment for a ROS process of the tests: discovery on this machine only, the
+    test module's own ``ROS_DOMAIN_ID``, and ``extra`` (e.g. ``PYTHONPATH``)."""
+    import os
+
+    return {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": domain_id, **extra}
+
+
 def namespace_prefix() -> list[str]:
     """``["unshare", "-n"]`` where a private network namespace can be made here, else ``[]``
     (the probe that ``crane-sim bench --node`` makes too)."""

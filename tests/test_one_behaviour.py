@@ -41,7 +41,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from ros_sandbox import namespace_prefix
+from ros_sandbox import namespace_prefix, ros_env
 
 from crane_model import SCENARIOS, build_simulator
 from crane_model.signals import OUTPUT_NAMES
@@ -50,7 +50,7 @@ HERE = Path(__file__).resolve().parent
 PYTHON = sys.executable
 CRANE_SIM = str(Path(sys.executable).with_name("crane-sim"))
 DOMAIN_ID = "73"  # not test_node.py's 57: the two may run at the same time on this machine
-ENV = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": DOMAIN_ID}
+ENV = ros_env(DOMAIN_ID)
 
 SCENARIO_NAME = "paper_section3"
 SCENARIO = SCENARIOS[SCENARIO_NAME]

@@ -9,7 +9,6 @@ killed at the end.
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -17,7 +16,7 @@ from pathlib import Path
 import pytest
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
-from ros_sandbox import namespace_prefix, run_sandboxed
+from ros_sandbox import namespace_prefix, ros_env, run_sandboxed
 
 from crane_model.signals import INPUT_NAMES
 from ros2_node.replay import python_type
@@ -28,7 +27,7 @@ DOMAIN_ID = "57"
 
 
 
-ENV = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": DOMAIN_ID}
+ENV = ros_env(DOMAIN_ID)
 CRANE_SIM = str(Path(sys.executable).with_name("crane-sim"))
 
 
@@ -221,8 +220,7 @@ def test_example_heave_compensation_holds_the_load(tmp_path):
         f"timeout -s INT 28 {sys.executable} {example} --lift 2; "
         "kill -TERM $NODE; wait $NODE; exit 0"
     )
-    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": DOMAIN_ID}
-    proc = subprocess.run([*namespace_prefix(), "sh", "-c", script], capture_output=True, text=True, env=env,
+    proc = subprocess.run([*namespace_prefix(), "sh", "-c", script], capture_output=True, text=True, env=ENV,
                           timeout=120, start_new_session=True)
     errors = [float(line.rsplit("error ", 1)[1].split()[0]) for line in (proc.stdout + proc.stderr).splitlines()
               if "[heave_compensation]" in line and "error " in line]

@@ -26,7 +26,7 @@ from pathlib import Path
 from fuzz_budget import examples, report
 from mcap.reader import make_reader
 from rcl_interfaces.msg import ParameterType as T
-from ros_sandbox import run_sandboxed
+from ros_sandbox import ros_env, run_sandboxed
 
 from crane_model.signals import PARAMETERS
 from ros2_node.node import MAX_TICK_STEPS
@@ -35,8 +35,7 @@ from ros2_node.node_parameters import NODE_PARAMETERS
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 DOMAIN_ID = "63"
-ENV = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": DOMAIN_ID,
-       "PYTHONPATH": str(ROOT)}
+ENV = ros_env(DOMAIN_ID, PYTHONPATH=str(ROOT))
 CRANE_SIM = str(Path(sys.executable).with_name("crane-sim"))
 SIGNALS = {sig.name: sig for sig in (*PARAMETERS, *NODE_PARAMETERS)}
 ANSWER_BOUND = 15.0  # s: the slowest answer allowed (a core change builds the simulator it gives: ~0.1-2 s)

@@ -6,21 +6,19 @@ the heaviest update it accepts. The node runs as its own process in the project'
 from __future__ import annotations
 
 import json
-import os
 import sys
 from pathlib import Path
 
 import pytest
 from mcap.reader import make_reader
-from ros_sandbox import run_sandboxed
+from ros_sandbox import ros_env, run_sandboxed
 
 from ros2_node.node import MAX_TICK_STEPS
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 DOMAIN_ID = "61"
-ENV = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": DOMAIN_ID,
-       "PYTHONPATH": str(ROOT)}
+ENV = ros_env(DOMAIN_ID, PYTHONPATH=str(ROOT))
 CRANE_SIM = str(Path(sys.executable).with_name("crane-sim"))
 
 

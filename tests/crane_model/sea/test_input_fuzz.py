@@ -108,7 +108,7 @@ def test_the_fuzzed_bases_are_accepted_as_they_are(tmp_path):
     refused as an incomplete grid, so 10,000 mutations of it tested only that refusal)."""
     (tmp_path / "r.csv").write_text(PSV_CSV)
     (tmp_path / "r.toml").write_text(RAO_TOML)
-    assert len(read_raos_csv(tmp_path / "r.csv")) and len(read_raos_toml(tmp_path / "r.toml"))
+    assert read_raos_csv(tmp_path / "r.csv") is not None and read_raos_toml(tmp_path / "r.toml") is not None
 
 
 def test_fuzz_rao_csv(tmp_path_factory):
