@@ -9,6 +9,7 @@ Public API (docs/interfaces.md)::
     out = sim.advance(t_end=0.01, hoist_speed_cmd=0.7)
 """
 
+from ._version import __version__
 from .build import build_simulator
 from .compile import compile_model, with_sea
 from .discretization import Discretization, parse_discretization
@@ -28,16 +29,6 @@ __all__ = [
     "SpecError", "StaticsError", "StepError",
     "build_simulator", "compile_model", "equivalent_law", "equivalent_pedestal", "load_spec", "natural_modes",
     "parse_discretization",
-    "reproduce_paper", "rollout", "run_scenario", "structural_modes", "with_sea",
+    "rollout", "run_scenario", "structural_modes", "with_sea", "__version__",
 ]
-__version__ = "0.1.0"
 
-
-def __getattr__(name: str):
-    # the paper reproduction is an application of the core, not part of it: `import crane_model`
-    # does not load it (nor matplotlib); `crane_model.reproduce_paper` still finds it on first use
-    if name == "reproduce_paper":
-        from .paper import reproduce_paper
-
-        return reproduce_paper
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

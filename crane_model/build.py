@@ -1,11 +1,11 @@
 """One builder: a ready :class:`Simulator` from a flat parameter mapping.
 
 Every adapter (the FMU, the ROS node, replay, ``crane-sim run``, the log writer, the benchmarks)
-builds its simulator here, from the parameter names of the signal table (``signals.PARAMETERS``,
-aliases in ``signals.ALIASES``).  The builder splits the mapping into the model's parameters
-(``discretization``, ``pedestal_model``, ``spec_file``: fixed by :func:`compile_model`) and the
-simulation's, resolves the built-in spec, and caches compiled models by (spec content,
-discretization, pedestal model), so FMU instances, node resets and replays share one model.
+builds its simulator here, from the parameter names of the signal table (``signals.PARAMETERS``).
+The builder splits the mapping into the model's parameters (``discretization``, ``pedestal_model``,
+``spec_file``: fixed by :func:`compile_model`) and the simulation's, resolves the built-in spec, and
+caches compiled models by (spec content, discretization, pedestal model), so FMU instances, node resets
+and replays share one model.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from .compile import compile_model
 from .discretization import parse_discretization
 from .errors import CraneError, InputError, SpecError
 from .model import CraneModel
-from .signals import ALIASES, BY_NAME, PARAMETER_NAMES
+from .signals import BY_NAME, PARAMETER_NAMES
 from .simulate import DEFAULTS, MODEL_PARAMETERS, Simulator
 from .spec import CraneSpec, load_spec, spec_to_dict
 
@@ -39,10 +39,8 @@ def spec_digest(spec: CraneSpec) -> str:
 
 
 def split_parameters(params: Mapping[str, Any] | None) -> tuple[dict[str, Any], dict[str, Any]]:
-    """``(model parameters, simulation parameters)`` of a flat mapping, aliases resolved.
-
-    A name neither in the signal table nor an alias is refused by name; an alias given together
-    with its parameter must agree with it."""
+    """``(model parameters, simulation parameters)`` of a flat mapping; a name not in the signal table
+    is refused by name."""
     if params is None:
         params = {}
     if not isinstance(params, Mapping):
@@ -50,14 +48,10 @@ def split_parameters(params: Mapping[str, Any] | None) -> tuple[dict[str, Any], 
                          f"{{parameter name: value}}")
     clean: dict[str, Any] = {}
     for name, value in params.items():
-        canonical = ALIASES.get(name, name)
-        if canonical not in PARAMETER_NAMES:
+        if name not in PARAMETER_NAMES:
             raise InputError(f"`{name}`: unknown parameter, got {value!r}; expected one of: "
                              f"{', '.join(PARAMETER_NAMES)}")
-        if canonical != name and canonical in params and params[canonical] != value:
-            raise InputError(f"`{name}`: an alias of `{canonical}`, got {value!r} and {canonical} = "
-                             f"{params[canonical]!r}; expected one of the two, or equal values")
-        clean[canonical] = value
+        clean[name] = value
     model = {name: clean.pop(name) for name in MODEL_PARAMETERS if name in clean}
     return model, clean
 

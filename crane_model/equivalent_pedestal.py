@@ -542,16 +542,6 @@ class EquivalentPedestalLaw:
                 _raise([problem("fem_table", f"the interpolated l(1,0) [m] at phi = {x!r} rad is outside "
                                 "the pedestal", float(length), f"0 < l(1,0) < {float(self.height)!r}")])
 
-    @property
-    def first_stiffness(self) -> float:
-        """Secant stiffness M_1 / phi_1 of the first row [N m/rad]."""
-        return self.moment_knots[0] / self.phi_knots[0]
-
-    @property
-    def last_stiffness(self) -> float:
-        """Secant stiffness M_n / phi_n of the last row [N m/rad]."""
-        return self.moment_knots[-1] / self.phi_knots[-1]
-
     def _at(self, phi: float) -> tuple[float, ...]:
         x = _angle(phi)
         if math.isnan(x):

@@ -16,8 +16,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from ._version import __version__
 from .errors import InputError
-from .signals import ALIASES, INPUT_NAMES, PARAMETER_NAMES
+from .signals import INPUT_NAMES, PARAMETER_NAMES
 
 __all__ = ["RunRecord", "make_record", "read_record", "record_fields"]
 
@@ -61,13 +62,11 @@ def make_record(source: str, sim: Any, parameters: Mapping[str, Any], *, t_start
     """The record of a run of simulator ``sim`` built from the flat ``parameters``: the model's
     parameters are taken from the model itself (the values it was compiled with), the RK4 step from
     the simulator (the one it chose when ``internal_step`` was 0)."""
-    from . import __version__
     from .build import spec_digest
     from .spec import spec_to_dict
 
     model = sim.model
-    # signal-table names (an alias such as the node's step_size is its parameter's other name)
-    params = {ALIASES.get(name, name): value for name, value in parameters.items() if name != "spec_file"}
+    params = {name: value for name, value in parameters.items() if name != "spec_file"}
     params.update(discretization=model.discretization.name, pedestal_model=model.pedestal_model,
                   internal_step=sim.internal_step)
     return RunRecord(source=source, spec=spec_to_dict(model.spec), spec_digest=spec_digest(model.spec),

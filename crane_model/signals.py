@@ -153,10 +153,6 @@ LIMIT_MESSAGES: dict[tuple[str, float], str] = {
                           "head): it stops hoisting",
 }
 
-# other names of parameters, resolved by the builder (crane_model.build): the ROS node's `step_size`
-# (a ROS convention) is the signal table's internal_step
-ALIASES: dict[str, str] = {"step_size": "internal_step"}
-
 INPUT_NAMES = tuple(s.name for s in INPUTS)
 OUTPUT_NAMES = tuple(s.name for s in OUTPUTS)
 PARAMETER_NAMES = tuple(s.name for s in PARAMETERS)

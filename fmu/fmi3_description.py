@@ -92,8 +92,3 @@ def model_description_fmi3(instantiation_token: str, *, generation_tool: str, se
     for sig in OUTPUTS:  # calculated at initialization from every parameter and input
         SubElement(structure, "InitialUnknown", valueReference=str(vr_of[sig.name]))
     return minidom.parseString(tostring(root, encoding="unicode")).toprettyxml(indent="  ", encoding="UTF-8").decode()
-
-
-def time_value_reference() -> int:
-    """The value reference of FMI 3.0's independent variable ``time``."""
-    return len(PARAMETERS) + len(INPUTS) + len(OUTPUTS)

@@ -50,6 +50,7 @@ from .frames import (
     quaternion,
 )
 from .log_reader import LogError
+from .std_messages import JOINT_STATE, WRENCH, WRENCH_OUTPUTS, base_wrench, joints_only, out_messages, stamp
 
 NODE = "crane_sim"
 LEVEL_OK, LEVEL_WARN, LEVEL_ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
@@ -61,9 +62,6 @@ SEPARATOR = "=" * 80
 METADATA_NAME = "crane_sim"
 APPLIED_NAME = "crane_sim_applied"  # the node: the commands it applied, when, and its resets
 END_NAME = "crane_sim_end"  # crane-sim run: written last, says whether the run reached its t_end
-# the run record's commands under their names before the run record: the node's (a segment per
-# flush) and crane-sim run's (the whole schedule); read from older logs
-LEGACY_COMMANDS = ("applied_schedule", "schedule")
 # Metadata records cannot be rewritten: the first one says `complete: false`, and only a log closed
 # in order ends with a record saying `complete: true` (crane-sim run: at its planned end; the node:
 # when it is stopped), so a killed process leaves a log that says it is incomplete.
@@ -138,25 +136,6 @@ def message_definition(type_name: str) -> str:
         parts.append(f"{SEPARATOR}\nMSG: {dep}\n{text.rstrip(chr(10))}")
         queue.extend(_field_types(dep.split("/")[0], text))
     return "\n".join(parts) + "\n"
-
-
-WRENCH = "geometry_msgs/msg/WrenchStamped"
-WRENCH_OUTPUTS = tuple(f"base_{kind}_local_{a}" for kind in ("force", "torque") for a in "xyz")
-
-
-def base_wrench(t: float, values: dict[str, Any]) -> dict[str, Any]:
-    """``~/base_wrench``: the wrench the crane exerts on its base about the pedestal foot, in the base's
-    own axes (frame ``crane_base``), from the outputs ``base_force_local_*`` and ``base_torque_local_*``:
-    what a vessel model applies at the crane's foundation as it is."""
-    return {"header": {"stamp": stamp(t), "frame_id": BASE_FRAME},
-            "wrench": {kind: {a: float(values[f"base_{kind}_local_{a}"]) for a in "xyz"}
-                       for kind in ("force", "torque")}}
-
-
-def stamp(t: float) -> dict[str, int]:
-    """builtin_interfaces/Time of a simulation time in s."""
-    ns = int(round(t * 1e9))
-    return {"sec": ns // 1_000_000_000, "nanosec": ns % 1_000_000_000}
 
 
 def topic(name: str) -> str:
@@ -301,24 +280,20 @@ def decode_metadata(records: Iterable[tuple[str, dict[str, str]]], where: str = 
 
 def log_record(meta: dict[str, Any], where: str = "the log") -> RunRecord:
     """The run record of a log's decoded metadata (:func:`decode_metadata`), checked key by key
-    (``read_record``); LogError names every problem.  A log written before the run record has its
-    commands under ``applied_schedule`` (the node) or ``schedule`` (crane-sim run) and the model's
-    parameters at the top level: they are read as the record's ``commands`` and ``parameters``."""
-    fields = dict(meta)
-    if "commands" not in fields:
-        for key in LEGACY_COMMANDS:
-            if key in fields:
-                fields["commands"] = fields.pop(key)
-                break
-    params = fields.get("parameters")
-    if isinstance(params, dict):
-        moved = {key: fields.pop(key) for key in ("discretization", "pedestal_model")
-                 if key in fields and key not in params}
-        fields["parameters"] = {**params, **moved}
+    (``read_record``); LogError names every problem. A log without the record's ``version`` was written
+    before the run record existed, with its commands under other names: it is refused, not replayed
+    without them."""
+    problems = []
+    if "version" not in meta:
+        problems.append(f"{where}: metadata lacks `version`: a log written before the run record (every "
+                        f"log of offshore-crane-sim 0.1.0 has one); its commands cannot be read")
     try:  # read_record reads JSON text, as the log stores it (a decoded string is no JSON text)
-        return read_record({key: json.dumps(value) for key, value in fields.items()}, f"{where}: metadata")
+        record = read_record({key: json.dumps(value) for key, value in meta.items()}, f"{where}: metadata")
     except InputError as err:
-        raise LogError(str(err)) from None
+        problems.append(str(err))
+    if problems:
+        raise LogError("; ".join(problems))
+    return record
 
 
 def read_metadata(path: str | os.PathLike) -> dict[str, Any]:
@@ -457,8 +432,6 @@ class RunLog:
         """Write the rows ``first:`` of ``history`` (``time``, every output, optionally ``state``)."""
         from crane_model.signals import OUTPUT_NAMES
 
-        from .std_messages import out_messages
-
         log = self.log
         states = history.get("state")
         for row in range(first, len(history["time"])):
@@ -483,8 +456,6 @@ class RunLog:
         log.flush()
 
     def _write_state(self, y, t: float, values: dict[str, Any]) -> None:
-        from .std_messages import JOINT_STATE, joints_only
-
         model, log, sim = self.model, self.log, self.sim
         efforts = sim.joint_efforts(y, t)
         log.write(topic("joint_states"), JOINT_STATE, joint_state(list(model.coordinate_names), y, efforts, t), t)
@@ -517,11 +488,3 @@ class RunLog:
         self.log.add_metadata(END_NAME, end)
         self.log.close()
         return self.path
-
-
-def write_history(path: str | os.PathLike, history: dict[str, Any], record: RunRecord, sim,
-                  marker_every: int = 10) -> Path:
-    """Log a finished run of ``sim`` at once (see :class:`RunLog`)."""
-    log = RunLog(path, record, sim, marker_every=marker_every)
-    log.write_rows(history)
-    return log.finish(True)

@@ -64,7 +64,6 @@ from crane_model.build import build_simulator, spec_for
 from crane_model.discretization import MAX_SDES
 from crane_model.run_record import RunRecord, make_record
 from crane_model.signals import (
-    ALIASES,
     BASE_DOFS,
     BY_NAME,
     INPUTS,
@@ -82,18 +81,15 @@ from .mcap_log import (
     APPLIED_NAME,
     BASE_FRAME,
     TF,
-    WRENCH,
     McapLog,
-    base_wrench,
     diagnostics,
     encode,
     joint_state,
     marker_array,
-    stamp,
     tf_message,
     topic,
 )
-from .node_parameters import NODE_PARAMETERS, READ_ONLY_PARAMETERS, RUNTIME_PARAMETERS
+from .node_parameters import ALIASES, NODE_PARAMETERS, READ_ONLY_PARAMETERS, RUNTIME_PARAMETERS
 from .std_messages import (
     BOOL,
     IN_ACCEL,
@@ -104,9 +100,12 @@ from .std_messages import (
     VELOCITY_COMMANDS,
     VELOCITY_JOINTS,
     WORLD_FRAME,
+    WRENCH,
+    base_wrench,
     joints_only,
     out_messages,
     parse_joint_order,
+    stamp,
 )
 
 NODE_NAME = "crane_sim"
@@ -349,8 +348,7 @@ def core_parameters(values: dict[str, Any]) -> dict[str, Any]:
     params = {name: values[name] for name in PARAMETER_NAMES}
     for alias, name in ALIASES.items():
         if alias in values and values[alias] != NODE_BY_NAME[alias].default:
-            del params[name]
-            params[alias] = values[alias]  # the builder resolves the alias
+            params[name] = values[alias]
     return params
 
 

@@ -12,13 +12,17 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from crane_model.signals import ALIASES, BY_NAME, PARAMETERS, Signal
+from crane_model.signals import BY_NAME, PARAMETERS, Signal
 
-__all__ = ["NODE_PARAMETERS", "READ_ONLY_PARAMETERS", "RUNTIME_PARAMETERS", "node_help"]
+# the node's other names of signal-table parameters (docs/interfaces.md): `step_size`, the ROS convention,
+# is the table's internal_step; the node resolves it before it builds (node.core_parameters)
+ALIASES: dict[str, str] = {"step_size": "internal_step"}
+
+__all__ = ["ALIASES", "NODE_PARAMETERS", "READ_ONLY_PARAMETERS", "RUNTIME_PARAMETERS", "node_help"]
 
 
 def _alias(name: str) -> Signal:
-    """The node's parameter ``name``, another name of a signal-table parameter (``signals.ALIASES``)."""
+    """The node's parameter ``name``, another name of a signal-table parameter (``ALIASES``)."""
     sig = BY_NAME[ALIASES[name]]
     return dataclasses.replace(sig, name=name, description=f"{sig.description} (the signal table's {sig.name}; "
                                                            f"when not {sig.default:g} it replaces it)")

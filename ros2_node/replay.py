@@ -32,7 +32,8 @@ from crane_model.slices import plan_rows, run_in_slices
 from crane_model.spec import spec_from_dict
 
 from .log_reader import FLOAT64, LogError, LogRead, read_log
-from .mcap_log import NODE, WRENCH, decode_metadata, log_record
+from .mcap_log import NODE, decode_metadata, log_record
+from .std_messages import WRENCH
 
 PREFIX = f"/{NODE}/"
 MAX_GAP = 60.0  # s of simulated time between two messages that republish waits through

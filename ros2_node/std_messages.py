@@ -30,10 +30,26 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .mcap_log import BASE_FRAME, WRENCH, base_wrench, stamp
+from .frames import BASE_FRAME, LOAD_FRAME, WORLD_FRAME
 
-WORLD_FRAME = "world"
-LOAD_FRAME = "load"
+WRENCH = "geometry_msgs/msg/WrenchStamped"
+WRENCH_OUTPUTS = tuple(f"base_{kind}_local_{a}" for kind in ("force", "torque") for a in "xyz")
+
+
+def base_wrench(t: float, values: dict[str, Any]) -> dict[str, Any]:
+    """``~/base_wrench``: the wrench the crane exerts on its base about the pedestal foot, in the base's
+    own axes (frame ``crane_base``), from the outputs ``base_force_local_*`` and ``base_torque_local_*``:
+    what a vessel model applies at the crane's foundation as it is."""
+    return {"header": {"stamp": stamp(t), "frame_id": BASE_FRAME},
+            "wrench": {kind: {a: float(values[f"base_{kind}_local_{a}"]) for a in "xyz"}
+                       for kind in ("force", "torque")}}
+
+
+def stamp(t: float) -> dict[str, int]:
+    """builtin_interfaces/Time of a simulation time in s."""
+    ns = int(round(t * 1e9))
+    return {"sec": ns // 1_000_000_000, "nanosec": ns % 1_000_000_000}
+
 JOINT_STATE = "sensor_msgs/msg/JointState"
 ODOMETRY = "nav_msgs/msg/Odometry"
 BOOL = "std_msgs/msg/Bool"

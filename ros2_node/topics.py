@@ -17,8 +17,9 @@ from dataclasses import dataclass
 
 from crane_model.signals import INPUTS, OUTPUTS, Signal
 
-from .mcap_log import BASE_FRAME, NODE, WRENCH
-from .std_messages import ACCEL, IN_ACCEL, IN_ODOMETRY, MULTI_ARRAY, OUT_TOPICS, VELOCITY_COMMANDS
+from .frames import BASE_FRAME
+from .mcap_log import NODE
+from .std_messages import ACCEL, IN_ACCEL, IN_ODOMETRY, MULTI_ARRAY, OUT_TOPICS, VELOCITY_COMMANDS, WRENCH
 
 __all__ = ["TOPICS", "Topic", "resolved", "topic_table_markdown"]
 

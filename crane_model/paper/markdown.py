@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from .._version import __version__
 from ..files import written_whole
 from ..kinematics import PAPER_EQ33
 from ..scenarios import SCENARIOS
@@ -123,8 +124,6 @@ def _flexibility_text(c: Mapping[str, float], label: str, claims: list, what: st
 
 
 def _header(result, parts, max_sdes, machine) -> list[str]:
-    from .. import __version__  # the package finishes importing after this module
-
     return [
         "# The paper reproduced: MRFEM model of an offshore pedestal crane",
         "",

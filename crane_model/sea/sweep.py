@@ -33,6 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError
+from ..progress import WorkProgress
 from .sweep_file import Case, Sweep, case_key
 
 CASES_DIR = "cases"
@@ -184,11 +185,9 @@ def dask_client(scheduler: str | None = None, workers: int | None = None) -> Ite
 
 
 class _Bar:
-    """crane_model.cli's WorkProgress (runs done / total, wall time, time left) on stderr."""
+    """crane_model.progress's WorkProgress (runs done / total, wall time, time left) on stderr."""
 
     def __init__(self) -> None:
-        from ..cli import WorkProgress
-
         self.bar = WorkProgress()
 
     def __call__(self, done: int, total: int) -> None:
@@ -476,11 +475,3 @@ def _seeds_text(sweep: Sweep) -> str:
 def _vessel_text(v: Any) -> str:
     name = Path(v.raos).name if v.raos_digest else v.raos
     return f"{name}, point {list(v.point)} m, location {list(v.location)} m, heading {v.heading_deg:g} deg"
-
-
-def run_sweep_file(path: str | os.PathLike, out_dir: str | os.PathLike, **kwargs: Any) -> dict[str, Any]:
-    """Load and validate ``path`` (every problem raised before any case runs), then :func:`run_sweep`."""
-    from .sweep_file import expand_cases, load_sweep
-
-    sweep = load_sweep(path)
-    return run_sweep(None if sweep.adaptive else expand_cases(sweep), out_dir, sweep=sweep, **kwargs)

@@ -13,6 +13,7 @@ import re
 from collections.abc import Sequence
 from pathlib import Path
 
+from .._version import __version__
 from ..files import written_whole
 from .core import CheckResult, Figure
 
@@ -82,8 +83,6 @@ def write_report(results: Sequence[CheckResult], out_dir: str | os.PathLike, wal
                  plots: bool = True) -> tuple[list[Path], bool]:
     """Write ``report.md`` (and the PNG figures when ``plots`` and matplotlib is installed) into
     ``out_dir``; returns the paths written and whether the figures were drawn."""
-    from .. import __version__
-
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     drawn = False

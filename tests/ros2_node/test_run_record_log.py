@@ -14,6 +14,7 @@ from mcap.writer import Writer
 from mcap_ros2.decoder import DecoderFactory
 
 from crane_model.build import build_simulator
+from crane_model.errors import InputError
 from crane_model.run_record import make_record
 from crane_model.scenarios import SCENARIOS
 from crane_model.signals import INPUT_NAMES
@@ -161,7 +162,7 @@ def _as_older_node_log(name: str, fields: dict[str, str]) -> dict[str, str]:
     return old
 
 
-def test_a_log_written_before_the_run_record_is_replayed(equivalent, tmp_path):
+def test_a_log_written_before_the_run_record_is_refused_by_name(equivalent, tmp_path):
     path, _, record, _, _ = equivalent
     commands = [[t, v] for t, v in record.commands]
 
@@ -175,11 +176,10 @@ def test_a_log_written_before_the_run_record_is_replayed(equivalent, tmp_path):
 
     old = tmp_path / "old.mcap"
     _rewrite_metadata(path, old, older)
-    back = read_run_record(old)
-    assert back.parameters["discretization"] == "K1W1J1" and back.pedestal_model == "equivalent"
-    assert back.commands == record.commands  # the segments joined
-    result = resimulate_log(old)
-    assert result.ok and max(result.deviations.values()) == 0.0
+    with pytest.raises(LogError, match="lacks `version`: a log written before the run record"):
+        read_run_record(old)
+    with pytest.raises(LogError, match="lacks `version`"):
+        resimulate_log(old)  # never replayed without its commands
 
 
 def test_bad_records_are_refused_naming_the_key(equivalent, tmp_path):
@@ -207,8 +207,10 @@ def test_node_parameters_resolve_the_step_size_alias():
     assert core_parameters(values)["internal_step"] == 0.001 and "step_size" not in core_parameters(values)
     assert core_parameters({**values, "internal_step": 0.0005})["internal_step"] == 0.0005
     changed = core_parameters({**values, "internal_step": 0.0005, "step_size": 0.0002})
-    assert changed["step_size"] == 0.0002 and "internal_step" not in changed  # step_size replaces it
+    assert changed["internal_step"] == 0.0002 and "step_size" not in changed  # step_size replaces it
     sim = build_simulator({**changed, "load_start": "hanging", "base_motion": "none", "discretization": "K0W0J0"})
     assert sim.internal_step == 0.0002
+    with pytest.raises(InputError, match="`step_size`: unknown parameter"):
+        build_simulator({"step_size": 0.0002})  # the node's name, resolved by the node, not the core's
     record = make_record("crane_sim node", sim, changed)
     assert "step_size" not in record.parameters and record.parameters["internal_step"] == 0.0002

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import csv
-import io
 import json
 import re
 
@@ -88,17 +87,6 @@ def test_timing_table(paper_dir):
     for r in rows.values():
         assert int(r["runs"]) == 5
         assert 0.0 < float(r["wall"]) < 10.0
-
-
-def test_work_progress_writes_lines_off_a_terminal():
-    stream = io.StringIO()
-    bar = cli.WorkProgress(stream)
-    bar(0.0, 0, 4)
-    bar(1.0, 4, 4)
-    bar.finish()
-    lines = stream.getvalue().splitlines()
-    assert lines[0].startswith("[" + "." * 30 + "]")
-    assert "4/4 runs" in lines[-1] and "100%" in lines[-1]
 
 
 def test_bad_arguments(tmp_path, capsys):

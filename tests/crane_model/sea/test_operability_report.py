@@ -160,12 +160,14 @@ def test_readme_operability_table_is_a_fresh_run_of_the_stated_sweep(tmp_path):
     """README's block equals the stated commands' output (crane-sim sweep examples/sweeps/readme.toml,
     then python -m crane_model.sea.report --readme README.md DIR), the same API path run now: 120 lifts,
     about 15 s of one core once the kernels are compiled."""
-    from crane_model.sea.sweep import run_sweep_file
+    from crane_model.sea.sweep import run_sweep
+    from crane_model.sea.sweep_file import expand_cases, load_sweep
 
     readme = (ROOT / "README.md").read_text()
     assert "crane-sim sweep examples/sweeps/readme.toml --out demo/readme-sweep" in readme
     assert "python -m crane_model.sea.report --readme README.md demo/readme-sweep" in readme
-    run_sweep_file(README_SWEEP, tmp_path, serial=True)
+    sweep = load_sweep(README_SWEEP)  # what `crane-sim sweep` does, in one process
+    run_sweep(expand_cases(sweep), tmp_path, sweep=sweep, serial=True)
     fresh = report.readme_block(report.read_operability_csv(tmp_path / "operability.csv"))
     assert report.between(readme, report.README_BEGIN, report.README_END) == fresh.rstrip() + "\n", (
         "README's operability table is stale: rerun the two commands above it")
