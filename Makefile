@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test test-fast lint bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -26,7 +26,11 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m ruff check crane_model fmu ros2_node tests examples
-	$(BIN)/python -m pytest -q tests
+	$(BIN)/python -m pytest -q -n auto --dist loadfile tests
+
+# the in-process tests of the core, in under a minute once its kernels are compiled (BENCHMARKS.md)
+test-fast: $(STAMP)
+	$(BIN)/python -m pytest -q -n auto -m "not slow" tests
 
 bench: $(STAMP)
 	$(BIN)/crane-sim bench

@@ -1067,8 +1067,3 @@ def equivalent_pedestal_forces(model, data, g, ns):
     _varying_mass_terms(data, 0, 1.0, 1.0, l10, mu, rot, polar, g, ns)
     _varying_mass_terms(data, b, -1.0, -1.0, par[Par.PEDESTAL_HEIGHT] - l10, mu, rot, polar, g, ns)
 
-
-# numba's on-disk cache index pickles the argument types by class; an index written before the
-# model/data split names these two, and numba unpickles an index before it checks it is stale: with
-# the names still here it reads the old index, finds it stale and compiles afresh instead of failing
-Workspace = RunData = SimData

@@ -42,13 +42,16 @@ import sys
 import sysconfig
 import tempfile
 import zipfile
+from collections.abc import Callable
 from importlib import metadata
 from pathlib import Path
 
 import crane_model
 from crane_model.files import written_whole
+from crane_model.jit import CACHE_KEY_FILE
 
 from . import offshore_crane
+from .build_cache import build_key, cached
 
 FMU_NAME = f"{offshore_crane.MODEL_NAME}.fmu"
 RUNTIME_DEPENDENCIES = ("numpy", "numba")  # what the bundled core imports
@@ -94,54 +97,61 @@ def requirements() -> list[str]:
     return [found.get(name, FALLBACK_BOUNDS[name]) for name in RUNTIME_DEPENDENCIES]
 
 
-def build_fmu(out_dir: str | Path = ".", model: str = "crane", fmi_version: int = 2) -> Path:
-    """Write ``OffshoreCrane.fmu`` (``model`` "crane", FMI 2.0), ``OffshoreCrane-fmi3.fmu`` (``fmi_version=3``,
-    FMI 3.0) or ``Vessel.fmu`` ("vessel", fmu/vessel_build.py) into ``out_dir``; returns its path."""
+def build_fmu(out_dir: str | Path = ".", fmi_version: int = 2, *, use_cache: bool = True,
+              log: Callable[[str], None] | None = None) -> Path:
+    """Write ``OffshoreCrane.fmu`` (FMI 2.0) or ``OffshoreCrane-fmi3.fmu`` (``fmi_version=3``, FMI 3.0) into
+    ``out_dir``; returns its path. A build of the same sources and tools is copied from the build cache
+    (fmu/build_cache.py) unless ``use_cache`` is False; ``log`` is told when it is. The vessel's FMU is
+    fmu/vessel_build.py's."""
     if fmi_version not in (2, 3):
         raise ValueError(f"`fmi_version`: no such FMI version, got {fmi_version!r}; expected 2 or 3")
-    if fmi_version == 3:
-        if model != "crane":
-            raise ValueError(f"model {model!r}: the FMI 3.0 FMU is the crane's")
-        return _build_fmu3(Path(out_dir))
+    if fmi_version == 3:  # made of the FMI 2.0 build: the same slave, core and numba cache
+        with tempfile.TemporaryDirectory(prefix="offshore_crane_fmu3_") as tmp:
+            return fmu3_from(build_fmu(tmp, use_cache=use_cache, log=log), Path(out_dir))
+    return cached("crane", build_key("crane"), FMU_NAME, Path(out_dir), _build_crane_fmu, log, use_cache)
+
+
+def bundle_core(folder: Path, tag: str) -> tuple[str, list[Path]]:
+    """Copy the core into ``folder`` as the package ``crane_core_<tag>`` with the markers the slaves read
+    (the package's name, the sources' time stamp, the requirements); returns the package's name and the
+    project files to hand to pythonfmu's builder (the package first)."""
+    package = f"crane_core_{tag}"
+    bundle = folder / package
+    bundle.mkdir()
+    (bundle / "__init__.py").write_text(f'"""crane_model {crane_model.__version__}, bundled for the FMU."""\n')
+    shutil.copytree(CORE, bundle / "crane_model", ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc"))
+    files = [bundle]
+    for name, text in ((offshore_crane.PACKAGE_MARKER, package), (offshore_crane.STAMP_MARKER, str(SOURCE_STAMP)),
+                       ("requirements.txt", "\n".join(requirements()))):
+        (folder / name).write_text(text + "\n", encoding="utf-8")
+        files.append(folder / name)
+    return package, files
+
+
+def _build_crane_fmu(out_dir: Path) -> Path:
     from pythonfmu.builder import FmuBuilder  # the build tool, not needed at run time
 
-    if model == "vessel":
-        from .vessel_build import build_vessel_fmu
-
-        return build_vessel_fmu(out_dir)
-    if model != "crane":
-        raise ValueError(f"model {model!r}: expected crane or vessel")
-
-    out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     tag = build_hash()
-    package = f"crane_core_{tag}"
     with tempfile.TemporaryDirectory(prefix="offshore_crane_fmu_") as tmp:
         tmp = Path(tmp)
         script = tmp / f"offshore_crane_{tag}.py"
         shutil.copy2(SCRIPT, script)
-        bundle = tmp / package
-        bundle.mkdir()
-        (bundle / "__init__.py").write_text(f'"""crane_model {crane_model.__version__}, bundled for the FMU."""\n')
-        shutil.copytree(CORE, bundle / "crane_model", ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc"))
-        marker = tmp / offshore_crane.PACKAGE_MARKER
-        marker.write_text(package + "\n", encoding="utf-8")
-        stamp = tmp / offshore_crane.STAMP_MARKER
-        stamp.write_text(f"{SOURCE_STAMP}\n", encoding="utf-8")
+        package, project_files = bundle_core(tmp, tag)
+        bundle = project_files[0]
         _warm_kernels(tmp, script.stem, bundle)
-        reqs = tmp / "requirements.txt"
-        reqs.write_text("\n".join(requirements()) + "\n", encoding="utf-8")
         target = out_dir / FMU_NAME
         with written_whole(target) as partial:  # the old FMU or the whole new one, never pythonfmu's half
             try:
-                built = FmuBuilder.build_FMU(script, dest=partial, project_files=[bundle, marker, stamp, reqs],
+                built = FmuBuilder.build_FMU(script, dest=partial, project_files=project_files,
                                              canGetAndSetFMUstate=True, canSerializeFMUstate=True)
             finally:
-                _forget_build_modules(tmp, script.stem, package)
+                forget_build_modules(tmp, script.stem, package)
             # pythonfmu leaves every __pycache__ out: numba's cache goes in with our library
             cache = {f"resources/{path.relative_to(tmp).as_posix()}": path.read_bytes()
-                     for path in sorted(bundle.rglob("__pycache__/*.nb[ic]"))}
-            _replace_linux_library(Path(built), tmp / "native", cache)
+                     for pattern in ("__pycache__/*.nb[ic]", f"__pycache__/{CACHE_KEY_FILE}")
+                     for path in sorted(bundle.rglob(pattern))}
+            replace_linux_library(Path(built), tmp / "native", cache)
     return target
 
 
@@ -216,7 +226,7 @@ def compile_native(guid: str, out: Path, fmi_version: int = 2) -> Path:
                            ["-fvisibility=hidden", f"-I{sysconfig.get_paths()['include']}", token], [str(source)])
 
 
-def _replace_linux_library(fmu: Path, work: Path, extra: dict[str, bytes]) -> None:
+def replace_linux_library(fmu: Path, work: Path, extra: dict[str, bytes]) -> None:
     """Put our library in place of pythonfmu's ``binaries/linux64`` one, its source in ``sources/`` and
     the ``extra`` files (name in the FMU -> content) in."""
     with zipfile.ZipFile(fmu) as z:
@@ -234,11 +244,6 @@ def _replace_linux_library(fmu: Path, work: Path, extra: dict[str, bytes]) -> No
                 z.writestr(info, data)
         for name, data in replaced.items():
             z.writestr(name, data)
-
-
-def _build_fmu3(out_dir: Path) -> Path:
-    with tempfile.TemporaryDirectory(prefix="offshore_crane_fmu3_") as tmp:
-        return fmu3_from(build_fmu(tmp, fmi_version=2), out_dir)
 
 
 def fmu3_from(fmu2: Path, out_dir: Path) -> Path:
@@ -268,7 +273,7 @@ def fmu3_from(fmu2: Path, out_dir: Path) -> Path:
     return target
 
 
-def _forget_build_modules(folder: Path, module: str, package: str) -> None:
+def forget_build_modules(folder: Path, module: str, package: str) -> None:
     """The builder imports the slave from the build folder; drop those modules so that an
     FMU loaded later in this process imports its own copy, not the deleted build folder's."""
     for name in list(sys.modules):

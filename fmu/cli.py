@@ -41,6 +41,9 @@ def add_build_fmu(sub) -> argparse.ArgumentParser:
                         help="2: OffshoreCrane.fmu (FMI 2.0); 3: OffshoreCrane-fmi3.fmu (FMI 3.0 co-simulation, the "
                              "same variables, slave and core; with --native the native FMU as FMI 3.0) "
                              "(default: %(default)s)")
+    parser.add_argument("--no-cache", action="store_true",
+                        help="build afresh, without the build cache (otherwise an FMU built of the same sources and "
+                             "tools is copied from $CRANE_SIM_BUILD_CACHE, default ~/.cache/offshore-crane-sim/builds)")
     parser.add_argument("--cpu", default=None, metavar="CPU",
                         help="--native: the target CPU, x86-64-v3 (default; AVX2 and FMA), host or x86-64")
     parser.set_defaults(func=cmd_build_fmu)
@@ -68,6 +71,11 @@ def cmd_build_fmu(args: argparse.Namespace) -> int:
         return error(f"build-fmu: `{given}` is an option of --native builds")
     if args.native and args.model != "crane":
         return error("build-fmu: --native builds the crane FMU: leave out --model vessel")
+
+    def log(msg: str) -> None:
+        print(f"{PROG}: build-fmu: {msg}", file=sys.stderr)
+
+    cache = {"use_cache": not args.no_cache, "log": log}
     try:
         if args.native:
             from . import native_build
@@ -76,16 +84,15 @@ def cmd_build_fmu(args: argparse.Namespace) -> int:
                 args.out, spec_file=args.spec, fmi_version=args.fmi_version,
                 cpu=native_build.DEFAULT_CPU if args.cpu is None else args.cpu,
                 discretizations=tuple(d.strip() for d in args.discretizations.split(",") if d.strip())
-                if args.discretizations else native_build.DEFAULT_DISCRETIZATIONS,
-                log=lambda msg: print(f"{PROG}: build-fmu: {msg}", file=sys.stderr))
+                if args.discretizations else native_build.DEFAULT_DISCRETIZATIONS, **cache)
         elif args.fmi_version != 2 and args.model != "crane":
             return error("build-fmu: --fmi-version 3 builds the crane FMU: leave out --model vessel")
-        elif args.ssp:
-            from .vessel_build import build_system
+        elif args.model == "vessel":
+            from .vessel_build import build_system, build_vessel_fmu
 
-            path = build_system(args.out)
+            path = (build_system if args.ssp else build_vessel_fmu)(args.out, **cache)
         else:
-            path = build_fmu(args.out, model=args.model, fmi_version=args.fmi_version)
+            path = build_fmu(args.out, fmi_version=args.fmi_version, **cache)
     except (OSError, ValueError, RuntimeError) as err:  # RuntimeError: no C compiler, or it failed
         return error(f"build-fmu: {err}")
     except CraneError as err:  # a bad --spec or --discretizations

@@ -43,7 +43,8 @@ from xml.etree.ElementTree import tostring
 
 from crane_model.files import written_whole
 
-from .build import compile_library
+from .build import FMU_NAME, compile_library
+from .build_cache import build_key, cached
 
 NATIVE_DIR = Path(__file__).resolve().parent / "native"
 C_SOURCE = NATIVE_DIR / "fmi2_native.c"
@@ -279,13 +280,23 @@ def _core_digest() -> str:
     return digest.hexdigest()
 
 
-def _kernels(work: Path, cpu: str, log) -> tuple[Path, dict]:
+def _kernels(work: Path, cpu: str, log, use_cache: bool = True) -> tuple[Path, dict]:
     """compile_kernels, once per process for the same CPU and core sources (an FMI 2.0 and an FMI 3.0
-    build in a row share the object)."""
+    build in a row share the object), and once per machine through the build cache (fmu/build_cache.py)."""
     key = (cpu, _core_digest())
     if key not in _COMPILED:
-        obj, meta = compile_kernels(work, cpu, log)
-        _COMPILED[key] = (obj.read_bytes(), meta)
+        def compile_into(folder: Path) -> Path:
+            folder.mkdir(parents=True, exist_ok=True)
+            obj, meta = compile_kernels(folder, cpu, log)
+            with zipfile.ZipFile(folder / "kernels.zip", "w", zipfile.ZIP_DEFLATED) as z:
+                z.write(obj, obj.name)
+                z.writestr("kernels.json", json.dumps(meta))
+            return folder / "kernels.zip"
+
+        archive = cached("kernels", build_key("kernels", cpu), "kernels.zip", work, compile_into,
+                         use_cache=use_cache, member="kernels.json")
+        with zipfile.ZipFile(archive) as z:
+            _COMPILED[key] = (z.read("crane_kernels.o"), json.loads(z.read("kernels.json")))
     obj = work / "crane_kernels.o"
     obj.write_bytes(_COMPILED[key][0])
     return obj, _COMPILED[key][1]
@@ -316,26 +327,40 @@ def _parse_cases(discretizations: tuple[str, ...]) -> list[str]:
 
 
 def build_native_fmu(out_dir: str | Path = ".", *, discretizations: tuple[str, ...] = DEFAULT_DISCRETIZATIONS,
-                     spec_file: str | None = None, cpu: str = DEFAULT_CPU, fmi_version: int = 2, log=print) -> Path:
+                     spec_file: str | None = None, cpu: str = DEFAULT_CPU, fmi_version: int = 2, log=print,
+                     use_cache: bool = True) -> Path:
     """Write the native ``OffshoreCrane.fmu`` (FMI 2.0, or 3.0 with ``fmi_version=3``) into ``out_dir``;
-    returns its path."""
+    returns its path. A build of the same sources, tools, CPU, models and spec is copied from the build
+    cache (fmu/build_cache.py) unless ``use_cache`` is False."""
     if fmi_version not in BINARY_DIR:
         raise ValueError(f"`fmi_version`: not an FMI version, got {fmi_version!r}; expected 2 or 3")
-    import crane_model
-    from crane_model import native_entry
-    from crane_model.build import model_for, spec_for
+    if cpu not in CPUS:
+        raise ValueError(f"`cpu`: not a target, got {cpu!r}; expected one of: {', '.join(CPUS)}")
+    from crane_model.build import spec_for
 
-    from .build import FMU_NAME
 
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    spec = spec_for(spec_file or "")
+    spec = spec_for(spec_file or "")  # a bad spec is named before any build or cache look-up
     spec_name = Path(spec_file).name if spec_file else "the built-in reference crane"
     cases = _parse_cases(tuple(discretizations))
+    spec_bytes = Path(spec_file).read_bytes() if spec_file else b""
+    key = build_key("native", fmi_version, cpu, cases, spec_name, hashlib.sha256(spec_bytes).hexdigest())
+    return cached("native", key, FMU_NAME, Path(out_dir),
+                  lambda folder: _build_native_fmu(folder, spec, spec_name, cases, cpu, fmi_version, log, use_cache),
+                  log, use_cache)
+
+
+def _build_native_fmu(out_dir: Path, spec, spec_name: str, cases: list[str], cpu: str, fmi_version: int,
+                      log, use_cache: bool) -> Path:
+    import crane_model
+    from crane_model import native_entry
+    from crane_model.build import model_for
+
+
+    out_dir.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="offshore_crane_native_") as tmp:
         work = Path(tmp)
-        obj, meta = _kernels(work, cpu, log)
+        obj, meta = _kernels(work, cpu, log, use_cache)
         images = {}
         for name in cases:
             disc_name, pedestal = name.split("-")

@@ -24,6 +24,7 @@ import hashlib
 import shutil
 import tempfile
 import zipfile
+from collections.abc import Callable
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
@@ -32,6 +33,7 @@ from crane_model.files import written_whole
 from crane_model.sea import vessel_motion as vm
 
 from . import build, offshore_crane, vessel
+from .build_cache import build_key, cached
 
 FMU_NAME = f"{vessel.MODEL_NAME}.fmu"
 SCRIPT = Path(vessel.__file__)
@@ -52,41 +54,36 @@ def vessel_hash() -> str:
     return digest.hexdigest()[:12]
 
 
-def build_vessel_fmu(out_dir: str | Path = ".") -> Path:
-    """Write ``Vessel.fmu`` into ``out_dir``; returns its path."""
+def build_vessel_fmu(out_dir: str | Path = ".", *, use_cache: bool = True,
+                     log: Callable[[str], None] | None = None) -> Path:
+    """Write ``Vessel.fmu`` into ``out_dir``; returns its path (from the build cache, as
+    :func:`fmu.build.build_fmu`)."""
+    return cached("vessel", build_key("vessel"), FMU_NAME, Path(out_dir), _build_vessel_fmu, log, use_cache)
+
+
+def _build_vessel_fmu(out_dir: Path) -> Path:
     from pythonfmu.builder import FmuBuilder
 
-    out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     tag = vessel_hash()
-    package = f"crane_core_{tag}"
     crane_module = f"offshore_crane_{tag}"
     with tempfile.TemporaryDirectory(prefix="vessel_fmu_") as tmp:
         tmp = Path(tmp)
         script = tmp / f"vessel_{tag}.py"
         shutil.copy2(SCRIPT, script)
         shutil.copy2(CRANE_SCRIPT, tmp / f"{crane_module}.py")
-        bundle = tmp / package
-        bundle.mkdir()
-        (bundle / "__init__.py").write_text(f'"""crane_model {crane_model.__version__}, bundled for the FMU."""\n')
-        shutil.copytree(build.CORE, bundle / "crane_model",
-                        ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc"))
-        markers = []
-        for name, text in ((offshore_crane.PACKAGE_MARKER, package), (vessel.CRANE_MODULE_MARKER, crane_module),
-                           (offshore_crane.STAMP_MARKER, str(build.SOURCE_STAMP)),
-                           ("requirements.txt", "\n".join(build.requirements()))):
-            (tmp / name).write_text(text + "\n", encoding="utf-8")
-            markers.append(tmp / name)
+        package, project_files = build.bundle_core(tmp, tag)
+        (tmp / vessel.CRANE_MODULE_MARKER).write_text(crane_module + "\n", encoding="utf-8")
+        project_files += [tmp / f"{crane_module}.py", tmp / vessel.CRANE_MODULE_MARKER]
         target = out_dir / FMU_NAME
         with written_whole(target) as partial:  # the old FMU or the whole new one, never pythonfmu's half
             try:
-                built = FmuBuilder.build_FMU(script, dest=partial, project_files=[bundle, tmp / f"{crane_module}.py",
-                                                                                  *markers], canGetAndSetFMUstate=True,
-                                             canSerializeFMUstate=True)
+                built = FmuBuilder.build_FMU(script, dest=partial, project_files=project_files,
+                                             canGetAndSetFMUstate=True, canSerializeFMUstate=True)
             finally:
-                build._forget_build_modules(tmp, script.stem, package)
-                build._forget_build_modules(tmp, crane_module, package)
-            build._replace_linux_library(Path(built), tmp / "native", {})
+                build.forget_build_modules(tmp, script.stem, package)
+                build.forget_build_modules(tmp, crane_module, package)
+            build.replace_linux_library(Path(built), tmp / "native", {})
     return target
 
 
@@ -206,12 +203,13 @@ def osp_system_structure(crane_parameters: dict | None = None, vessel_parameters
     return "\n".join(lines) + "\n"
 
 
-def build_system(out_dir: str | Path = ".") -> Path:
+def build_system(out_dir: str | Path = ".", *, use_cache: bool = True,
+                 log: Callable[[str], None] | None = None) -> Path:
     """Build both FMUs into ``out_dir`` and write ``crane_on_vessel.ssp`` (SystemStructure.ssd and the
     FMUs under resources/) and ``OspSystemStructure.xml`` beside them; returns the .ssp's path."""
     out_dir = Path(out_dir)
-    crane_fmu = build.build_fmu(out_dir)
-    vessel_fmu = build_vessel_fmu(out_dir)
+    crane_fmu = build.build_fmu(out_dir, use_cache=use_cache, log=log)
+    vessel_fmu = build_vessel_fmu(out_dir, use_cache=use_cache, log=log)
     ssd = system_structure_ssd()
     (out_dir / "OspSystemStructure.xml").write_text(osp_system_structure(), encoding="utf-8")
     target = out_dir / SSP_NAME

@@ -7,9 +7,44 @@ freshly random each time. Tests size themselves with ``fuzz_budget.examples(n)``
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
 from fuzz_budget import LONG
 from hypothesis import HealthCheck, settings
+
+ROOT = Path(__file__).resolve().parents[1]
 
 settings.register_profile("crane", deadline=None, derandomize=not LONG, print_blob=True,
                           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 settings.load_profile("crane")
+
+
+def pytest_configure(config) -> None:
+    # Every FMU the suite builds (the fixtures, `crane-sim build-fmu` in process and in subprocesses, on
+    # every xdist worker) goes through one build cache in the checkout: built once, copied after that, and
+    # kept for the next run (`CRANE_SIM_BUILD_CACHE=off make test` builds everything afresh).
+    os.environ.setdefault("CRANE_SIM_BUILD_CACHE", str(ROOT / ".pytest_cache" / "fmu-builds"))
+
+
+def pytest_collection_modifyitems(config, items) -> None:
+    """The markers and time bounds of tests/suite_markers.py. Under ``CRANE_FUZZ=long`` no bound: the
+    long fuzzers run for up to an hour a test, and tests/fuzz_campaign.py bounds each surface itself."""
+    import pytest
+    from suite_markers import FILES, TESTS, THREAD_TIMEOUT, TIMEOUTS
+
+    tests = Path(__file__).resolve().parent
+    for item in items:
+        path = Path(str(item.fspath)).resolve()
+        if tests not in path.parents:
+            continue
+        file = path.relative_to(tests).as_posix()
+        test = f"{file}::{item.originalname}"
+        for marker in (*FILES.get(file, ()), *TESTS.get(test, ())):
+            item.add_marker(marker)
+        if LONG:
+            item.add_marker(pytest.mark.timeout(0), append=False)
+        elif test in TIMEOUTS or file in TIMEOUTS or file in THREAD_TIMEOUT:
+            seconds = TIMEOUTS.get(test, TIMEOUTS.get(file, config.getini("timeout")))
+            method = "thread" if file in THREAD_TIMEOUT else "signal"
+            item.add_marker(pytest.mark.timeout(float(seconds), method=method), append=False)

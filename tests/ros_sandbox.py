@@ -9,12 +9,22 @@ from __future__ import annotations
 from ros2_node.bench import private_network
 
 
-def ros_env(domain_id: str, **extra: str) -> dict[str, str]:
-    """This process's environment for a ROS process of the tests: discovery on this machine only, the
-    test module's own ``ROS_DOMAIN_ID``, and ``extra`` (e.g. ``PYTHONPATH``)."""
+def domain(domain_id: str) -> str:
+    """The test module's ``ROS_DOMAIN_ID`` on this pytest-xdist worker: the modules' own IDs (57-87) plus
+    20 per worker, so that two workers never share a domain even where no private network namespace
+    can be made (at most 227, under the 232 that DDS's port numbers allow)."""
     import os
 
-    return {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": domain_id, **extra}
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "gw0").removeprefix("gw")
+    return str(int(domain_id) + 20 * (int(worker) % 8 if worker.isdigit() else 0))
+
+
+def ros_env(domain_id: str, **extra: str) -> dict[str, str]:
+    """This process's environment for a ROS process of the tests: discovery on this machine only, the
+    test module's own ``ROS_DOMAIN_ID`` (:func:`domain`), and ``extra`` (e.g. ``PYTHONPATH``)."""
+    import os
+
+    return {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": domain(domain_id), **extra}
 
 
 def namespace_prefix() -> list[str]:

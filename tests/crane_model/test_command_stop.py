@@ -111,7 +111,7 @@ def test_paper_ends_within_2s_of_sigterm_with_its_pool_workers(tmp_path):
 
 def test_build_fmu_ends_within_2s_of_sigterm_with_its_warm_up_process(tmp_path):
     out = tmp_path / "fmu"
-    run = _stop(["build-fmu", "--out", str(out)], _has_children, out, settle=0.5)
+    run = _stop(["build-fmu", "--no-cache", "--out", str(out)], _has_children, out, settle=0.5)
     _assert_stopped(run, "build-fmu")
     assert not (out / "OffshoreCrane.fmu").exists()  # no FMU rather than a part of one
 

@@ -173,6 +173,86 @@ def _imported_modules(tree: ast.AST) -> list[tuple[int, str]]:
     return found
 
 
+def _first_party_modules() -> dict[str, Path]:
+    modules = {}
+    for package in PACKAGES:
+        for path in sorted((ROOT / package).rglob("*.py")):
+            parts = path.relative_to(ROOT).with_suffix("").parts
+            modules[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = path
+    return modules
+
+
+def import_graph() -> dict[str, dict[str, int]]:
+    """module -> {first-party module it imports: line}, imports inside functions included; ``from pkg
+    import name`` counts as importing ``pkg.name`` when that is a module, else ``pkg`` itself."""
+    modules = _first_party_modules()
+    graph: dict[str, dict[str, int]] = {name: {} for name in modules}
+    for name, path in modules.items():
+        package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), str(path))):
+            targets = []
+            if isinstance(node, ast.Import):
+                targets = [alias.name for alias in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                base = node.module or ""
+                if node.level:
+                    up = package.split(".")[:len(package.split(".")) - (node.level - 1)]
+                    base = ".".join([*up, *([node.module] if node.module else [])])
+                targets = [f"{base}.{alias.name}" if f"{base}.{alias.name}" in modules else base
+                           for alias in node.names]
+            for target in targets:
+                while target and target not in modules:
+                    target = target.rpartition(".")[0]
+                if target and target != name:
+                    graph[name].setdefault(target, node.lineno)
+    return graph
+
+
+def import_circles(graph: dict[str, dict[str, int]]) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan's algorithm)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    circles = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        for w in graph[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while (w := stack.pop()) != v:
+                component.append(w)
+            if component:
+                circles.append(sorted([v, *component]))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return circles
+
+
+def test_the_circle_finder_finds_a_circle_through_an_import_inside_a_function():
+    graph = {"a": {"b": 1}, "b": {"c": 3}, "c": {"a": 7}, "d": {"a": 2}}
+    assert import_circles(graph) == [["a", "b", "c"]]
+    assert import_circles({"a": {"b": 1}, "b": {}}) == []
+
+
+def test_no_import_circle():
+    """No two first-party modules import each other, directly or around a circle, counting the imports
+    inside functions (which only hide a circle from Python's start-up)."""
+    graph = import_graph()
+    assert "crane_model.sea.sweep" in graph and "crane_model.progress" in graph["crane_model.sea.sweep"]
+    described = [[f"{m} imports {n} (line {graph[m][n]})" for m in circle for n in circle if n in graph[m]]
+                 for circle in import_circles(graph)]
+    assert described == []
+
+
 def test_no_module_of_the_core_imports_an_adapter():
     offences = []
     for path in sorted((ROOT / "crane_model").rglob("*.py")):

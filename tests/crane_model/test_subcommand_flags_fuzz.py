@@ -296,10 +296,11 @@ def _stubs(command: str, monkeypatch, rec: Recorder) -> None:
         import fmu.native_build
         import fmu.vessel_build
 
-        def kernels(work, cpu, log):
+        def kernels(work, cpu, log, use_cache=True):
             if cpu not in fmu.native_build.CPUS:  # compile_kernels's first line, before any compiling
                 fmu.native_build.compile_kernels(work, cpu, log)
 
+        monkeypatch.setenv("CRANE_SIM_BUILD_CACHE", "off")  # every accepted input reaches a build, none a copy
         monkeypatch.setattr(fmu.build, "_warm_kernels", rec.stub("fmu.build._warm_kernels"))
         monkeypatch.setattr(fmu.native_build, "_kernels", rec.stub("fmu.native_build._kernels", kernels))
         monkeypatch.setattr(fmu.vessel_build, "vessel_hash", rec.stub("fmu.vessel_build.vessel_hash"))
@@ -530,7 +531,6 @@ def test_flags_fuzz_empty_stray_argument_named(capsys):
     assert "unrecognized arguments: ''" in capsys.readouterr().err
 
 
-ROS_ENV = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": "64"}
 
 
 def test_flags_fuzz_node_starts_refuse_bad_ros_args(places):
@@ -540,7 +540,7 @@ def test_flags_fuzz_node_starts_refuse_bad_ros_args(places):
     a line naming what is wrong, no traceback."""
     import sys
 
-    from ros_sandbox import run_sandboxed
+    from ros_sandbox import ros_env, run_sandboxed
 
     crane_sim = shlex.quote(str(Path(sys.executable).with_name("crane-sim")))
     cases = [("--ros-args -p load_mass:=nan", "load_mass"), ("--ros-args --params-file /dev/zero", "/dev/zero"),
@@ -549,7 +549,7 @@ def test_flags_fuzz_node_starts_refuse_bad_ros_args(places):
     script = "".join(f"echo '=== {i}'; timeout -s TERM 30 {crane_sim} node {args} 2>&1; echo \"status=$?\"\n"
                      for i, (args, _) in enumerate(cases))
     root = str(Path(__file__).resolve().parents[2])
-    env = {**os.environ, **ROS_ENV, "PYTHONPATH": os.pathsep.join(filter(None, [root, os.environ.get("PYTHONPATH")]))}
+    env = ros_env("64", PYTHONPATH=os.pathsep.join(filter(None, [root, os.environ.get("PYTHONPATH")])))
     out = run_sandboxed(script, env, 150, "the node starts with bad --ros-args")
     parts = out.split("=== ")[1:]
     assert len(parts) == len(cases), out

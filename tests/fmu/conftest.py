@@ -13,6 +13,7 @@ from fmu_driver import Driver
 
 from fmu.build import build_fmu, fmu3_from
 from fmu.native_build import build_native_fmu
+from fmu.vessel_build import build_vessel_fmu
 
 MASTER = Path(__file__).with_name("native_master.c")
 
@@ -71,7 +72,7 @@ def native3(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="session")
 def vessel_fmu(tmp_path_factory) -> Path:
-    return build_fmu(tmp_path_factory.mktemp("vessel"), model="vessel")
+    return build_vessel_fmu(tmp_path_factory.mktemp("vessel"))
 
 
 @pytest.fixture(scope="session")

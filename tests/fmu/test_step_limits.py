@@ -67,7 +67,7 @@ def test_defect3_the_vessel_fmu_discards_a_huge_step_at_once(vessel_fmu, tmp_pat
 
 def test_defect10_a_warm_up_that_times_out_is_one_error_line(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(build, "WARM_UP_TIMEOUT", 0.01)
-    assert main(["build-fmu", "--out", str(tmp_path)]) == 2
+    assert main(["build-fmu", "--no-cache", "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("crane-sim: error: build-fmu: compiling the FMU's kernels (the warm-up step") \
         and "did not finish within 0.01 s" in err and "retry" in err and "Traceback" not in err

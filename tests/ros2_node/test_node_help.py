@@ -3,17 +3,16 @@ starts the node, imports rclpy or joins a DDS domain."""
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
-from ros_sandbox import namespace_prefix
+from ros_sandbox import namespace_prefix, ros_env
 
 ROOT = Path(__file__).resolve().parents[2]
 CRANE_SIM = str(Path(sys.executable).with_name("crane-sim"))
-ENV = {**os.environ, "PYTHONPATH": str(ROOT), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": "87"}
+ENV = ros_env("87", PYTHONPATH=str(ROOT))
 # run crane-sim's main where importing rclpy fails: a help that reached rclpy (or node.py) fails too
 NO_RCLPY = """
 import sys

@@ -4,16 +4,15 @@ Foxglove's WebSocket protocol on 127.0.0.1, and a client beside it in its networ
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 from pathlib import Path
 
-from ros_sandbox import namespace_prefix
+from ros_sandbox import namespace_prefix, ros_env
 
 HERE = Path(__file__).resolve().parent
 CRANE_SIM = str(Path(sys.executable).with_name("crane-sim"))
-ENV = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": "61"}
+ENV = ros_env("62")  # not test_node_stop.py's 61: the two may run at once
 PORT = 18765
 
 

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from ros_sandbox import domain
 from test_node import run_node_with_client
 
 import crane_model as cm
@@ -18,7 +19,7 @@ def std_session(tmp_path_factory):
 
     tmp = tmp_path_factory.mktemp("std")
     env = test_node.ENV
-    test_node.ENV = {**env, "ROS_DOMAIN_ID": "58"}  # not test_node.py's 57: they may run at once
+    test_node.ENV = {**env, "ROS_DOMAIN_ID": domain("58")}  # not test_node.py's 57: they may run at once
     try:
         result, log = run_node_with_client(tmp, "-p", "load_start:=hanging", "-p", "base_motion:=input",
                                            "-p", "hoist_drive:=kinematic", "-p", "command_timeout:=0.5",

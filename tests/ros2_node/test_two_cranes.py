@@ -6,16 +6,15 @@ deactivate and cleanup.  Loopback only, in a private network namespace, ROS_DOMA
 from __future__ import annotations
 
 import json
-import os
 import sys
 from pathlib import Path
 
 import pytest
-from ros_sandbox import run_sandboxed
+from ros_sandbox import ros_env, run_sandboxed
 
 HERE = Path(__file__).resolve().parent
 CRANE_SIM = str(Path(sys.executable).with_name("crane-sim"))
-ENV = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": "59"}
+ENV = ros_env("59")
 COMMON = "-p load_start:=hanging -p base_motion:=none -p hoist_drive:=kinematic"
 
 
