@@ -17,8 +17,8 @@ import numpy as np
 from .discretization import Discretization, divide_beam, parse_discretization, sde_stiffness
 from .equivalent_pedestal import equivalent_law, equivalent_pedestal
 from .errors import InputError
-from .kinematics import PAPER_EQ33, PAPER_EQ38, harmonics_array
-from .layout import N_PAR, BaseMotion, Par
+from .kernels.kinematics import PAPER_EQ33, PAPER_EQ38, harmonics_array
+from .kernels.layout import N_PAR, BaseMotion, Par
 from .model import CraneModel, KernelData, RigidBody
 from .signals import DEFAULT_DISCRETIZATION
 from .spec import CraneSpec

@@ -8,7 +8,7 @@ time to object code (numba's own compiled IR of ``stepping.rollout``, ``stepping
 ``crane_kernel(op, model_ptrs, model_shapes, data_ptrs, data_shapes, args, work, info, mat) -> int32``
 rebuilds the model's :class:`~crane_model.model.KernelData` (read-only arrays, as
 ``compile_model`` makes them, so numba picks the very specialisations the core compiled) and the
-simulation's :class:`~crane_model.dynamics.SimData` from the pointers (views of the memory, as
+simulation's :class:`~crane_model.kernels.dynamics.SimData` from the pointers (views of the memory, as
 ``numba.carray`` makes them), then
 
 - ``OP_SETUP``: ``init_kernels.setup_simulation(model, data, args[:N_SETUP], mat, work, info)``
@@ -38,10 +38,10 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 from numba.np.arrayobj import populate_array
 
-from . import dynamics as D
-from . import init_kernels as IK
-from . import stepping as S
-from .layout import Sim
+from .kernels import dynamics as D
+from .kernels import init_kernels as IK
+from .kernels import stepping as S
+from .kernels.layout import Sim
 from .model import CraneModel, KernelData
 from .signals import INPUT_NAMES
 

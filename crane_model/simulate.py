@@ -18,12 +18,13 @@ from typing import Any
 
 import numpy as np
 
-from . import dynamics as D
-from . import stepping as S
 from .discretization import parse_discretization
 from .errors import CraneError, InputError, StaticsError, StepError
 from .integrators import rk4_stability_limit
-from .layout import BaseMotion, Par, Point, Scal, Sim
+from .kernels import dynamics as D
+from .kernels import stepping as S
+from .kernels.init_kernels import MAX_STEPS_PER_SECOND, MIN_INTERNAL_STEP, STABILITY_MARGIN, UNSTABLE_RATE
+from .kernels.layout import BaseMotion, Par, Point, Scal, Sim
 from .model import CraneModel
 from .signals import BY_NAME, INPUT_NAMES, INPUTS, OUTPUT_NAMES, PARAMETERS
 from .spec import load_spec
@@ -33,20 +34,13 @@ MODEL_PARAMETERS = ("discretization", "pedestal_model", "spec_file")  # fixed by
 SIM_PARAMETERS = tuple(p.name for p in PARAMETERS if p.name not in MODEL_PARAMETERS)
 DEFAULTS = {p.name: p.default for p in PARAMETERS}
 SLICE = 1.0  # s of simulated time per slice of a run with progress reports, slice hooks or a stop predicate
-STABILITY_MARGIN = 0.8  # internal_step = 0 picks this fraction of the stability limit
 # |t| <= MAX_TIME: a 115-day run; beyond it the RK4 step count and the time grid lose meaning (at
 # 1 ms steps 9.3e15 s overflowed the step counter and "advanced" without integrating anything)
 MAX_TIME = 1.0e7
 MIN_OUTPUT_STEP = 1.0e-6  # s: finer recording than this is no output step but a bug
 MAX_RECORD_BYTES = 2 * 1024**3  # a run() history larger than this is refused before it is allocated
-UNSTABLE_RATE = 1.0e-3  # 1/s: a static state whose linearisation grows faster than this is reported
-# Stoppable by construction (issue 23, defect 2): a step that would need more RK4 steps than these is
-# refused when it is set.  MAX_STEPS_PER_SECOND = 1e6 (internal_step >= 1 us) is 1000x the paper's 1 ms
-# and far below any stable-step choice of the shipped models (~2 ms): a finer step buys no accuracy,
-# only hours of wall time per simulated second (1e-12 s never ended).  MAX_STEPS_PER_RUN bounds the
-# steps of one run or advance: MAX_TIME at the paper's 1 ms (a 115-day run, as before).
-MAX_STEPS_PER_SECOND = 1_000_000
-MIN_INTERNAL_STEP = 1.0 / MAX_STEPS_PER_SECOND
+# MAX_STEPS_PER_RUN bounds the steps of one run or advance (issue 23, defect 2; the step's own floor is
+# kernels.init_kernels.MIN_INTERNAL_STEP): MAX_TIME at the paper's 1 ms (a 115-day run, as before).
 MAX_STEPS_PER_RUN = 10_000_000_000
 # a run with a stop predicate (crane-sim run) integrates at most this many RK4 steps between two
 # looks at it (~0.1-0.3 s of wall time on one core), so SIGINT/SIGTERM stop it within 2 s whatever
@@ -279,8 +273,8 @@ class Simulator:
     RK4 step against the stability limit of the linearised model there.
 
     The model (constants) is shared and never changes; everything this simulation changes is in
-    ``data`` (:class:`~crane_model.dynamics.SimData`), advanced by the compiled
-    :func:`~crane_model.stepping.rollout`.  ``statics`` tells what Newton's method did.
+    ``data`` (:class:`~crane_model.kernels.dynamics.SimData`), advanced by the compiled
+    :func:`~crane_model.kernels.stepping.rollout`.  ``statics`` tells what Newton's method did.
     """
 
     def __init__(self, model: CraneModel, *, inputs: dict[str, float] | None = None, start_time: float = 0.0,

@@ -19,15 +19,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import dynamics as D
 from .errors import InputError, StaticsError
-from .layout import Par, Point, Scal, Sim
+from .kernels import dynamics as D
+from .kernels.init_kernels import BACKTRACKS, MAX_ITERATIONS, RESIDUAL_TOLERANCE, TOLERANCE
+from .kernels.layout import Par, Point, Scal, Sim
 from .model import CraneModel
-
-MAX_ITERATIONS = 40
-TOLERANCE = 1e-11  # relative Newton step at convergence
-RESIDUAL_TOLERANCE = 1e-6  # largest residual (accelerations, m and rad) accepted with a converged step
-BACKTRACKS = 20  # halvings of a Newton step that would raise the residual
 
 
 @dataclass(frozen=True)

@@ -210,7 +210,7 @@ t3 = time.perf_counter()
 slave.doStep(0.0, 0.01)
 t4 = time.perf_counter()
 package = open(unzipped + "/resources/crane_core_package.txt").read().strip()
-stats = sys.modules[package + ".crane_model.stepping"].rollout.stats
+stats = sys.modules[package + ".crane_model.kernels.stepping"].rollout.stats
 slave.terminate()
 slave.freeInstance()
 shutil.rmtree(where)

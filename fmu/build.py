@@ -48,7 +48,7 @@ from pathlib import Path
 
 import crane_model
 from crane_model.files import written_whole
-from crane_model.jit import CACHE_KEY_FILE
+from crane_model.kernels.jit import CACHE_KEY_FILE
 
 from . import offshore_crane
 from .build_cache import build_key, cached

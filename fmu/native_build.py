@@ -9,7 +9,7 @@ What goes in:
 - ``binaries/linux64/OffshoreCrane.so``: ``native/fmi2_native.c`` linked with the object code of
   ``crane_model.native_entry``'s cfunc.  That object is compiled in a process of its own
   (``_OBJECT_SCRIPT``): numba compiles the cfunc and every kernel it calls (the core's own
-  ``stepping.rollout``, ``stepping.outputs``, the set-up kernels of ``crane_model/init_kernels.py``)
+  ``stepping.rollout``, ``stepping.outputs``, the set-up kernels of ``crane_model/kernels/init_kernels.py``)
   for the target CPU; we take the cfunc library's final LLVM module (every callee linked in),
   replace numba's C wrapper, whose error path calls into the Python C API, by a plain one (the
   kernels never raise: a failed call returns -1000), and let llvmlite emit position-independent
@@ -122,12 +122,13 @@ def variable_header(description_xml: str, digest: str, cases: list[str], spec_na
     from the model description and the signal table, and the constants the C layer shares with
     the kernels (indices of ``layout``, ``init_kernels``, ``native_entry``, ``stepping``)."""
     import crane_model.discretization as disc
-    from crane_model import init_kernels as IK
     from crane_model import native_entry as NE
-    from crane_model import simulate, stepping
-    from crane_model.dynamics import SimData
-    from crane_model.layout import N_SIM, Sim
-    from crane_model.model import KernelData
+    from crane_model import simulate
+    from crane_model.kernels import init_kernels as IK
+    from crane_model.kernels import stepping
+    from crane_model.kernels.data import KernelData
+    from crane_model.kernels.dynamics import SimData
+    from crane_model.kernels.layout import N_SIM, Sim
     from crane_model.signals import BY_NAME, INPUT_NAMES, LIMIT_MESSAGES, OUTPUT_NAMES, OUTPUTS, PARAMETER_NAMES
 
     from . import offshore_crane

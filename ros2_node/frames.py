@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from crane_model.layout import Point
+from crane_model.kernels.layout import Point
 
 BASE_FRAME = "crane_base"  # the crane base's own axes {A}, origin at the pedestal foot, moving with the base
 WORLD_FRAME = "world"

@@ -62,6 +62,7 @@ import crane_model as cm
 from crane_model.base_pose import base_inputs, rotation, rpy_from_quaternion
 from crane_model.build import build_simulator, spec_for
 from crane_model.discretization import MAX_SDES
+from crane_model.kernels.stepping import interval_steps
 from crane_model.run_record import RunRecord, make_record
 from crane_model.signals import (
     BASE_DOFS,
@@ -74,7 +75,6 @@ from crane_model.signals import (
     Signal,
 )
 from crane_model.simulate import check_value
-from crane_model.stepping import interval_steps
 
 from .frames import element_frames, frame_tree
 from .mcap_log import (

@@ -18,7 +18,7 @@ import numpy as np
 
 from .._version import __version__
 from ..files import written_whole
-from ..kinematics import PAPER_EQ33
+from ..kernels.kinematics import PAPER_EQ33
 from ..scenarios import SCENARIOS
 from ..spec import CraneSpec
 from .cases import (

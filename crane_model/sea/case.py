@@ -155,7 +155,7 @@ def _lift_geometry(spec_path: str | None, discretization: str, load_mass: float,
     angle, so the loaded head is where it is at any hanging length.)"""
     import crane_model
     from crane_model.build import model_for
-    from crane_model.layout import Par
+    from crane_model.kernels.layout import Par
 
     from .standards import hook_stiffness
 

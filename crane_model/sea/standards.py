@@ -70,7 +70,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ..layout import Par, Sim
+from ..kernels.layout import Par, Sim
 
 __all__ = ["API2C_EDITION", "DNV_MIN_DYNAMIC_FACTOR", "GRAVITY", "StandardCoefficients", "api2c_min_hoisting_speed",
            "dnv_coefficients", "dnv_hoisting_term", "en13852_coefficients", "falls_class", "hook_stiffness",

@@ -8,7 +8,7 @@ Model (linear seakeeping about the vessel's centre of gravity G, earth-fixed axe
 * x = (x, y, z of G; roll, pitch, yaw), the displacement from the static equilibrium. Vessel axes as
   docs/sea.md: x forward, y to port, z up, origin at midship in the still waterline; G at
   (0, 0, zg). Roll, pitch, yaw are taken as the Euler angles R = Rz(yaw) Ry(pitch) Rx(roll), the
-  crane's base convention (crane_model.kinematics).
+  crane's base convention (crane_model.kernels.kinematics).
 * M: the rigid hull's mass matrix about G, the displacement Delta = rho L B T on the diagonal and
   Delta k^2 for the three radii of gyration (the RAO table's body, crane_model.sea.hulls).
 * A_inf: Capytaine's added mass at infinite frequency (6 x 6, data/<vessel>_radiation.toml).

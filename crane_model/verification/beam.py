@@ -12,9 +12,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .. import dynamics as D
 from ..compile import compile_model, pedestal_section
 from ..discretization import divide_beam
+from ..kernels import dynamics as D
 from ..simulate import Simulator
 from ..spec import CraneSpec, load_spec
 from .core import CheckResult, Figure, Series, table

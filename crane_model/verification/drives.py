@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from ..compile import compile_model
-from ..layout import Par, Scal
+from ..kernels.layout import Par, Scal
 from ..simulate import Simulator
 from ..spec import load_spec
 from .core import CheckResult, rel, table

@@ -9,10 +9,10 @@ from dataclasses import replace
 
 import numpy as np
 
-from .. import dynamics as D
 from ..compile import compile_model
 from ..dynamics_reference import DRUM_AXIS, reference_mass_and_rhs, rot4
-from ..layout import BaseMotion, Drive, Par, Point, Sim
+from ..kernels import dynamics as D
+from ..kernels.layout import BaseMotion, Drive, Par, Point, Sim
 from ..simulate import SimState, Simulator
 from ..spec import load_spec
 from .core import CheckResult, Figure, Series, table

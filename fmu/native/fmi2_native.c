@@ -8,7 +8,7 @@
  *   crane_kernel(op, model pointers, model shapes, data pointers, data shapes, args, work, info, mat)
  *
  * that sets a simulation up (the static state, the hoist limits, the stability limit and the step:
- * crane_model/init_kernels.py), advances it (stepping.rollout) or computes its outputs
+ * crane_model/kernels/init_kernels.py), advances it (stepping.rollout) or computes its outputs
  * (stepping.outputs).  This file holds no physics: it keeps the FMU's variables (the table
  * crane_variables.h, generated from crane_model/signals.py), checks values against the signal
  * table's ranges and internal_step against the core's floor, reads the compiled model the parameters

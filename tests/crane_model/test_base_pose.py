@@ -8,7 +8,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from crane_model.base_pose import base_inputs, rotation
-from crane_model.kinematics import euler_frame
+from crane_model.kernels.kinematics import euler_frame
 from crane_model.signals import BASE_DOFS
 
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import crane_model as cm
-from crane_model.layout import Par
+from crane_model.kernels.layout import Par
 
 FORCE = ("base_force_x", "base_force_y", "base_force_z")
 TORQUE = ("base_torque_x", "base_torque_y", "base_torque_z")

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 import crane_model as cm
-from crane_model import stepping as S
-from crane_model.layout import N_PAR, Par
+from crane_model.kernels import stepping as S
+from crane_model.kernels.layout import N_PAR, Par
 from crane_model.signals import INPUT_NAMES, OUTPUT_NAMES
 from crane_model.simulate import new_data
 from crane_model.statics import newton

@@ -76,7 +76,7 @@ def _unit(a, b):
 def test_luffing_rope_tension_balances_the_boom_about_its_heel(falls):
     """Load on the deck (hoist rope slack): the boom's weight about the heel pin is carried by `falls` parts
     of the luffing rope pulling the head toward the apex, T = M_weight / (falls (head - heel) x u_span)_y."""
-    from crane_model.layout import Point, Scal
+    from crane_model.kernels.layout import Point, Scal
 
     spec, model, sim, d = _luffing_statics({"luffing_rope": {"falls": falls}})
     heel = d.pos[next(b for b, body in enumerate(model.bodies) if body.name == "rfe(4,0)")]
@@ -96,7 +96,7 @@ def test_luffing_rope_tension_balances_the_boom_about_its_heel(falls):
 def test_the_frame_apex_carries_both_legs_of_the_luffing_rope():
     """K0W1J0 (one frame sde): the sde's spring moment balances the upper frame element's weight and the
     ropes' pull on its apex sheave, the luffing rope's lead (-T u_lead) plus its span (T u_span)."""
-    from crane_model.layout import Point, Scal
+    from crane_model.kernels.layout import Point, Scal
 
     spec, model, sim, d = _luffing_statics({}, "K0W1J0")
     b = next(i for i, body in enumerate(model.bodies) if body.name == "rfe(3,1)")
@@ -117,7 +117,7 @@ def test_the_frame_apex_carries_both_legs_of_the_luffing_rope():
 def test_elastic_luffing_rope_law():
     """stiffness_law = "elastic": c = E F / L of the unstretched rope (like eq. 27); the static tension is
     the constant law's (the balance does not depend on the stiffness), the stretch E F / c's."""
-    from crane_model.layout import Scal, Sim
+    from crane_model.kernels.layout import Scal, Sim
 
     _, _, _, d0 = _luffing_statics({})
     spec, model, sim, d = _luffing_statics({"luffing_rope": {"stiffness_law": "elastic"}})

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import crane_model as cm
-from crane_model.layout import Scal
+from crane_model.kernels.layout import Scal
 
 
 @pytest.mark.parametrize("name,load_start", [("K3W3J3", "hanging"), ("K1W1J1", "deck"), ("K0W0J0", "hanging")])

@@ -87,7 +87,7 @@ def test_bundled_core_has_a_build_unique_name(fmu_path):
     names = zipfile.ZipFile(fmu_path).namelist()
     package = zipfile.ZipFile(fmu_path).read("resources/crane_core_package.txt").decode().strip()
     assert package.startswith("crane_core_") and len(package) == len("crane_core_") + 12
-    assert f"resources/{package}/crane_model/dynamics.py" in names
+    assert f"resources/{package}/crane_model/kernels/dynamics.py" in names
     assert f"resources/{package}/crane_model/data/reference_crane.toml" in names
     assert not any(n.startswith("resources/crane_model/") for n in names)
     module = zipfile.ZipFile(fmu_path).read("resources/slavemodule.txt").decode().strip()
@@ -409,7 +409,7 @@ from fmpy import extract, simulate_fmu
 where = extract({str(fmu_path)!r}, unzipdir={str(tmp_path / "x")!r})
 simulate_fmu(where, stop_time=0.1, step_size=0.01, output=["load_z"])
 package = open(str(where) + "/resources/crane_core_package.txt").read().strip()
-rollout = sys.modules[package + ".crane_model.stepping"].rollout
+rollout = sys.modules[package + ".crane_model.kernels.stepping"].rollout
 print(sum(rollout.stats.cache_hits.values()), sum(rollout.stats.cache_misses.values()))
 """
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)

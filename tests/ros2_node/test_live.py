@@ -21,7 +21,7 @@ import pytest
 from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
 
 from crane_model.cli import main
-from crane_model.layout import Point
+from crane_model.kernels.layout import Point
 from crane_model.signals import OUTPUT_NAMES
 from ros2_node.live import LiveView
 

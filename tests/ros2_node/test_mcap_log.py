@@ -13,7 +13,7 @@ from mcap_ros2.decoder import DecoderFactory
 
 from crane_model.build import model_for
 from crane_model.cli import main
-from crane_model.layout import Point
+from crane_model.kernels.layout import Point
 from crane_model.signals import INPUT_NAMES, OUTPUT_NAMES
 from crane_model.spec import load_spec
 from ros2_node.mcap_log import SEPARATOR, element_frames, message_definition, read_metadata

@@ -14,7 +14,7 @@ import pytest
 
 import crane_model as cm
 from crane_model.build import model_for
-from crane_model.layout import Par
+from crane_model.kernels.layout import Par
 from crane_model.sea import geometry
 from crane_model.sea.case import _spec_with_deck
 from crane_model.sea.sweep_file import SweepFileError, Vessel, expand_cases, load_sweep, parse_sweep

@@ -83,7 +83,12 @@ BAD = [  # (key set, value, the key the message names, a piece of the expected r
 ]
 
 
-@pytest.mark.parametrize(("key", "value", "named", "expected"), BAD, ids=[f"{b[0]}={'(deleted)' if b[1] is _DELETE else repr(b[1])}"[:40] for b in BAD])
+def _id(bad: tuple) -> str:
+    """The same on every xdist worker (an object's repr carries its address)."""
+    return f"{bad[0]}={'(deleted)' if bad[1] is _DELETE else repr(bad[1])}"[:40]
+
+
+@pytest.mark.parametrize(("key", "value", "named", "expected"), BAD, ids=[_id(b) for b in BAD])
 def test_a_bad_file_is_refused_naming_the_key(key, value, named, expected):
     data = copy.deepcopy(demo_data())
     _set(data, key, value)

@@ -1,4 +1,4 @@
-"""The compiled set-up (crane_model/init_kernels.py, what the native FMU runs) against the Python one."""
+"""The compiled set-up (crane_model/kernels/init_kernels.py, what the native FMU runs) against the Python one."""
 
 from __future__ import annotations
 
@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 import crane_model as cm
-from crane_model import dynamics as D
-from crane_model import init_kernels as IK
 from crane_model.build import model_for
 from crane_model.integrators import rk4_stability_limit
+from crane_model.kernels import dynamics as D
+from crane_model.kernels import init_kernels as IK
 from crane_model.simulate import check_parameters, linearization
 
 CASES = [

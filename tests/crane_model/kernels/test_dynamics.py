@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 import crane_model as cm
-from crane_model import dynamics as D
-from crane_model import stepping as S
 from crane_model.dynamics_reference import euler_transform, reference_mass_and_rhs
-from crane_model.kinematics import harmonic_motion
-from crane_model.layout import BaseMotion, Drive, Par, Scal, Sim
+from crane_model.kernels import dynamics as D
+from crane_model.kernels import stepping as S
+from crane_model.kernels.kinematics import harmonic_motion
+from crane_model.kernels.layout import BaseMotion, Drive, Par, Scal, Sim
 from crane_model.verification import result
 from crane_model.verification.formulations import (  # noqa: F401  (the helpers, for tests of other parts)
     FORMULATION_CASES,

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from enum import IntEnum
 
-from .signals import BY_NAME
+from ..signals import BY_NAME
 
 
 class Par(IntEnum):

@@ -9,8 +9,8 @@ from pathlib import Path
 # index before it checks that it is stale: an index naming a class that was renamed or moved makes the
 # next run fail (AttributeError: Can't get attribute ...). Bump the key with any such change: every
 # process that imports the kernels then removes the package's old cache files before numba reads them.
-CACHE_KEY = "2"
-CACHE_KEY_FILE = "numba-cache-key"  # in the package's __pycache__, beside the index files (and in the FMU)
+CACHE_KEY = "3"  # 3: the kernels moved into crane_model/kernels (issue 24)
+CACHE_KEY_FILE = "numba-cache-key"  # in the kernels' __pycache__, beside the index files (and in the FMU)
 
 # Floating-point freedoms LLVM may take in the kernels: fused multiply-adds, reassociated sums,
 # reciprocals and signless zeros (a 60 s K3W3J3 sea lift: 0.72 -> 0.59 s).  Not 'nnan' or 'ninf':
@@ -21,7 +21,7 @@ FASTMATH = frozenset({"contract", "reassoc", "arcp", "nsz"})
 KERNEL = {"cache": True, "fastmath": set(FASTMATH), "error_model": "numpy", "_nrt": False}
 
 
-PACKAGE = Path(__file__).resolve().parent
+PACKAGE = Path(__file__).resolve().parents[1]  # crane_model: every cache file of the package
 
 
 def drop_stale_cache(package: Path = PACKAGE) -> None:
@@ -29,7 +29,7 @@ def drop_stale_cache(package: Path = PACKAGE) -> None:
     (a cache in $NUMBA_CACHE_DIR is the user's to manage)."""
     if os.environ.get("NUMBA_CACHE_DIR"):
         return
-    stamp = package / "__pycache__" / CACHE_KEY_FILE
+    stamp = package / "kernels" / "__pycache__" / CACHE_KEY_FILE
     try:
         if stamp.read_text().strip() == CACHE_KEY:
             return  # the usual case: one small read per process

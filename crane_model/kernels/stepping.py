@@ -1,7 +1,7 @@
 """Compiled time stepping: drive logic, the fused RK4 loop, the rollout and the outputs.
 
 The kernels take ``(model, data, ...)``: the model's read-only arrays (``KernelData``) and one
-simulation's :class:`~crane_model.dynamics.SimData`.  :func:`rollout` runs a whole schedule of
+simulation's :class:`~crane_model.kernels.dynamics.SimData`.  :func:`rollout` runs a whole schedule of
 commands over a time grid into arrays the caller owns, with no Python per step; ``Simulator`` is a
 thin stateful convenience over it.  A step commits only when the new state is finite and sane
 (architecture.md, "One time step"); otherwise the rollout stops, leaving the last good state in
@@ -14,6 +14,7 @@ import math
 
 from numba import njit
 
+from ..signals import INPUT_NAMES, OUTPUT_NAMES
 from .dynamics import (
     body_mass_geometry,
     com_motion,
@@ -24,7 +25,6 @@ from .dynamics import (
 )
 from .jit import KERNEL
 from .layout import N_TAIL, Coord, Drive, Par, Point, Scal, Sim
-from .signals import INPUT_NAMES, OUTPUT_NAMES
 
 LUFF_SLOWDOWN = 0.1  # rad before a luffing end stop where the winch slows down
 LUFF_CREEP = 0.05  # the fraction of the demand left at the end stop

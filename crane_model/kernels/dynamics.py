@@ -59,13 +59,13 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .equivalent_pedestal import law_at
+from ..signals import INPUT_NAMES
+from .data import KernelData
 from .forces import contact_force, hoist_rope_stiffness, motor_torque, norm3, rope_tension
 from .jit import KERNEL
 from .kinematics import BASE_IN_SIZE, axis_rotation, euler_frame, harmonic_motion, harmonic_rows, input_motion
 from .layout import N_DRIVE, N_POINTS, N_SCAL, N_SIM, N_TAIL, BaseMotion, Coord, Drive, Par, Point, Scal, Sim
-from .model import KernelData
-from .signals import INPUT_NAMES
+from .pedestal import law_at
 
 
 class SimData(NamedTuple):

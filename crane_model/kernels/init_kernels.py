@@ -8,7 +8,7 @@ them from object code with no Python and no numba at run time:
 - Newton's method (paper, section 2.4) with the same central-difference Jacobian, backtracking and
   convergence tests as ``statics.newton``; the linear solve is Gaussian elimination with partial
   pivoting (what LAPACK's ``dgesv`` does, in another order of operations: the iterates agree to
-  rounding, the converged state to 1e-9 and better; tests/crane_model/test_init_kernels.py);
+  rounding, the converged state to 1e-9 and better; tests/crane_model/kernels/test_init_kernels.py);
 - the eigenvalues of the linearisation by balancing, reduction to Hessenberg form by stabilised
   elimination and the shifted (Francis double-shift) QR iteration: the textbook algorithms of
   EISPACK's ``balanc``/``elmhes``/``hqr`` (LAPACK's ``dgeev`` balances and uses a Householder
@@ -31,9 +31,21 @@ from numba import njit
 from .dynamics import evaluate
 from .jit import KERNEL
 from .layout import N_TAIL, BaseMotion, Coord, Par, Point, Scal, Sim
-from .simulate import MIN_INTERNAL_STEP, STABILITY_MARGIN, UNSTABLE_RATE  # the Python set-up's constants
-from .statics import BACKTRACKS, MAX_ITERATIONS, RESIDUAL_TOLERANCE, TOLERANCE
 from .stepping import deck_anchor_update, load_base_inputs
+
+# The set-up's limits, shared with the Python set-up (crane_model.simulate, crane_model.statics imports them)
+STABILITY_MARGIN = 0.8  # internal_step = 0 picks this fraction of the stability limit
+UNSTABLE_RATE = 1.0e-3  # 1/s: a static state whose linearisation grows faster than this is reported
+# Stoppable by construction (issue 23, defect 2): a step that would need more RK4 steps than these is
+# refused when it is set.  MAX_STEPS_PER_SECOND = 1e6 (internal_step >= 1 us) is 1000x the paper's 1 ms
+# and far below any stable-step choice of the shipped models (~2 ms): a finer step buys no accuracy,
+# only hours of wall time per simulated second (1e-12 s never ended).
+MAX_STEPS_PER_SECOND = 1_000_000
+MIN_INTERNAL_STEP = 1.0 / MAX_STEPS_PER_SECOND
+MAX_ITERATIONS = 40  # the static Newton's iterations
+TOLERANCE = 1e-11  # relative Newton step at convergence
+RESIDUAL_TOLERANCE = 1e-6  # largest residual (accelerations, m and rad) accepted with a converged step
+BACKTRACKS = 20  # halvings of a Newton step that would raise the residual
 
 FOLLOW_DT = 1e-4  # s: statics._follow_motion's central difference of the followed point's velocity
 JACOBIAN_STEP = 1e-7  # the relative step of statics.central_jacobian (Newton and the linearisation)
