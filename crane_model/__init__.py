@@ -15,6 +15,7 @@ from .compile import compile_model, with_sea
 from .discretization import Discretization, parse_discretization
 from .equivalent_pedestal import PAPER_TABLE1, equivalent_law, equivalent_pedestal
 from .errors import CraneError, InputError, SpecError, StaticsError, StepError
+from .kernels.jit import cache_files
 from .modal import Mode, natural_modes, structural_modes
 from .model import CraneModel
 from .scenarios import SCENARIOS, run_scenario
@@ -27,8 +28,8 @@ __all__ = [
     "CraneError", "CraneModel", "CraneSpec", "Discretization", "InputError", "Mode", "RolloutResult", "SimState",
     "Simulator",
     "SpecError", "StaticsError", "StepError",
-    "build_simulator", "compile_model", "equivalent_law", "equivalent_pedestal", "load_spec", "natural_modes",
-    "parse_discretization",
+    "build_simulator", "cache_files", "compile_model", "equivalent_law", "equivalent_pedestal", "load_spec",
+    "natural_modes", "parse_discretization",
     "rollout", "run_scenario", "structural_modes", "with_sea", "__version__",
 ]
 

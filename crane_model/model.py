@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 from .discretization import Discretization
 from .kernels.data import KernelData
-from .kernels.layout import N_TAIL, Coord
+from .kernels.layout import N_TAIL, Coord, Point
 from .spec import CraneSpec
 
 
@@ -80,6 +80,15 @@ class CraneModel:
     @property
     def i_psi(self) -> int:
         return 3 * self.discretization.pedestal + self.discretization.frame
+
+    def carrier(self, point: str) -> int:
+        """The rigid element (index into ``bodies``) that carries the rope point ``point``: "drum", "apex"
+        (the frame's top), "head" (the boom head), "pedestal_top" or "luff_drum"."""
+        try:
+            return int(self.kernel.point_body[Point[point.upper()]])
+        except KeyError:
+            raise ValueError(f"`point`: no such rope point, got {point!r}; expected one of: "
+                             f"{', '.join(p.name.lower() for p in Point)}") from None
 
     @property
     def name(self) -> str:

@@ -41,8 +41,9 @@ from numba.np.arrayobj import populate_array
 from .kernels import dynamics as D
 from .kernels import init_kernels as IK
 from .kernels import stepping as S
-from .kernels.layout import Sim
-from .model import CraneModel, KernelData
+from .kernels.data import KernelData
+from .kernels.layout import N_SIM, Sim
+from .model import CraneModel
 from .signals import INPUT_NAMES
 
 OP_SETUP, OP_ADVANCE, OP_OUTPUTS = 0, 1, 2
@@ -197,3 +198,34 @@ def case_image(model: CraneModel) -> bytes:
     for at, blob in blobs:
         image[at : at + len(blob)] = blob
     return bytes(image)
+
+
+def c_constants() -> list[tuple[str, int]]:
+    """``(name, value)`` of every constant the native FMU's C layer shares with the kernels (its
+    ``crane_variables.h``): the arrays' counts and indices, the entry's operations, the set-up's and the
+    steps' codes, so that the adapter reads them here and never from the kernels themselves."""
+    return [
+        ("IMAGE_VERSION", IMAGE_VERSION),
+        ("N_MODEL_ARRAYS", len(KernelData._fields)),
+        ("N_DATA_ARRAYS", len(D.SimData._fields)),
+        ("N_SETUP", IK.N_SETUP),
+        ("N_INFO", IK.N_INFO),
+        ("N_SIM", N_SIM),
+        ("SIM_TIME", int(Sim.TIME)),
+        ("D_SIM", D.SimData._fields.index("sim")),
+        ("D_Y", D.SimData._fields.index("y")),
+        ("D_INPUTS", D.SimData._fields.index("inputs")),
+        ("OP_SETUP", OP_SETUP),
+        ("OP_ADVANCE", OP_ADVANCE),
+        ("OP_OUTPUTS", OP_OUTPUTS),
+        ("NEWTON_ITERATIONS", IK.MAX_ITERATIONS),
+        ("STEP_OUTPUT_NOT_FINITE", S.OUTPUT_NOT_FINITE),
+        *((f"S_{m.name}", int(m)) for m in IK.Setup),
+        *((f"I_{m.name}", int(m)) for m in IK.Info),
+        *((f"INIT_{m.name}", int(m)) for m in IK.InitStatus),
+    ]
+
+
+def step_status_texts() -> list[str]:
+    """The stepping kernels' status messages by code (0, success, is empty)."""
+    return ["", *[S.STATUS_TEXT[k] for k in range(1, max(S.STATUS_TEXT) + 1)]]

@@ -410,6 +410,12 @@ class Simulator:
         state_rate(self.model, self.data, self._t if t is None else check_time("t", t), y)
         return y
 
+    def steps_to(self, t_end: float) -> tuple[int, float]:
+        """``(n, h)``: the RK4 steps an advance from ``t`` to ``t_end`` takes, ``n`` equal steps of ``h``
+        s, as few as keep each within ``internal_step`` (what :meth:`advance` and :meth:`run` do)."""
+        n, h = S.interval_steps(self.t, float(t_end), self.internal_step)
+        return int(n), float(h)
+
     def geometry(self, y: Any = None, t: Any = None) -> dict[str, np.ndarray]:
         """Where things are at state ``y`` and time ``t`` (the current ones by default; the base and
         deck move with time), in {0}: ``elements`` (nb x 3) the origin of every rigid element (joint

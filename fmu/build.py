@@ -48,7 +48,6 @@ from pathlib import Path
 
 import crane_model
 from crane_model.files import written_whole
-from crane_model.kernels.jit import CACHE_KEY_FILE
 
 from . import offshore_crane
 from .build_cache import build_key, cached
@@ -149,8 +148,7 @@ def _build_crane_fmu(out_dir: Path) -> Path:
                 forget_build_modules(tmp, script.stem, package)
             # pythonfmu leaves every __pycache__ out: numba's cache goes in with our library
             cache = {f"resources/{path.relative_to(tmp).as_posix()}": path.read_bytes()
-                     for pattern in ("__pycache__/*.nb[ic]", f"__pycache__/{CACHE_KEY_FILE}")
-                     for path in sorted(bundle.rglob(pattern))}
+                     for path in crane_model.cache_files(bundle / "crane_model")}
             replace_linux_library(Path(built), tmp / "native", cache)
     return target
 

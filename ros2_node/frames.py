@@ -17,8 +17,6 @@ from typing import Any
 
 import numpy as np
 
-from crane_model.kernels.layout import Point
-
 BASE_FRAME = "crane_base"  # the crane base's own axes {A}, origin at the pedestal foot, moving with the base
 WORLD_FRAME = "world"
 LOAD_FRAME = "load"
@@ -90,8 +88,8 @@ def element_ends(model, geo: dict[str, Any]) -> dict[int, list[Any]]:
     """The rope points each element carries besides its children (the frame's apex, the boom head):
     element -> points in {0}, for :func:`element_lines`."""
     ends: dict[int, list[Any]] = {}
-    for point, key in ((Point.APEX, "apex"), (Point.HEAD, "head")):
-        ends.setdefault(int(model.kernel.point_body[point]), []).append(geo[key])
+    for key in ("apex", "head"):
+        ends.setdefault(model.carrier(key), []).append(geo[key])
     return ends
 
 

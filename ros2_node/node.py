@@ -62,7 +62,6 @@ import crane_model as cm
 from crane_model.base_pose import base_inputs, rotation, rpy_from_quaternion
 from crane_model.build import build_simulator, spec_for
 from crane_model.discretization import MAX_SDES
-from crane_model.kernels.stepping import interval_steps
 from crane_model.run_record import RunRecord, make_record
 from crane_model.signals import (
     BASE_DOFS,
@@ -790,7 +789,7 @@ class _CraneSim:
         late update): one update takes at most about TICK_WALL + SLICE_WALL s at any cost per step."""
         sim = self.sim
         a = sim.t
-        n, h = interval_steps(a, target, sim.internal_step)
+        n, h = sim.steps_to(target)
         cost = self._step_wall.get(id(sim))
         k = FIRST_SLICE_STEPS if cost is None else max(1, int(SLICE_WALL / max(cost, 1e-9)))
         if k >= n:  # the usual update: one call, as before

@@ -24,6 +24,13 @@ KERNEL = {"cache": True, "fastmath": set(FASTMATH), "error_model": "numpy", "_nr
 PACKAGE = Path(__file__).resolve().parents[1]  # crane_model: every cache file of the package
 
 
+def cache_files(package: Path = PACKAGE) -> list[Path]:
+    """numba's cache of ``package`` (a copy of crane_model, as the FMU bundles it): the index and data
+    files and the key they were written under."""
+    return sorted(p for pattern in ("__pycache__/*.nb[ic]", f"__pycache__/{CACHE_KEY_FILE}")
+                  for p in package.rglob(pattern))
+
+
 def drop_stale_cache(package: Path = PACKAGE) -> None:
     """Remove numba's cache files of ``package`` unless they were written under :data:`CACHE_KEY`
     (a cache in $NUMBA_CACHE_DIR is the user's to manage)."""
