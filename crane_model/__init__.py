@@ -10,18 +10,18 @@ Public API (docs/interfaces.md)::
 """
 
 from ._version import __version__
-from .build import build_simulator
-from .compile import compile_model, with_sea
-from .discretization import Discretization, parse_discretization
-from .equivalent_pedestal import PAPER_TABLE1, equivalent_law, equivalent_pedestal
+from .api.build import build_simulator
+from .api.compile import compile_model, with_sea
+from .api.discretization import Discretization, parse_discretization
+from .api.equivalent_pedestal import PAPER_TABLE1, equivalent_law, equivalent_pedestal
+from .api.modal import Mode, natural_modes, structural_modes
+from .api.model import CraneModel
+from .api.scenarios import SCENARIOS, run_scenario
+from .api.simulate import RolloutResult, SimState, Simulator, rollout
+from .api.spec import CraneSpec, load_spec
 from .errors import CraneError, InputError, SpecError, StaticsError, StepError
 from .kernels.jit import cache_files
-from .modal import Mode, natural_modes, structural_modes
-from .model import CraneModel
-from .scenarios import SCENARIOS, run_scenario
 from .signals import INPUTS, OUTPUTS, PARAMETERS
-from .simulate import RolloutResult, SimState, Simulator, rollout
-from .spec import CraneSpec, load_spec
 
 __all__ = [
     "PAPER_TABLE1", "SCENARIOS", "INPUTS", "OUTPUTS", "PARAMETERS",

@@ -20,11 +20,11 @@ import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from typing import Any
 
-from .build import model_for
+from .api.build import model_for
+from .api.model import CraneModel
+from .api.scenarios import SCENARIOS, run_scenario, scenario_simulator
+from .api.spec import CraneSpec, load_spec
 from .errors import InputError
-from .model import CraneModel
-from .scenarios import SCENARIOS, run_scenario, scenario_simulator
-from .spec import CraneSpec, load_spec
 
 __all__ = ["DEFAULT_CASES", "SCENARIO", "TARGETS", "format_table", "run_core_bench", "status", "step_cost"]
 

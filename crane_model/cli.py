@@ -33,17 +33,17 @@ import numpy as np
 from . import bench as B
 from ._version import __version__
 from .animation import ANIMATION_FORMATS, FPS, MAGNIFY
-from .build import build_simulator, model_for
+from .api.build import build_simulator, model_for
+from .api.metrics import lift_off_time, limit_events
+from .api.run_record import RunRecord, make_record
+from .api.scenarios import SCENARIOS
+from .api.simulate import MODEL_PARAMETERS, warm_up
+from .api.slices import plan_rows, run_in_slices
+from .api.spec import load_spec
 from .errors import CraneError, InputError, StepError
-from .metrics import lift_off_time, limit_events
 from .progress import Progress, WorkProgress
 from .report import plot_history, write_csv
-from .run_record import RunRecord, make_record
-from .scenarios import SCENARIOS
 from .signals import DEFAULT_DISCRETIZATION, INPUT_NAMES
-from .simulate import MODEL_PARAMETERS, warm_up
-from .slices import plan_rows, run_in_slices
-from .spec import load_spec
 
 PROG = "crane-sim"
 DISTRIBUTION = "offshore-crane-sim"
@@ -646,7 +646,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     cases = [c.strip() for c in given.split(",") if c.strip()]
     if not cases:
         return error(f"`cases`: no case given, got {args.cases!r}; expected e.g. K0W0J0,K1W1J1,K3W3J3")
-    from .discretization import parse_discretization
+    from .api.discretization import parse_discretization
 
     for case in cases:  # before any start-up, naming the flag (the core's message named `discretization`)
         try:

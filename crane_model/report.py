@@ -17,11 +17,11 @@ from typing import Any
 
 import numpy as np
 
+from .api.files import written_whole
+from .api.run_record import RunRecord, read_record, record_fields
+from .api.spec import RULES
 from .errors import InputError
-from .files import written_whole
-from .run_record import RunRecord, read_record, record_fields
 from .signals import BY_NAME, OUTPUT_NAMES, Signal
-from .spec import RULES
 
 __all__ = ["CSV_COLUMNS", "PLOTS", "RUN_KEY", "csv_metadata_path", "plot_history", "read_csv_record",
            "signal_table_markdown", "spec_keys_markdown", "write_csv", "write_csv_metadata"]
@@ -242,7 +242,7 @@ def spec_keys_markdown() -> str:
     """Every key of a crane spec as Markdown tables, one per section: the reference crane's value,
     its unit and meaning (the reference TOML's comment) and the allowed values (``spec.RULES``).
     ``docs/spec-format.md`` holds this output; a test keeps them equal."""
-    from .spec import _default_data
+    from .api.spec import _default_data
 
     data = _default_data()
     comments = _reference_comments()

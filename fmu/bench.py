@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 import crane_model as cm
-from crane_model.scenarios import SCENARIOS
+from crane_model.api.scenarios import SCENARIOS
 
 from .build import build_fmu
 

@@ -47,7 +47,7 @@ from importlib import metadata
 from pathlib import Path
 
 import crane_model
-from crane_model.files import written_whole
+from crane_model.api.files import written_whole
 
 from . import offshore_crane
 from .build_cache import build_key, cached

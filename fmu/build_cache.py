@@ -33,7 +33,7 @@ from importlib import metadata
 from pathlib import Path
 
 import crane_model
-from crane_model.files import written_whole
+from crane_model.api.files import written_whole
 
 ENV = "CRANE_SIM_BUILD_CACHE"
 KEEP = 6  # entries kept per kind: a few source versions (branches, bisecting) without growing forever

@@ -7,7 +7,7 @@ What goes in:
   start values are those of the pythonfmu FMU by construction; only the generation tool, the guid
   and the capabilities differ (no execution tool needed, FMU state serialisable).
 - ``binaries/linux64/OffshoreCrane.so``: ``native/fmi2_native.c`` linked with the object code of
-  ``crane_model.native_entry``'s cfunc.  That object is compiled in a process of its own
+  ``crane_model.api.native_entry``'s cfunc.  That object is compiled in a process of its own
   (``_OBJECT_SCRIPT``): numba compiles the cfunc and every kernel it calls (the core's own
   ``stepping.rollout``, ``stepping.outputs``, the set-up kernels of ``crane_model/kernels/init_kernels.py``)
   for the target CPU; we take the cfunc library's final LLVM module (every callee linked in),
@@ -41,7 +41,7 @@ from pathlib import Path
 from xml.dom import minidom
 from xml.etree.ElementTree import tostring
 
-from crane_model.files import written_whole
+from crane_model.api.files import written_whole
 
 from .build import FMU_NAME, compile_library
 from .build_cache import build_key, cached
@@ -65,8 +65,8 @@ import json, re, sys
 import llvmlite.binding as ll
 from numba.core.registry import cpu_target
 import crane_model
-from crane_model import native_entry
-from crane_model.build import model_for
+from crane_model.api import native_entry
+from crane_model.api.build import model_for
 
 out, digest_file, KERNEL_FAILED = sys.argv[1], sys.argv[2], int(sys.argv[3])
 model = model_for(crane_model.load_spec(), "K1W1J1")
@@ -121,9 +121,9 @@ def variable_header(description_xml: str, digest: str, cases: list[str], spec_na
     """``crane_variables.h``: the FMU's variables (value reference, kind, causality, range, start)
     from the model description and the signal table, and the constants the C layer shares with
     the kernels (indices of ``layout``, ``init_kernels``, ``native_entry``, ``stepping``)."""
-    import crane_model.discretization as disc
-    from crane_model import native_entry as NE
-    from crane_model import simulate
+    import crane_model.api.discretization as disc
+    from crane_model.api import native_entry as NE
+    from crane_model.api import simulate
     from crane_model.signals import BY_NAME, INPUT_NAMES, LIMIT_MESSAGES, OUTPUT_NAMES, OUTPUTS, PARAMETER_NAMES
 
     from . import offshore_crane
@@ -295,7 +295,7 @@ def link_library(work: Path, obj: Path, guid: str, fmi_version: int = 2) -> Path
 
 
 def _parse_cases(discretizations: tuple[str, ...]) -> list[str]:
-    from crane_model.discretization import parse_discretization
+    from crane_model.api.discretization import parse_discretization
 
     names = []
     for text in discretizations:
@@ -318,7 +318,7 @@ def build_native_fmu(out_dir: str | Path = ".", *, discretizations: tuple[str, .
         raise ValueError(f"`fmi_version`: not an FMI version, got {fmi_version!r}; expected 2 or 3")
     if cpu not in CPUS:
         raise ValueError(f"`cpu`: not a target, got {cpu!r}; expected one of: {', '.join(CPUS)}")
-    from crane_model.build import spec_for
+    from crane_model.api.build import spec_for
 
 
     spec = spec_for(spec_file or "")  # a bad spec is named before any build or cache look-up
@@ -334,8 +334,8 @@ def build_native_fmu(out_dir: str | Path = ".", *, discretizations: tuple[str, .
 def _build_native_fmu(out_dir: Path, spec, spec_name: str, cases: list[str], cpu: str, fmi_version: int,
                       log, use_cache: bool) -> Path:
     import crane_model
-    from crane_model import native_entry
-    from crane_model.build import model_for
+    from crane_model.api import native_entry
+    from crane_model.api.build import model_for
 
 
     out_dir.mkdir(parents=True, exist_ok=True)

@@ -128,7 +128,7 @@ OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4  # fmi2Status
 
 # the built-in spec, read now: a host that loads the FMU again (FMPy's simulate_fmu, twice) imports this
 # module's cached copy, whose files FMPy deleted with the first extraction.  Compiled models are the
-# core's (crane_model.build caches them by spec, discretization and pedestal model), shared by the
+# core's (crane_model.api.build caches them by spec, discretization and pedestal model), shared by the
 # instances of a process.
 _REFERENCE_SPEC = cm.load_spec()
 

@@ -29,7 +29,7 @@ from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 import crane_model
-from crane_model.files import written_whole
+from crane_model.api.files import written_whole
 from crane_model.sea import vessel_motion as vm
 
 from . import build, offshore_crane, vessel

@@ -35,7 +35,7 @@ from pathlib import Path
 NS = "/crane_sim"
 STARTUP_TIMEOUT = 240.0  # s: the node's start (numba cache load, or its cold compilation: over 120 s on a busy
 # machine; statics; DDS discovery)
-HOIST_SPEED = 0.7  # m/s: the section-3 lift's demand (crane_model.scenarios, paper_section3)
+HOIST_SPEED = 0.7  # m/s: the section-3 lift's demand (crane_model.api.scenarios, paper_section3)
 COMMAND_PERIOD = 0.1  # s between two commands (well inside the node's command_timeout of 0.5 s)
 UPDATE_PERIOD = 0.01  # s: the node's update period, 100 Hz outputs
 PHYSICS_STEP = 0.001  # s: the RK4 step

@@ -59,7 +59,7 @@ ROS_FILE_OPTIONS = ("--params-file", "--log-config-file")  # rcl opens and reads
 def unreadable_files(rest: list[str]) -> list[tuple[str, str]]:
     """``(option, file)`` for each file rcl would read (after ``--ros-args``) that is not a regular file: rcl
     opens a FIFO and waits for a writer without a word (issue 23, the FIFO of defect 8)."""
-    from crane_model.files import is_regular
+    from crane_model.api.files import is_regular
 
     ros = rest.index("--ros-args") if "--ros-args" in rest else len(rest)
     bad = []
@@ -190,7 +190,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
 def open_run_log(out_dir: Path, record: Any, sim: Any):
     """The run log of ``crane-sim run`` (entry point ``crane_sim.run_logs``: ``mcap``):
     ``out_dir/results.mcap``, the node's topics, written slice by slice (:class:`ros2_node.mcap_log.RunLog`)
-    from the run's record (``crane_model.run_record``) and its simulator."""
+    from the run's record (``crane_model.api.run_record``) and its simulator."""
     from .mcap_log import RunLog  # mcap and mcap-ros2-support: an ImportError names the `ros` extra
 
     return RunLog(Path(out_dir) / "results.mcap", record, sim)

@@ -126,12 +126,12 @@ def _describe(err: BaseException, good: int, size: int) -> str:
 def open_log(path: str | os.PathLike, limit: int = MAX_LOG) -> io.BufferedReader:
     """``path`` opened for reading as a log: a regular file of at most ``limit`` bytes, else LogError.
 
-    The checks of crane_model.files (a log is too large for its ``read_bytes``, so it is streamed):
+    The checks of crane_model.api.files (a log is too large for its ``read_bytes``, so it is streamed):
     a FIFO would block ``open`` until a writer comes (issue 23, defect 8), a device such as /dev/zero
     never ends, a directory cannot be read.  ``is_regular`` refuses them before anything is opened;
     the file is then opened without blocking and checked again on its descriptor (it could have been
     replaced in between)."""
-    from crane_model.files import is_regular
+    from crane_model.api.files import is_regular
 
     name = os.fspath(path)
     if not is_regular(name):

@@ -8,7 +8,7 @@ channel metadata ``offered_qos_profiles``, chunk and message indexes and
 statistics, zstd chunks.  The message definitions are read from the
 installed ROS 2 message packages (``share/<pkg>/msg/<Type>.msg``).
 
-Metadata: the record ``crane_sim`` is the run record (``crane_model.run_record``: spec and digest,
+Metadata: the record ``crane_sim`` is the run record (``crane_model.api.run_record``: spec and digest,
 flat parameters, version, time grid, ``commands``) and says ``complete: false``; the node adds
 its commands in ``crane_sim_applied`` records (``commands``, one segment per flush), and the last
 record of a writer that ended in order says ``complete: true``.  :func:`log_record` reads it back,
@@ -32,8 +32,8 @@ from mcap.writer import CompressionType, IndexType
 from mcap.writer import Writer as McapWriter
 from mcap_ros2._dynamic import serialize_dynamic
 
+from crane_model.api.run_record import RunRecord, read_record, record_fields
 from crane_model.errors import InputError
-from crane_model.run_record import RunRecord, read_record, record_fields
 
 from .frames import (
     BASE_FRAME,

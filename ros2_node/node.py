@@ -59,10 +59,11 @@ from std_srvs.srv import SetBool, Trigger
 from visualization_msgs.msg import MarkerArray
 
 import crane_model as cm
-from crane_model.base_pose import base_inputs, rotation, rpy_from_quaternion
-from crane_model.build import build_simulator, spec_for
-from crane_model.discretization import MAX_SDES
-from crane_model.run_record import RunRecord, make_record
+from crane_model.api.base_pose import base_inputs, rotation, rpy_from_quaternion
+from crane_model.api.build import build_simulator, spec_for
+from crane_model.api.discretization import MAX_SDES
+from crane_model.api.run_record import RunRecord, make_record
+from crane_model.api.simulate import check_value
 from crane_model.signals import (
     BASE_DOFS,
     BY_NAME,
@@ -73,7 +74,6 @@ from crane_model.signals import (
     PARAMETERS,
     Signal,
 )
-from crane_model.simulate import check_value
 
 from .frames import element_frames, frame_tree
 from .mcap_log import (

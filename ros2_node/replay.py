@@ -25,11 +25,11 @@ from typing import Any
 import numpy as np
 
 from crane_model import InputError
-from crane_model.build import build_simulator, spec_digest
-from crane_model.run_record import RunRecord
+from crane_model.api.build import build_simulator, spec_digest
+from crane_model.api.run_record import RunRecord
+from crane_model.api.slices import plan_rows, run_in_slices
+from crane_model.api.spec import spec_from_dict
 from crane_model.signals import INPUT_NAMES, OUTPUT_NAMES
-from crane_model.slices import plan_rows, run_in_slices
-from crane_model.spec import spec_from_dict
 
 from .log_reader import FLOAT64, LogError, LogRead, read_log
 from .mcap_log import NODE, decode_metadata, log_record

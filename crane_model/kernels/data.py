@@ -1,5 +1,5 @@
 """The compiled model's arrays as the kernels read them (:class:`KernelData`): built by
-crane_model.compile, read-only, indexed by ``layout``."""
+crane_model.api.compile, read-only, indexed by ``layout``."""
 
 from __future__ import annotations
 

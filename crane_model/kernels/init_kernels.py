@@ -33,7 +33,7 @@ from .jit import KERNEL
 from .layout import N_TAIL, BaseMotion, Coord, Par, Point, Scal, Sim
 from .stepping import deck_anchor_update, load_base_inputs
 
-# The set-up's limits, shared with the Python set-up (crane_model.simulate, crane_model.statics imports them)
+# The set-up's limits, shared with the Python set-up (crane_model.api.simulate, crane_model.api.statics imports them)
 STABILITY_MARGIN = 0.8  # internal_step = 0 picks this fraction of the stability limit
 UNSTABLE_RATE = 1.0e-3  # 1/s: a static state whose linearisation grows faster than this is reported
 # Stoppable by construction (issue 23, defect 2): a step that would need more RK4 steps than these is

@@ -1,5 +1,5 @@
 """The equivalent pedestal's law at run time (section 4): the kernels read the law's table
-(``EquivalentPedestalLaw.table``, made by crane_model.equivalent_pedestal) with :func:`law_at`."""
+(``EquivalentPedestalLaw.table``, made by crane_model.api.equivalent_pedestal) with :func:`law_at`."""
 
 from __future__ import annotations
 

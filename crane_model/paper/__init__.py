@@ -16,9 +16,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..api.spec import CraneSpec, load_spec
 from ..errors import InputError
 from ..report import write_csv
-from ..spec import CraneSpec, load_spec
 from . import figures, markdown, tables
 from .cases import (
     ALL_FLEXIBLE,

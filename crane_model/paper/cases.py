@@ -24,13 +24,13 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..compile import compile_model
-from ..discretization import parse_discretization
+from ..api.compile import compile_model
+from ..api.discretization import parse_discretization
+from ..api.modal import natural_modes
+from ..api.scenarios import SCENARIOS
+from ..api.simulate import Simulator
+from ..api.spec import CraneSpec
 from ..errors import StepError
-from ..modal import natural_modes
-from ..scenarios import SCENARIOS
-from ..simulate import Simulator
-from ..spec import CraneSpec
 from .metrics import section3_metrics, section4_metrics
 
 __all__ = [

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..files import written_whole
+from ..api.files import written_whole
 from ..report import DPI, _pyplot
 from .cases import CONVERGENCE_SERIES, ONE_FLEXIBLE
 

@@ -17,10 +17,10 @@ from typing import Any
 import numpy as np
 
 from .._version import __version__
-from ..files import written_whole
+from ..api.files import written_whole
+from ..api.scenarios import SCENARIOS
+from ..api.spec import CraneSpec
 from ..kernels.kinematics import PAPER_EQ33
-from ..scenarios import SCENARIOS
-from ..spec import CraneSpec
 from .cases import (
     ALL_FLEXIBLE,
     CONVERGENCE_SERIES,

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from ..metrics import History, lift_off_time, rope_taut_time
+from ..api.metrics import History, lift_off_time, rope_taut_time
 
 __all__ = [
     "HOOK_SPEED_DELAY",

@@ -15,10 +15,10 @@ import queue
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 
-from ..compile import compile_model
-from ..scenarios import SCENARIOS
-from ..simulate import warm_up as warm_kernels
-from ..spec import CraneSpec
+from ..api.compile import compile_model
+from ..api.scenarios import SCENARIOS
+from ..api.simulate import warm_up as warm_kernels
+from ..api.spec import CraneSpec
 from .cases import Job, JobResult, run_job
 
 __all__ = ["available_cores", "run_jobs", "warm_up"]

@@ -14,9 +14,9 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from ..equivalent_pedestal import PAPER_TABLE1, PAPER_TABLE1_PRINTED, equivalent_pedestal
+from ..api.equivalent_pedestal import PAPER_TABLE1, PAPER_TABLE1_PRINTED, equivalent_pedestal
+from ..api.spec import CraneSpec
 from ..report import write_csv_metadata
-from ..spec import CraneSpec
 from .cases import CONVERGENCE_SERIES, SECTION4_CASES, JobResult, convergence_case
 
 __all__ = [

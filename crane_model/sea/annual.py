@@ -77,7 +77,7 @@ from typing import Any
 
 import numpy as np
 
-from crane_model import files
+from crane_model.api import files
 from crane_model.errors import InputError
 from crane_model.sea.vessel import strict_float
 

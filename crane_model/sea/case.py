@@ -62,7 +62,7 @@ def run_case(case: Case) -> dict[str, Any]:
       hoisting speed was not found, standards module docstring).
     """
     import crane_model
-    from crane_model.build import model_for
+    from crane_model.api.build import model_for
     from crane_model.errors import CraneError
 
     from . import standards
@@ -114,7 +114,7 @@ def run_case(case: Case) -> dict[str, Any]:
 
 @functools.lru_cache(maxsize=8)
 def _spec(path: str | None):
-    from crane_model.spec import load_spec
+    from crane_model.api.spec import load_spec
 
     return load_spec(path or None)
 
@@ -154,7 +154,7 @@ def _lift_geometry(spec_path: str | None, discretization: str, load_mass: float,
     less LIFT_OFF_CLEARANCE: the geometry of the load as it leaves the deck.  (The statics hold the boom
     angle, so the loaded head is where it is at any hanging length.)"""
     import crane_model
-    from crane_model.build import model_for
+    from crane_model.api.build import model_for
     from crane_model.kernels.layout import Par
 
     from .standards import hook_stiffness
@@ -180,7 +180,7 @@ def check_lift_geometry(sweep: Any) -> None:
     the deck's contact under the head; the deck's motion is the landing spot's).  Raises
     sweep_file.SweepFileError listing the problems."""
     import crane_model
-    from crane_model.build import model_for
+    from crane_model.api.build import model_for
     from crane_model.errors import CraneError
 
     from .geometry import deck_height, to_frame0

@@ -7,9 +7,9 @@ same numbers come from a live run, a log read back, or a synthetic history in a 
 Definitions (times are the history's own times, s):
 
 * **rope taut**: the first row at or after ``hoist_start`` with a hoist rope force above 0
-  (:func:`crane_model.metrics.rope_taut_time` on the rows from ``hoist_start`` on).
+  (:func:`crane_model.api.metrics.rope_taut_time` on the rows from ``hoist_start`` on).
 * **lift-off**: the first row where ``load_on_deck`` goes from true to false once the rope is taut
-  (:func:`crane_model.metrics.lift_off_time` on the rows from the one before the taut row on), or the
+  (:func:`crane_model.api.metrics.lift_off_time` on the rows from the one before the taut row on), or the
   taut row itself when the load is already off the deck there (in a sea the deck can fall away under
   a load whose rope is taut before the hoist starts: the rope has it from then on).  A
   load that later lands again has still lifted off here; the landings count as re-contacts.
@@ -59,8 +59,8 @@ from typing import Any
 
 import numpy as np
 
+from ..api.metrics import lift_off_time, rope_taut_time
 from ..errors import InputError
-from ..metrics import lift_off_time, rope_taut_time
 from ..signals import INPUT_NAMES
 
 __all__ = ["LiftMetrics", "lift_metrics", "run_lift", "fall_angles"]

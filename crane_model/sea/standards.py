@@ -186,7 +186,7 @@ def dnv_coefficients(hs: float, hook_speed: float, stiffness: float, hook_load_m
 
 
 def _hanging(sim: Any, mass: float, length: float, boom_angle: float | None = None):
-    from ..simulate import Simulator  # the simulator only when a stiffness is asked for
+    from ..api.simulate import Simulator  # the simulator only when a stiffness is asked for
 
     params = {**sim.params, "load_start": "hanging", "base_motion": "none", "load_mass": mass,
               "hanging_rope_length": length}
@@ -203,7 +203,7 @@ def hook_stiffness(sim: Any, *, hanging_length: float | None = None, relative_ma
     ropes held (the hoist drum and the luffing winch stopped), from static states of ``sim``'s crane
     (its model and parameters, in still water).
 
-    The statics of a hanging load (``crane_model.statics``) choose the rest lengths of the hoist
+    The statics of a hanging load (``crane_model.api.statics``) choose the rest lengths of the hoist
     rope and of the luffing rope that hang the load at the asked length below the head with the
     asked boom angle.  So four static states: A (load mass ``m``, hanging length ``l``, boom angle
     ``psi``), B (``m + dm``, ``l``, ``psi``), B_l (``m + dm``, ``l + dl``, ``psi``) and B_psi

@@ -19,8 +19,8 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .. import files
-from ..compile import MAX_SEA_COMPONENTS
+from ..api import files
+from ..api.compile import MAX_SEA_COMPONENTS
 from ..errors import InputError, SpecError, problem
 
 CASE_FORMAT = "crane-sim-sweep-case/2"  # 2: deck height from the geometry, boom-tip V_C, C at lift-off
@@ -136,7 +136,7 @@ class Case:
     crane_vessel: Vessel
     supply_vessel: Vessel
     spec: str | None = None  # crane spec TOML (absolute path) merged over the reference crane; None: the reference
-    spec_digest: str = ""  # SHA-256 of the crane spec's canonical JSON (crane_model.build.spec_digest)
+    spec_digest: str = ""  # SHA-256 of the crane spec's canonical JSON (crane_model.api.build.spec_digest)
 
 
 @dataclass(frozen=True)
@@ -400,7 +400,7 @@ def parse_sweep(data: Mapping[str, Any], base: str | os.PathLike = ".", path: st
     c.unknown(sweep, "sweep", KEYS["sweep"])
     discretization = sweep.get("discretization", "K3W3J3")
     try:
-        from ..discretization import parse_discretization
+        from ..api.discretization import parse_discretization
 
         discretization = parse_discretization(discretization).name if isinstance(discretization, str) else None
     except (InputError, SpecError, ValueError):
@@ -434,7 +434,7 @@ def parse_sweep(data: Mapping[str, Any], base: str | os.PathLike = ".", path: st
         if candidate is None:
             c.bad("sweep.spec", "no such file", spec, "a crane spec TOML path relative to the sweep file")
         else:
-            from ..spec import load_spec  # validated now, before any case runs
+            from ..api.spec import load_spec  # validated now, before any case runs
 
             try:
                 load_spec(candidate)
@@ -527,8 +527,8 @@ def _adaptive_seeds(c: _Checker, table: Mapping[str, Any]) -> AdaptiveSeeds | No
 
 
 def _spec_digest(spec_path: str | None) -> str:
-    from ..build import spec_digest
-    from ..spec import load_spec
+    from ..api.build import spec_digest
+    from ..api.spec import load_spec
 
     return spec_digest(load_spec(spec_path))
 

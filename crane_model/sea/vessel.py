@@ -53,7 +53,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import files
+from ..api import files
 from ..errors import InputError
 
 G = 9.81

@@ -12,11 +12,11 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..compile import compile_model, pedestal_section
-from ..discretization import divide_beam
+from ..api.compile import compile_model, pedestal_section
+from ..api.discretization import divide_beam
+from ..api.simulate import Simulator
+from ..api.spec import CraneSpec, load_spec
 from ..kernels import dynamics as D
-from ..simulate import Simulator
-from ..spec import CraneSpec, load_spec
 from .core import CheckResult, Figure, Series, table
 
 FIRST_ROOT = 1.8751  # beta_1 L of a clamped-free beam: cos(bL) cosh(bL) = -1

@@ -8,10 +8,10 @@ import math
 
 import numpy as np
 
-from ..compile import compile_model
+from ..api.compile import compile_model
+from ..api.simulate import Simulator
+from ..api.spec import load_spec
 from ..kernels.layout import Par, Scal
-from ..simulate import Simulator
-from ..spec import load_spec
 from .core import CheckResult, rel, table
 
 LOAD_MASS = 1e4  # kg, the signal table's default load_mass

@@ -9,12 +9,12 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..compile import compile_model
-from ..dynamics_reference import DRUM_AXIS, reference_mass_and_rhs, rot4
+from ..api.compile import compile_model
+from ..api.dynamics_reference import DRUM_AXIS, reference_mass_and_rhs, rot4
+from ..api.simulate import SimState, Simulator
+from ..api.spec import load_spec
 from ..kernels import dynamics as D
 from ..kernels.layout import BaseMotion, Drive, Par, Point, Sim
-from ..simulate import SimState, Simulator
-from ..spec import load_spec
 from .core import CheckResult, Figure, Series, table
 
 FORMULATION_CASES = ("K0W0J0", "K1W1J1", "K2W3J2", "K3W3J3")
@@ -99,7 +99,7 @@ def fast_equals_reference() -> CheckResult:
                 "style) against the reference formulation (homogeneous transforms and the trace formulas of "
                 "eqs. 9-14), 3 random states each of K0W0J0, K1W1J1, K2W3J2, K3W3J3 (6-DOF harmonic base motion, "
                 "slewing, the hoist motor on and off) and 1 of the equivalent pedestal K0W1J1",
-        reference="a second formulation of the same equations (crane_model/dynamics_reference.py)",
+        reference="a second formulation of the same equations (crane_model/api/dynamics_reference.py)",
         tolerance="|fast - ref| <= 1e-9 |ref| + 1e-9 max|ref| per entry (round-off); shown as the worst "
                   "ratio of the difference to that bound (<= 1 passes)",
         measured=f"worst ratio {worst:.2e}",

@@ -7,10 +7,10 @@ import math
 
 import numpy as np
 
-from ..compile import compile_model
-from ..modal import natural_modes, structural_modes
-from ..simulate import SimState, Simulator
-from ..spec import load_spec
+from ..api.compile import compile_model
+from ..api.modal import natural_modes, structural_modes
+from ..api.simulate import SimState, Simulator
+from ..api.spec import load_spec
 from .core import CheckResult, rel, table
 
 SWAY_CASES = (("K0W0J0", 30.0), ("K1W1J1", 60.0))

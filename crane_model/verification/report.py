@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from .._version import __version__
-from ..files import written_whole
+from ..api.files import written_whole
 from .core import CheckResult, Figure
 
 TITLE = "# Verification report: offshore-crane-sim against independent references"

@@ -7,10 +7,10 @@ import math
 
 import numpy as np
 
-from ..compile import compile_model
-from ..scenarios import run_scenario
-from ..simulate import SimState, Simulator
-from ..spec import CraneSpec, load_spec
+from ..api.compile import compile_model
+from ..api.scenarios import run_scenario
+from ..api.simulate import SimState, Simulator
+from ..api.spec import CraneSpec, load_spec
 from .core import CheckResult, rel
 
 LOAD_MASS = 1e4  # kg, the signal table's default load_mass

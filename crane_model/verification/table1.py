@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import math
 
-from ..compile import pedestal_section
-from ..equivalent_pedestal import PAPER_TABLE1, PAPER_TABLE1_PRINTED, equivalent_pedestal
-from ..spec import load_spec
+from ..api.compile import pedestal_section
+from ..api.equivalent_pedestal import PAPER_TABLE1, PAPER_TABLE1_PRINTED, equivalent_pedestal
+from ..api.spec import load_spec
 from .core import CheckResult, table
 
 L10_TOLERANCE = 0.5e-2  # rows 5-20: the printed l(1,0) to 0.5 % (it is printed to 1 mm of ~20 m, dU_z to 0.01 mm)

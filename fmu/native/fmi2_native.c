@@ -3,7 +3,7 @@
  * Written for this project from the FMI 2.0 standard (section 2.1 types and functions, section 4
  * co-simulation and its state machine), after fmi2_python.c (the same state machine and messages).
  * The physics is the core's own kernels, compiled ahead of time by numba to object code
- * (crane_model/native_entry.py, fmu/native_build.py) and linked here: one C function
+ * (crane_model/api/native_entry.py, fmu/native_build.py) and linked here: one C function
  *
  *   crane_kernel(op, model pointers, model shapes, data pointers, data shapes, args, work, info, mat)
  *
@@ -40,7 +40,7 @@
 /* --- FMI 2.0 types: the standard's own header, as FMPy ships it (the build's -I) */
 #include "fmi2FunctionTypes.h"
 
-/* the compiled kernels (crane_model/native_entry.py) */
+/* the compiled kernels (crane_model/api/native_entry.py) */
 extern int32_t crane_kernel(int32_t op, void **mp, int64_t *ms, void **dp, int64_t *ds, double *args, double *work,
                             double *info, double *mat);
 
@@ -54,7 +54,7 @@ enum { INSTANTIATED = 1, INIT_MODE = 2, STEP_COMPLETE = 4, TERMINATED = 8, LOST 
 #define MAX_ARRAYS 64
 #define ALIGN 64
 
-/* the image header (crane_model/native_entry.py HEADER_FORMAT, little-endian) */
+/* the image header (crane_model/api/native_entry.py HEADER_FORMAT, little-endian) */
 typedef struct {
     char magic[8];
     uint32_t version, table_offset;
@@ -271,7 +271,7 @@ static void bind_data(Instance *inst)
     for (int64_t i = 0; i < inst->n_data; i++) inst->dp[i] = inst->v.data + inst->data_offset[i];
 }
 
-/* "K3w3J3" -> "K3W3J3" with counts 0..40, as crane_model.discretization.parse_discretization; the
+/* "K3w3J3" -> "K3W3J3" with counts 0..40, as crane_model.api.discretization.parse_discretization; the
  * equivalent pedestal ignores K (compile_model: K = 1).  0 when it is no KxWyJz. */
 static int case_name(const char *disc, const char *pedestal, char *out, size_t size)
 {
@@ -396,7 +396,7 @@ static void shortest(char *out, size_t size, double value)
     }
 }
 
-/* the core's floor on the RK4 step (crane_model/simulate.py check_step_count; issue 23, defect 2): 0 is
+/* the core's floor on the RK4 step (crane_model/api/simulate.py check_step_count; issue 23, defect 2): 0 is
  * the simulator's choice, a positive step must be at least MIN_INTERNAL_STEP, or one simulated second
  * would take more than MAX_STEPS_PER_SECOND RK4 steps (1e-12 s never ended) */
 static int step_count_ok(const Variable *var, double value)

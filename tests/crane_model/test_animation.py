@@ -10,8 +10,8 @@ import pytest
 from PIL import Image
 
 from crane_model import animation, cli
-from crane_model.build import build_simulator
-from crane_model.scenarios import SCENARIOS
+from crane_model.api.build import build_simulator
+from crane_model.api.scenarios import SCENARIOS
 
 T_END = 4.5  # s: past the section-3 lift-off (3.56 s) and peak eta (3.72 s)
 FPS = 4.0

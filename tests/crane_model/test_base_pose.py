@@ -1,4 +1,4 @@
-"""crane_model.base_pose against the kernels' own base motion (kinematics.euler_frame): the pose,
+"""crane_model.api.base_pose against the kernels' own base motion (kinematics.euler_frame): the pose,
 angular velocity and acceleration that euler_frame makes of a motion eta give back eta."""
 
 from __future__ import annotations
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from crane_model.base_pose import base_inputs, rotation
+from crane_model.api.base_pose import base_inputs, rotation
 from crane_model.kernels.kinematics import euler_frame
 from crane_model.signals import BASE_DOFS
 

@@ -4,7 +4,7 @@
 import numpy as np
 
 import crane_model as cm
-from crane_model.dynamics_reference import reference_mass_and_rhs
+from crane_model.api.dynamics_reference import reference_mass_and_rhs
 from crane_model.kernels import dynamics as D
 from crane_model.kernels.layout import Drive, Par, Scal, Sim
 from crane_model.verification import result

@@ -83,7 +83,7 @@ def test_run_summary_keeps_compilation_out_of_the_real_time_factor(tmp_path, cap
     import re
     import time
 
-    from crane_model.simulate import warm_up
+    from crane_model.api.simulate import warm_up
 
     def slow_first_compilation(model):
         time.sleep(2.0)  # what compiling from an empty numba cache adds, shortened

@@ -23,7 +23,7 @@ import numpy as np
 import psutil
 import pytest
 
-from crane_model.files import written_whole
+from crane_model.api.files import written_whole
 
 ROOT = Path(__file__).resolve().parents[2]
 CRANE_SIM = str(Path(sys.executable).with_name("crane-sim"))

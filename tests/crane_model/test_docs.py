@@ -69,10 +69,11 @@ def test_sweep_md_states_the_input_limits_the_code_applies(tmp_path):
     changed limit fails here until the page says it."""
     import argparse
 
-    from crane_model import cli, files
+    from crane_model import cli
+    from crane_model.api import files
+    from crane_model.api.spec import MAX_SPEC_BYTES
     from crane_model.errors import InputError
     from crane_model.sea import sweep, sweep_file, vessel
-    from crane_model.spec import MAX_SPEC_BYTES
 
     section = (DOCS / "sweep.md").read_text().split("\n## Input limits\n", 1)[1].split("\n## ", 1)[0]
     for row, limit in (("sweep file", sweep_file.MAX_SWEEP_BYTES), ("crane spec (`spec`)", MAX_SPEC_BYTES),
@@ -86,10 +87,10 @@ def test_sweep_md_states_the_input_limits_the_code_applies(tmp_path):
         with pytest.raises(argparse.ArgumentTypeError):
             cli._workers(bad)
     assert "integer in [1, 100000]" in (DOCS / "sweep.md").read_text()
-    from crane_model.compile import MAX_SEA_COMPONENTS
+    from crane_model.api.compile import MAX_SEA_COMPONENTS
 
     assert f"is at most {sweep_file.MAX_CASES} (`crane_model.sea.sweep_file.MAX_CASES`" in section
-    assert f"`n_components` is at most {MAX_SEA_COMPONENTS} (`crane_model.compile.MAX_SEA_COMPONENTS`" in section
+    assert f"`n_components` is at most {MAX_SEA_COMPONENTS} (`crane_model.api.compile.MAX_SEA_COMPONENTS`" in section
     assert f"| `n_components` | - | no (64) | integer in [1, {MAX_SEA_COMPONENTS}] |" in (DOCS / "sweep.md").read_text()
     # nesting: the parser's own depth, a few hundred levels (the page's figures), 3000 refused by name
     assert "about 490 nested arrays or 330 nested inline tables" in section

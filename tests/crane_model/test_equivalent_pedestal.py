@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from crane_model.equivalent_pedestal import (
+from crane_model.api.equivalent_pedestal import (
     PAPER_TABLE1,
     PAPER_TABLE1_PRINTED,
     EquivalentPedestalLaw,
@@ -19,8 +19,8 @@ from crane_model.equivalent_pedestal import (
     equivalent_law,
     equivalent_pedestal,
 )
+from crane_model.api.spec import FEM_ROW_EXPECTED, MAX_ROWS, fem_table_expected, spec_from_dict
 from crane_model.errors import InputError, SpecError
-from crane_model.spec import FEM_ROW_EXPECTED, MAX_ROWS, fem_table_expected, spec_from_dict
 
 H_K = 31.9  # m, pedestal height (reference crane)
 R_FLANGE = 1.945  # m, external radius of the upper flange

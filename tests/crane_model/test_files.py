@@ -7,8 +7,8 @@ import time
 
 import pytest
 
+from crane_model.api.files import is_regular, read_bytes, read_text, read_toml
 from crane_model.errors import InputError
-from crane_model.files import is_regular, read_bytes, read_text, read_toml
 
 
 def test_a_regular_file_within_the_limit_is_read(tmp_path):

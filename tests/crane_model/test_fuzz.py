@@ -20,8 +20,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import crane_model as cm
+from crane_model.api.spec import RULES
 from crane_model.signals import INPUT_NAMES, PARAMETERS
-from crane_model.spec import RULES
 
 NUMBERS = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True),

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import crane_model as cm
-from crane_model.integrators import RK4, rk4_stability_limit, rk_step
+from crane_model.api.integrators import RK4, rk4_stability_limit, rk_step
 from crane_model.verification import result
 
 

@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from crane_model.modal import natural_modes
+from crane_model.api.modal import natural_modes
 from crane_model.verification import result
 from crane_model.verification.modes import FREE_CASES, SWAY_CASES, _zero_crossing_frequency, hanging  # noqa: F401
 

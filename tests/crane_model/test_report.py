@@ -7,10 +7,10 @@ import json
 import numpy as np
 import pytest
 
-from crane_model.build import build_simulator
+from crane_model.api.build import build_simulator
+from crane_model.api.run_record import make_record
 from crane_model.errors import InputError
 from crane_model.report import CSV_COLUMNS, RUN_KEY, csv_metadata_path, read_csv_record, write_csv
-from crane_model.run_record import make_record
 
 
 @pytest.fixture(scope="module")

@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 import crane_model as cm
+from crane_model.api.simulate import new_data
+from crane_model.api.statics import newton
 from crane_model.kernels import stepping as S
 from crane_model.kernels.layout import N_PAR, Par
 from crane_model.signals import INPUT_NAMES, OUTPUT_NAMES
-from crane_model.simulate import new_data
-from crane_model.statics import newton
 
 # a lift with every kind of input change: hoisting, slewing, luffing and a base moved from outside
 PARAMS = dict(load_start="hanging", hanging_rope_length=25.0, base_motion="input", hoist_drive="torque")

@@ -74,7 +74,7 @@ def test_exactly_the_declared_outputs_follow_each_input_at_once(discretization, 
 
 
 def test_discretization_range_as_printed_is_the_parsers():
-    from crane_model.discretization import MAX_SDES
+    from crane_model.api.discretization import MAX_SDES
     from crane_model.signals import BY_NAME
 
     assert f"from 0 to {MAX_SDES}" in BY_NAME["discretization"].expected()

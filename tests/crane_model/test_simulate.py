@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import crane_model as cm
-from crane_model.compile import pedestal_section
-from crane_model.equivalent_pedestal import equivalent_law
+from crane_model.api.compile import pedestal_section
+from crane_model.api.equivalent_pedestal import equivalent_law
 
 
 @pytest.fixture(scope="module")

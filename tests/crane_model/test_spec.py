@@ -1,4 +1,4 @@
-"""Tests of crane_model.spec: loading, merging, validation messages, TOML round trip."""
+"""Tests of crane_model.api.spec: loading, merging, validation messages, TOML round trip."""
 
 from __future__ import annotations
 
@@ -10,9 +10,8 @@ from importlib.resources import files
 
 import pytest
 
-from crane_model import spec as spec_module
-from crane_model.errors import SpecError
-from crane_model.spec import (
+from crane_model.api import spec as spec_module
+from crane_model.api.spec import (
     HARMONIC_RULES,
     LENGTH,
     RULES,
@@ -29,6 +28,7 @@ from crane_model.spec import (
     spec_from_dict,
     spec_to_dict,
 )
+from crane_model.errors import SpecError
 
 REFERENCE = files("crane_model") / "data" / "reference_crane.toml"
 

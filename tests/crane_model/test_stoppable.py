@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 import crane_model as cm
-from crane_model import simulate
-from crane_model.simulate import MAX_STEPS_PER_SECOND, check_value
+from crane_model.api import simulate
+from crane_model.api.simulate import MAX_STEPS_PER_SECOND, check_value
 
 ROOT = Path(__file__).resolve().parents[2]
 CRANE_SIM = str(Path(sys.executable).with_name("crane-sim"))

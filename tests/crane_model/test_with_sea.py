@@ -53,7 +53,7 @@ def test_a_deck_component_moves_the_deck_as_the_specs_harmonic_does(model):
     """The same heave given as a deck harmonic of the spec and as a sea component: the same lift."""
     from dataclasses import replace
 
-    from crane_model.spec import Harmonic
+    from crane_model.api.spec import Harmonic
 
     spec = model.spec
     harmonic = Harmonic(dof="z", amplitude=0.5, omega=0.8, phase=0.2)

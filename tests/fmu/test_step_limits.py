@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 from fmpy import extract
 
-from crane_model import simulate
+from crane_model.api import simulate
 from crane_model.cli import main
 from fmu import build, vessel
 

@@ -123,8 +123,8 @@ def test_live_tf_decodes_as_foxglove_does_and_places_the_boom_head(live_run):
     assert channels["/tf"]["schemaName"] == "foxglove.FrameTransforms" and channels["/tf"]["encoding"] == "protobuf"
     assert channels["/crane_sim/scene"]["schemaName"] == "foxglove.SceneUpdate"
     frame_transforms = _decoder(channels["/tf"])
-    from crane_model.build import model_for
-    from crane_model.spec import load_spec
+    from crane_model.api.build import model_for
+    from crane_model.api.spec import load_spec
     from ros2_node.frames import element_frames
 
     model = model_for(load_spec(), "K1W1J1", "rfem")
@@ -179,7 +179,7 @@ def _listening(port: int) -> set[str]:
 
 
 def test_live_view_binds_loopback_only_and_refuses_bad_options(tmp_path, capsys):
-    from crane_model.build import build_simulator
+    from crane_model.api.build import build_simulator
 
     sim = build_simulator({"discretization": "K0W0J0", "base_motion": "none"})
     view = LiveView(sim, port=0, rate=0.0)

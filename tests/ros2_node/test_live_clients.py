@@ -40,7 +40,7 @@ class Lines(logging.Handler):
 @pytest.fixture(scope="module")
 def view():
     """A live view of a small model on a free port, a thread serving rows (every 5 ms) while clients come and go."""
-    from crane_model.build import build_simulator
+    from crane_model.api.build import build_simulator
 
     sim = build_simulator({"discretization": "K0W0J0", "base_motion": "none"})
     live = LiveView(sim, port=0, rate=0.0)

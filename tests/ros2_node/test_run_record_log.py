@@ -13,12 +13,12 @@ from mcap.reader import make_reader
 from mcap.writer import Writer
 from mcap_ros2.decoder import DecoderFactory
 
-from crane_model.build import build_simulator
+from crane_model.api.build import build_simulator
+from crane_model.api.run_record import make_record
+from crane_model.api.scenarios import SCENARIOS
+from crane_model.api.slices import run_in_slices
 from crane_model.errors import InputError
-from crane_model.run_record import make_record
-from crane_model.scenarios import SCENARIOS
 from crane_model.signals import INPUT_NAMES
-from crane_model.slices import run_in_slices
 from ros2_node.log_reader import LogError
 from ros2_node.mcap_log import METADATA_NAME, RunLog, decode_metadata, element_frames, log_record, read_run_record
 from ros2_node.replay import resimulate_log

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import crane_model as cm
-from crane_model.dynamics_reference import euler_transform, reference_mass_and_rhs
+from crane_model.api.dynamics_reference import euler_transform, reference_mass_and_rhs
 from crane_model.kernels import dynamics as D
 from crane_model.kernels import stepping as S
 from crane_model.kernels.kinematics import harmonic_motion

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 import crane_model as cm
-from crane_model.build import model_for
-from crane_model.integrators import rk4_stability_limit
+from crane_model.api.build import model_for
+from crane_model.api.integrators import rk4_stability_limit
+from crane_model.api.simulate import check_parameters, linearization
 from crane_model.kernels import dynamics as D
 from crane_model.kernels import init_kernels as IK
-from crane_model.simulate import check_parameters, linearization
 
 CASES = [
     ("K1W1J1", "rfem", {}),

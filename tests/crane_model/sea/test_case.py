@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import crane_model as cm
-from crane_model.build import model_for
+from crane_model.api.build import model_for
 from crane_model.sea import standards
 from crane_model.sea.case import (
     LIFT_OFF_CLEARANCE,

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import crane_model as cm
-from crane_model.build import model_for
+from crane_model.api.build import model_for
 from crane_model.kernels.layout import Par
 from crane_model.sea import geometry
 from crane_model.sea.case import _spec_with_deck

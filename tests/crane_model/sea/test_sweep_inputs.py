@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from crane_model import cli
-from crane_model.discretization import parse_discretization
+from crane_model.api.discretization import parse_discretization
 from crane_model.errors import InputError, SpecError
 from crane_model.sea import annual
 from crane_model.sea.sweep import LOCK_FILE, check_out_dir, out_dir_lock
@@ -114,7 +114,7 @@ def test_defect1_every_table_goes_through_the_guarded_reader(tmp_path):
     os.symlink("/dev/zero", tmp_path / "zero.csv")
     with pytest.raises(SpecError, match="not a valid RAO table.*not a regular file"):
         within(10, load_sweep, sweep_with_raos(tmp_path, "zero.csv"))
-    from crane_model.spec import load_spec
+    from crane_model.api.spec import load_spec
 
     with pytest.raises(SpecError, match="not a regular file"):
         within(10, load_spec, "/dev/zero")

@@ -15,7 +15,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .errors import InputError
+from ..errors import InputError
 from .simulate import Simulator, check_time
 
 MAX_ROWS = 1_000_000  # recorded rows of one run: ~0.3 GB of history in memory, ~1 GB of log

@@ -1,6 +1,6 @@
 """The frozen, compiled crane model.
 
-A :class:`CraneModel` is built once by :func:`crane_model.compile.compile_model`
+A :class:`CraneModel` is built once by :func:`crane_model.api.compile.compile_model`
 and never changes.  It holds the rigid-element chain (``bodies``, used by the
 reference equations of motion), the attachment points of the ropes, the
 coordinate layout, and the flat arrays (``kernel``) the compiled equations of
@@ -19,9 +19,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..kernels.data import KernelData
+from ..kernels.layout import N_TAIL, Coord, Point
 from .discretization import Discretization
-from .kernels.data import KernelData
-from .kernels.layout import N_TAIL, Coord, Point
 from .spec import CraneSpec
 
 

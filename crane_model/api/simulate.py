@@ -18,15 +18,15 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import CraneError, InputError, StaticsError, StepError
+from ..kernels import dynamics as D
+from ..kernels import stepping as S
+from ..kernels.init_kernels import MAX_STEPS_PER_SECOND, MIN_INTERNAL_STEP, STABILITY_MARGIN, UNSTABLE_RATE
+from ..kernels.layout import BaseMotion, Par, Point, Scal, Sim
+from ..signals import BY_NAME, INPUT_NAMES, INPUTS, OUTPUT_NAMES, PARAMETERS
 from .discretization import parse_discretization
-from .errors import CraneError, InputError, StaticsError, StepError
 from .integrators import rk4_stability_limit
-from .kernels import dynamics as D
-from .kernels import stepping as S
-from .kernels.init_kernels import MAX_STEPS_PER_SECOND, MIN_INTERNAL_STEP, STABILITY_MARGIN, UNSTABLE_RATE
-from .kernels.layout import BaseMotion, Par, Point, Scal, Sim
 from .model import CraneModel
-from .signals import BY_NAME, INPUT_NAMES, INPUTS, OUTPUT_NAMES, PARAMETERS
 from .spec import load_spec
 from .statics import central_jacobian, state_rate, static_state
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from .errors import InputError
+from ..errors import InputError
 
 MAX_SDES = 40
 # ASCII digits only: \d (and int()) also take other scripts' digits, e.g. the fullwidth "K１W1J1"

@@ -6,7 +6,7 @@ time to object code (numba's own compiled IR of ``stepping.rollout``, ``stepping
 ``init_kernels.setup_simulation``, linked into the cfunc's module) and links with a C FMI layer.
 
 ``crane_kernel(op, model_ptrs, model_shapes, data_ptrs, data_shapes, args, work, info, mat) -> int32``
-rebuilds the model's :class:`~crane_model.model.KernelData` (read-only arrays, as
+rebuilds the model's :class:`~crane_model.api.model.KernelData` (read-only arrays, as
 ``compile_model`` makes them, so numba picks the very specialisations the core compiled) and the
 simulation's :class:`~crane_model.kernels.dynamics.SimData` from the pointers (views of the memory, as
 ``numba.carray`` makes them), then
@@ -38,13 +38,13 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 from numba.np.arrayobj import populate_array
 
-from .kernels import dynamics as D
-from .kernels import init_kernels as IK
-from .kernels import stepping as S
-from .kernels.data import KernelData
-from .kernels.layout import N_SIM, Sim
+from ..kernels import dynamics as D
+from ..kernels import init_kernels as IK
+from ..kernels import stepping as S
+from ..kernels.data import KernelData
+from ..kernels.layout import N_SIM, Sim
+from ..signals import INPUT_NAMES
 from .model import CraneModel
-from .signals import INPUT_NAMES
 
 OP_SETUP, OP_ADVANCE, OP_OUTPUTS = 0, 1, 2
 MAX_DIMS = 4
@@ -165,7 +165,7 @@ def make_entry(model: CraneModel) -> Any:
     namespace = {"np": np, "_view": _view, "_view_readonly": _view_readonly, "KernelData": KernelData,
                  "SimData": D.SimData,
                  "setup_simulation": IK.setup_simulation, "rollout": S.rollout, "outputs": S.outputs}
-    exec(compile(entry_source(model), "<crane_model.native_entry>", "exec"), namespace)  # noqa: S102
+    exec(compile(entry_source(model), "<crane_model.api.native_entry>", "exec"), namespace)  # noqa: S102
     return cfunc(SIGNATURE, nopython=True, error_model="numpy", _nrt=False)(namespace["crane_kernel"])
 
 

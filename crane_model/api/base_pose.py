@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from .signals import BASE_DOFS
+from ..signals import BASE_DOFS
 
 
 def rpy_from_quaternion(x: float, y: float, z: float, w: float) -> tuple[float, float, float]:

@@ -16,9 +16,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from ._version import __version__
-from .errors import InputError
-from .signals import INPUT_NAMES, PARAMETER_NAMES
+from .._version import __version__
+from ..errors import InputError
+from ..signals import INPUT_NAMES, PARAMETER_NAMES
 
 __all__ = ["RunRecord", "make_record", "read_record", "record_fields"]
 

@@ -13,7 +13,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from .signals import LIMIT_MESSAGES
+from ..signals import LIMIT_MESSAGES
 
 __all__ = ["History", "limit_events", "lift_off_time", "rope_taut_time"]
 

@@ -17,11 +17,11 @@ from collections import OrderedDict
 from collections.abc import Mapping
 from typing import Any
 
+from ..errors import CraneError, InputError, SpecError
+from ..signals import BY_NAME, PARAMETER_NAMES
 from .compile import compile_model
 from .discretization import parse_discretization
-from .errors import CraneError, InputError, SpecError
 from .model import CraneModel
-from .signals import BY_NAME, PARAMETER_NAMES
 from .simulate import DEFAULTS, MODEL_PARAMETERS, Simulator
 from .spec import CraneSpec, load_spec, spec_to_dict
 

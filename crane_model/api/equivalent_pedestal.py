@@ -55,8 +55,8 @@ from typing import Any
 
 import numpy as np
 
-from .errors import InputError, problem
-from .kernels.pedestal import DEGREE, N_TABLE_ROWS, T_HEIGHT, T_L, T_MOMENT, T_P, T_PHI, T_Q, T_Y, law_at
+from ..errors import InputError, problem
+from ..kernels.pedestal import DEGREE, N_TABLE_ROWS, T_HEIGHT, T_L, T_MOMENT, T_P, T_PHI, T_Q, T_Y, law_at
 from .spec import check_fem_flange, check_fem_table
 
 __all__ = [
@@ -173,7 +173,7 @@ def equivalent_pedestal(
     increasing (a sequence or an (n, 3) array) and dU_z below ``flange_radius``;
     ``height`` is the pedestal height H_k [m] and ``flange_radius`` the external
     radius r [m] of the upper flange. The table is checked as a spec's
-    ``equivalent_pedestal.fem_table`` is (:func:`crane_model.spec.check_fem_table`,
+    ``equivalent_pedestal.fem_table`` is (:func:`crane_model.api.spec.check_fem_table`,
     same ranges and messages, here named ``table[i]``) except that one row is
     enough. Every problem found is reported in one ``InputError`` naming the row,
     the value and the allowed range. A row whose l(1,0) would not be positive is

@@ -14,13 +14,13 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..errors import InputError
+from ..kernels.kinematics import PAPER_EQ33, PAPER_EQ38, harmonics_array
+from ..kernels.layout import N_PAR, BaseMotion, Par
+from ..signals import DEFAULT_DISCRETIZATION
 from .discretization import Discretization, divide_beam, parse_discretization, sde_stiffness
 from .equivalent_pedestal import equivalent_law, equivalent_pedestal
-from .errors import InputError
-from .kernels.kinematics import PAPER_EQ33, PAPER_EQ38, harmonics_array
-from .kernels.layout import N_PAR, BaseMotion, Par
 from .model import CraneModel, KernelData, RigidBody
-from .signals import DEFAULT_DISCRETIZATION
 from .spec import CraneSpec
 
 EX, EY, EZ = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)

@@ -20,12 +20,12 @@ import math
 
 import numpy as np
 
+from ..kernels import dynamics as D
+from ..kernels.forces import contact_force, motor_torque, rope_tension
+from ..kernels.kinematics import harmonic_motion, input_motion
+from ..kernels.layout import BaseMotion, Drive, Par, Point, Sim
 from .compile import pedestal_section
 from .equivalent_pedestal import equivalent_law, equivalent_pedestal
-from .kernels import dynamics as D
-from .kernels.forces import contact_force, motor_torque, rope_tension
-from .kernels.kinematics import harmonic_motion, input_motion
-from .kernels.layout import BaseMotion, Drive, Par, Point, Sim
 from .model import CraneModel
 
 THETA3 = np.array([0.0, 0.0, 1.0, 0.0])

@@ -39,8 +39,8 @@ from functools import lru_cache
 from importlib.resources import files
 from typing import Any, get_type_hints
 
+from ..errors import InputError, SpecError, problem
 from . import files as guarded_files
-from .errors import InputError, SpecError, problem
 
 __all__ = [
     "CROSS_CHECKS",
@@ -552,7 +552,7 @@ def check_fem_table(key: str, value: Any, problems: list[str],
     """The rows ``(M_k, dU_y, dU_z)`` of a FEM table as float triples, or None if it is bad.
 
     The one check of a FEM table, for the spec's ``fem_table`` and for
-    :func:`~crane_model.equivalent_pedestal.equivalent_pedestal`: a list (tuple, array) of
+    :func:`~crane_model.api.equivalent_pedestal.equivalent_pedestal`: a list (tuple, array) of
     ``min_rows`` to :data:`MAX_ROWS` rows, each as :func:`_fem_row_fault` allows, M_k strictly
     increasing. Every problem found is appended to ``problems``, the rows named ``key[i]``.
     """
@@ -688,7 +688,7 @@ CROSS_CHECKS: tuple[Callable[[dict[str, dict[str, Any]], list[str]], None], ...]
 
 @lru_cache(maxsize=1)
 def _default_data() -> dict[str, Any]:
-    resource = files(__package__) / "data" / "reference_crane.toml"
+    resource = files(__package__.rpartition(".")[0]) / "data" / "reference_crane.toml"  # crane_model/data
     return tomllib.loads(resource.read_text(encoding="utf-8"))
 
 
@@ -742,7 +742,7 @@ MAX_SPEC_BYTES = 10 * 1024**2  # a crane spec is a few kB
 
 
 def _read_toml(path: str | os.PathLike) -> dict[str, Any]:
-    """The spec file through the project's one guarded reader (crane_model.files), its refusals as the
+    """The spec file through the project's one guarded reader (crane_model.api.files), its refusals as the
     SpecError problems this loader has always given (a regular file, MAX_SPEC_BYTES, UTF-8, TOML)."""
     name = os.fspath(path)
     try:
@@ -869,7 +869,7 @@ def _toml_value(value: Any, top: bool = False) -> str:
 
 def dumps_spec(spec: CraneSpec) -> str:
     """The spec as a complete TOML document that :func:`load_spec` reads back equal."""
-    lines = ["# Crane spec written by crane_model.spec.dumps_spec (SI units)."]
+    lines = ["# Crane spec written by crane_model.api.spec.dumps_spec (SI units)."]
     for section, table in spec_to_dict(spec).items():
         lines += ["", f"[{_toml_key(section)}]"]
         lines += [f"{_toml_key(k)} = {_toml_value(v, top=True)}" for k, v in table.items()]

@@ -19,10 +19,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InputError, StaticsError
-from .kernels import dynamics as D
-from .kernels.init_kernels import BACKTRACKS, MAX_ITERATIONS, RESIDUAL_TOLERANCE, TOLERANCE
-from .kernels.layout import Par, Point, Scal, Sim
+from ..errors import InputError, StaticsError
+from ..kernels import dynamics as D
+from ..kernels.init_kernels import BACKTRACKS, MAX_ITERATIONS, RESIDUAL_TOLERANCE, TOLERANCE
+from ..kernels.layout import Par, Point, Scal, Sim
 from .model import CraneModel
 
 
