@@ -3,7 +3,7 @@ FMU part of ``bench``, registered as entry points in pyproject.toml.
 
 This module imports no more than the core's command line: pythonfmu and FMPy (the ``fmu`` extra)
 are imported by the handlers, so ``crane-sim --help`` lists the commands without them and a
-command run without them names the extra (``crane_model.cli.main``).
+command run without them names the extra (``crane_model.apps.cli.main``).
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import argparse
 import subprocess
 import sys
 
-from crane_model.cli import PROG, error
+from crane_model.apps.cli import PROG, error
 from crane_model.errors import CraneError
 
 
@@ -51,7 +51,7 @@ def add_build_fmu(sub) -> argparse.ArgumentParser:
 
 
 def cmd_build_fmu(args: argparse.Namespace) -> int:
-    from crane_model.sea.sweep import check_out_dir
+    from crane_model.api.files import check_out_dir
 
     from .build import build_fmu  # pythonfmu: an ImportError names the `fmu` extra
 

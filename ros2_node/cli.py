@@ -4,7 +4,7 @@ pyproject.toml.
 
 This module imports no more than the core's command line: rclpy, mcap and mcap-ros2-support (the
 ``ros`` extra) are imported by the handlers, so ``crane-sim --help`` lists the commands without them
-and a command run without them names the extra (``crane_model.cli.main``).
+and a command run without them names the extra (``crane_model.apps.cli.main``).
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from crane_model.cli import PROG, at_most, error, non_negative_float, positive_float
+from crane_model.apps.cli import PROG, at_most, error, non_negative_float, positive_float
 
 
 def _least_rate(text: str) -> float:
@@ -150,7 +150,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
             print(f"republished {sum(counts.values())} messages on {len(counts)} topics")
             return 0
         if args.plot:
-            from crane_model.sea.sweep import check_out_dir
+            from crane_model.api.files import check_out_dir
 
             check_out_dir(args.out, create=False)  # before the log is read
             rec = replay.read_recording(args.file)

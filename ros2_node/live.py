@@ -193,7 +193,7 @@ def scene_update(geo: dict[str, Any], names: list[str], ends: dict[int, list[Any
 class LiveView:
     """A Foxglove WebSocket server on 127.0.0.1:``port`` (0: any free port, see :attr:`port`) that
     serves the rows of a run of ``sim`` as :meth:`write_rows` gets them, paced to ``rate`` x real
-    time; :meth:`finish` stops it.  The interface of a run log (``crane_model.cli.RunLogs``)."""
+    time; :meth:`finish` stops it.  The interface of a run log (``crane_model.apps.cli.RunLogs``)."""
 
     def __init__(self, sim, port: int = DEFAULT_PORT, rate: float = 1.0, scene_every: int = SCENE_EVERY,
                  sleep: Callable[[float], None] = time.sleep):

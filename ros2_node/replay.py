@@ -227,7 +227,7 @@ def plot(path: str | os.PathLike, out_dir: str | os.PathLike) -> list[Path]:
 
 
 def plot_recording(rec: Recording, out_dir: str | os.PathLike) -> list[Path]:
-    from crane_model.report import plot_history
+    from crane_model.apps.report import plot_history
 
     history = {"time": rec.times, **rec.outputs}
     return plot_history({rec.path.stem: history}, Path(out_dir))

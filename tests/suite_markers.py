@@ -20,34 +20,34 @@ FMU, ROS, SLOW = "fmu", "ros", "slow"
 
 FILES: dict[str, tuple[str, ...]] = {
     # the core's in-process tests
-    "crane_model/paper/test_paper_cases.py": (SLOW,),
-    "crane_model/paper/test_paper_command.py": (SLOW,),
-    "crane_model/paper/test_paper_metrics.py": (),
-    "crane_model/sea/test_annual.py": (),
-    "crane_model/sea/test_case.py": (),
+    "crane_model/apps/paper/test_paper_cases.py": (SLOW,),
+    "crane_model/apps/paper/test_paper_command.py": (SLOW,),
+    "crane_model/apps/paper/test_paper_metrics.py": (),
+    "crane_model/apps/sweep/test_annual.py": (),
+    "crane_model/apps/sweep/test_case.py": (),
     "crane_model/sea/test_geometry.py": (),
     "crane_model/sea/test_input_fuzz.py": (),
     "crane_model/sea/test_lift.py": (),
-    "crane_model/sea/test_operability.py": (),
-    "crane_model/sea/test_operability_report.py": (),
+    "crane_model/apps/sweep/test_operability.py": (),
+    "crane_model/apps/sweep/test_operability_report.py": (),
     "crane_model/sea/test_raos.py": (),
     "crane_model/sea/test_standards.py": (),
-    "crane_model/sea/test_statistics.py": (),
-    "crane_model/sea/test_sweep.py": (SLOW,),  # real Dask schedulers and workers
-    "crane_model/sea/test_sweep_file.py": (),
-    "crane_model/sea/test_sweep_inputs.py": (),
-    "crane_model/sea/test_tables.py": (),
+    "crane_model/apps/sweep/test_statistics.py": (),
+    "crane_model/apps/sweep/test_sweep.py": (SLOW,),  # real Dask schedulers and workers
+    "crane_model/apps/sweep/test_sweep_file.py": (),
+    "crane_model/apps/sweep/test_sweep_inputs.py": (),
+    "crane_model/apps/sweep/test_tables.py": (),
     "crane_model/sea/test_vessel.py": (),
     "crane_model/sea/test_vessel_motion.py": (),
     "crane_model/sea/test_waves.py": (),
-    "crane_model/test_animation.py": (SLOW,),  # GIFs of simulated runs
+    "crane_model/apps/test_animation.py": (SLOW,),  # GIFs of simulated runs
     "crane_model/test_base_pose.py": (),
     "crane_model/test_beam.py": (),
     "crane_model/test_boundary.py": (),
     "crane_model/test_brake_friction.py": (),
-    "crane_model/test_cli.py": (),
-    "crane_model/test_cli_fuzz.py": (ROS, SLOW),
-    "crane_model/test_command_stop.py": (FMU, ROS, SLOW),  # every command in its own process, SIGTERM
+    "crane_model/apps/test_cli.py": (),
+    "crane_model/apps/test_cli_fuzz.py": (ROS, SLOW),
+    "crane_model/apps/test_command_stop.py": (FMU, ROS, SLOW),  # every command in its own process, SIGTERM
     "crane_model/test_docs.py": (),
     "crane_model/kernels/test_dynamics.py": (),
     "crane_model/test_energy.py": (),
@@ -61,18 +61,18 @@ FILES: dict[str, tuple[str, ...]] = {
     "crane_model/test_limits.py": (),
     "crane_model/test_modal.py": (),
     "crane_model/test_outputs.py": (),
-    "crane_model/test_progress.py": (),
-    "crane_model/test_report.py": (),
+    "crane_model/apps/test_progress.py": (),
+    "crane_model/apps/test_report.py": (),
     "crane_model/test_rollout.py": (),
     "crane_model/test_ropes.py": (),
     "crane_model/test_signals.py": (),
     "crane_model/test_simulate.py": (),
     "crane_model/test_spec.py": (),
     "crane_model/test_statics.py": (),
-    "crane_model/test_stoppable.py": (SLOW,),
-    "crane_model/test_subcommand_flags_fuzz.py": (FMU, ROS, SLOW),
-    "crane_model/test_sweep_stop.py": (SLOW,),
-    "crane_model/test_verify.py": (SLOW,),
+    "crane_model/apps/test_stoppable.py": (SLOW,),
+    "crane_model/apps/test_subcommand_flags_fuzz.py": (FMU, ROS, SLOW),
+    "crane_model/apps/test_sweep_stop.py": (SLOW,),
+    "crane_model/apps/test_verify.py": (SLOW,),
     "crane_model/test_with_sea.py": (),
     # the FMI adapter
     "fmu/native_calls/test_native_fmi_calls.py": (FMU, SLOW),
@@ -117,8 +117,8 @@ FILES: dict[str, tuple[str, ...]] = {
 # single slow tests of files that are otherwise fast: "file::test function" (over 3 s at load 4, the
 # durations of `pytest --durations=0` beside other work; BENCHMARKS.md "The test suite")
 TESTS: dict[str, tuple[str, ...]] = {
-    "crane_model/sea/test_annual.py::test_generated_files_give_a_result_or_one_error_line": (SLOW,),
-    "crane_model/sea/test_operability_report.py::"
+    "crane_model/apps/sweep/test_annual.py::test_generated_files_give_a_result_or_one_error_line": (SLOW,),
+    "crane_model/apps/sweep/test_operability_report.py::"
     "test_readme_operability_table_is_a_fresh_run_of_the_stated_sweep": (SLOW,),
     "crane_model/sea/test_vessel_motion.py::"
     "test_in_waves_the_two_way_run_differs_from_the_one_way_run_as_the_crane_mass_predicts": (SLOW,),
@@ -127,11 +127,11 @@ TESTS: dict[str, tuple[str, ...]] = {
     "crane_model/sea/test_vessel_motion.py::"
     "test_the_jacobi_coupling_is_stable_and_first_order_in_the_communication_step": (SLOW,),
     "crane_model/test_beam.py::test_tip_deflection_under_a_tip_force": (SLOW,),
-    "crane_model/test_cli.py::test_run_summary_keeps_compilation_out_of_the_real_time_factor": (SLOW,),
-    "crane_model/test_cli.py::test_run_summary_warns_when_a_drive_reaches_a_limit": (SLOW,),
-    "crane_model/test_cli.py::test_run_without_a_log_writer_writes_no_mcap_and_says_which_extra": (SLOW,),
-    "crane_model/test_cli.py::test_run_writes_csv_and_plots": (SLOW,),
-    "crane_model/test_cli.py::test_run_writes_to_every_log_writer": (SLOW,),
+    "crane_model/apps/test_cli.py::test_run_summary_keeps_compilation_out_of_the_real_time_factor": (SLOW,),
+    "crane_model/apps/test_cli.py::test_run_summary_warns_when_a_drive_reaches_a_limit": (SLOW,),
+    "crane_model/apps/test_cli.py::test_run_without_a_log_writer_writes_no_mcap_and_says_which_extra": (SLOW,),
+    "crane_model/apps/test_cli.py::test_run_writes_csv_and_plots": (SLOW,),
+    "crane_model/apps/test_cli.py::test_run_writes_to_every_log_writer": (SLOW,),
     "crane_model/kernels/test_dynamics.py::test_base_wrench_closes_the_momentum_balance_like_h_squared": (SLOW,),
     "crane_model/kernels/test_dynamics.py::test_fast_equals_reference_on_random_states": (SLOW,),
     "crane_model/test_fuzz.py::test_spec_dicts_load_or_say_what_is_wrong": (SLOW,),
@@ -146,9 +146,9 @@ TESTS: dict[str, tuple[str, ...]] = {
 
 # s, longer bounds than pyproject's 300 s: a file's cold FMU builds, or a test's long subprocesses
 TIMEOUTS: dict[str, float] = {
-    "crane_model/test_command_stop.py": 900,
-    "crane_model/test_stoppable.py": 600,
-    "crane_model/test_sweep_stop.py": 600,
+    "crane_model/apps/test_command_stop.py": 900,
+    "crane_model/apps/test_stoppable.py": 600,
+    "crane_model/apps/test_sweep_stop.py": 600,
     "fmu/native_calls/test_native_fmi_calls.py": 1200,
     "fmu/test_build_cache.py": 1200,
     "fmu/test_fmi_calls.py": 1200,
@@ -167,4 +167,4 @@ TIMEOUTS: dict[str, float] = {
 }
 
 # files whose tests arm SIGALRM themselves: pytest-timeout watches them from a thread instead
-THREAD_TIMEOUT = ("crane_model/test_subcommand_flags_fuzz.py",)
+THREAD_TIMEOUT = ("crane_model/apps/test_subcommand_flags_fuzz.py",)

@@ -68,7 +68,7 @@ GRID = [k * DT for k in range(ROWS + 1)]  # t_k = k dt, as Simulator.run and cra
 NODE_UNTIL = "load_on_deck=0"
 NODE_SECONDS = 1.0
 NODE_MAX_SECONDS = 15.0
-CSV_FORMAT = "%.10g"  # crane_model.report.write_csv's np.savetxt format
+CSV_FORMAT = "%.10g"  # crane_model.apps.report.write_csv's np.savetxt format
 PREFIX = "/crane_sim/"
 
 
@@ -285,7 +285,7 @@ def test_cli_run_log_is_bit_identical_to_the_api(cli_run, api_grid):
 
 
 def test_cli_csv_holds_the_api_values_to_its_ten_digits(cli_run, api_grid):
-    """results.csv is written with %.10g (crane_model.report.write_csv): not a round-trip format,
+    """results.csv is written with %.10g (crane_model.apps.report.write_csv): not a round-trip format,
     so not a bit-exact record; every cell must be the API's value printed that way."""
     lines = (cli_run / "results.csv").read_text(encoding="utf-8").splitlines()
     assert lines[0].split(",") == ["time", *OUTPUT_NAMES]

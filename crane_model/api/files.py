@@ -20,7 +20,9 @@ from typing import Any
 
 from ..errors import InputError
 
-__all__ = ["is_regular", "read_bytes", "read_text", "read_toml", "written_whole"]
+__all__ = ["check_out_dir", "is_regular", "read_bytes", "read_text", "read_toml", "written_whole"]
+
+NOT_OUTPUT = (Path("/proc"), Path("/sys"), Path("/dev"))  # pseudo file systems: never an output folder
 
 
 def read_bytes(path: str | os.PathLike, *, what: str, limit: int) -> bytes:
@@ -102,3 +104,42 @@ def written_whole(path: str | os.PathLike) -> Iterator[Path]:
         with contextlib.suppress(OSError):
             temporary.unlink()
         raise
+
+
+def check_out_dir(out_dir: str | os.PathLike, *, create: bool = True, inside: str = "") -> Path:
+    """``out_dir`` ready for a command's results (``--out`` of every command): a directory (with
+    ``create``, made with its parents when missing, and its folder ``inside`` too; without, the nearest
+    existing ancestor must be a writable directory), writable, not a regular file, not under /proc, /sys
+    or /dev; else :class:`InputError`. Returns the resolved path."""
+    name = os.fspath(out_dir)
+    expected = "a writable directory (created when missing)"
+    if not name.strip():  # Path("") is the working directory: an empty --out is a mistake, not "here"
+        raise InputError(f"`--out`: empty, got {name!r}; expected {expected}")
+    try:
+        path = Path(name).resolve()
+    except (OSError, ValueError, RuntimeError) as err:
+        raise InputError(f"`--out`: not a usable path, got {name!r} ({err}); expected {expected}") from None
+    if any(path == root or root in path.parents for root in NOT_OUTPUT):
+        raise InputError(f"`--out`: under a pseudo file system, got {name!r}; expected {expected} on a real "
+                         f"file system (not under /proc, /sys or /dev)")
+    existing = path
+    try:
+        while not existing.exists():
+            existing = existing.parent
+        is_dir = existing.is_dir()
+    except (OSError, ValueError) as err:
+        raise InputError(f"`--out`: not a usable path, got {name!r} ({err}); expected {expected}") from None
+    if not is_dir:
+        what = "not a directory" if existing == path else f"{str(existing)!r} is not a directory"
+        raise InputError(f"`--out`: {what}, got {name!r}; expected {expected}")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise InputError(f"`--out`: not writable ({str(existing)!r}), got {name!r}; expected {expected}")
+    if create:
+        try:
+            (path / inside).mkdir(parents=True, exist_ok=True)
+        except (OSError, ValueError) as err:
+            raise InputError(f"`--out`: cannot be created, got {name!r} "
+                             f"({getattr(err, 'strerror', None) or err}); expected {expected}") from None
+        if not os.access(path / inside, os.W_OK | os.X_OK):
+            raise InputError(f"`--out`: not writable ({str(path / inside)!r}), got {name!r}; expected {expected}")
+    return path

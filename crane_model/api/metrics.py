@@ -3,7 +3,7 @@ deck, when a drive reached a limit.
 
 A history is what :meth:`crane_model.Simulator.run` returns (``{"time": ..., <output>: ...}``);
 everything here is computed from the recorded rows alone.  The paper's own metrics
-(``crane_model.paper.metrics``) build on these.
+(``crane_model.apps.paper.metrics``) build on these.
 """
 
 from __future__ import annotations

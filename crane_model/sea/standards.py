@@ -1,6 +1,6 @@
 """The dynamic coefficient of a lift off a supply vessel by the design standards' simple formulas, and
 their minimum hoisting speeds, to set beside the simulated eta and relative velocity
-(``crane_model.sea.lift``, ``crane_model.sea.case``); and the crane's hook stiffness they need.
+(``crane_model.sea.lift``, ``crane_model.apps.sweep.case``); and the crane's hook stiffness they need.
 
 All three use the single-degree-of-freedom snatch estimate: a rope system of vertical stiffness ``C``
 (N/m) at the hook picking up a weight ``W = m g`` (N) at a relative velocity ``v_R`` (m/s) stretches
@@ -14,7 +14,7 @@ EN 13852-1:2013 (offshore cranes, general purpose), lifts from a supply vessel, 
   the supply-vessel row);
 * crane-tip velocity ``V_C``: the vertical velocity of the BOOM TIP from the motion of the vessel the crane
   stands on (Table B.3 gives values for a crane on a floating installation; this project passes the boom
-  tip's simulated significant velocity, ``crane_model.sea.case``); 0 for a bottom-founded platform;
+  tip's simulated significant velocity, ``crane_model.apps.sweep.case``); 0 for a bottom-founded platform;
 * minimum hoisting speed ``V_Hmin = K_H sqrt(V_D^2 + V_C^2)`` (Annex B) with the velocity factor ``K_H``
   (Table B.4) = 0.50 (single-fall reeving) or 0.28 (multiple falls) at rated capacity, 0.65 / 0.40 with no
   hook load.  ``falls`` is the reeving's number of falls between boom head and hook (``Par.REEVING``; the

@@ -2,15 +2,15 @@
 bending and St Venant torsion: tip deflection under a tip force, tip rotation under an end moment,
 first frequencies, the division converging as the number of sdes grows.
 
-The computations are `crane-sim verify`'s checks (crane_model/verification/beam.py: beam_frequencies,
+The computations are `crane-sim verify`'s checks (crane_model/apps/verification/beam.py: beam_frequencies,
 beam_tip_deflection, beam_tip_rotation); these tests assert their verdicts and, number by number,
 the same thresholds (``result(name)`` runs each check once per process)."""
 
 import pytest
 
 import crane_model as cm
-from crane_model.verification import result
-from crane_model.verification.beam import DIVISIONS, ROTATION_DIVISION, beams, exact_frequencies
+from crane_model.apps.verification import result
+from crane_model.apps.verification.beam import DIVISIONS, ROTATION_DIVISION, beams, exact_frequencies
 
 SPEC = cm.load_spec(overrides={"environment": {"gravity": 1e-9}})
 STRUCTURES = ["pedestal", "frame", "boom"]

@@ -5,9 +5,9 @@ import numpy as np
 
 import crane_model as cm
 from crane_model.api.dynamics_reference import reference_mass_and_rhs
+from crane_model.apps.verification import result
 from crane_model.kernels import dynamics as D
 from crane_model.kernels.layout import Drive, Par, Scal, Sim
-from crane_model.verification import result
 
 G = 9.81
 MASS = 1.0e4

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from crane_model.report import signal_table_markdown, spec_keys_markdown
+from crane_model.apps.report import signal_table_markdown, spec_keys_markdown
 from crane_model.signals import INPUTS, OUTPUTS, PARAMETERS
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -58,8 +58,8 @@ def test_import_crane_model_loads_no_application_or_adapter():
     import sys
 
     code = ("import sys, crane_model\n"
-            "print(sorted(m for m in sys.modules if m.startswith(('crane_model.paper', 'matplotlib', 'fmu', "
-            "'ros2_node', 'rclpy', 'pythonfmu', 'mcap', 'crane_model.verification'))))")
+            "print(sorted(m for m in sys.modules if m.startswith(('crane_model.apps.paper', 'matplotlib', 'fmu', "
+            "'ros2_node', 'rclpy', 'pythonfmu', 'mcap', 'crane_model.apps.verification'))))")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=ROOT)
     assert done.stdout.strip() == "[]", done.stdout + done.stderr
 
@@ -69,17 +69,19 @@ def test_sweep_md_states_the_input_limits_the_code_applies(tmp_path):
     changed limit fails here until the page says it."""
     import argparse
 
-    from crane_model import cli
     from crane_model.api import files
     from crane_model.api.spec import MAX_SPEC_BYTES
+    from crane_model.apps import cli
+    from crane_model.apps.sweep import run as sweep
+    from crane_model.apps.sweep import sweep_file
     from crane_model.errors import InputError
-    from crane_model.sea import sweep, sweep_file, vessel
+    from crane_model.sea import vessel
 
     section = (DOCS / "sweep.md").read_text().split("\n## Input limits\n", 1)[1].split("\n## ", 1)[0]
     for row, limit in (("sweep file", sweep_file.MAX_SWEEP_BYTES), ("crane spec (`spec`)", MAX_SPEC_BYTES),
                        ("RAO file (`raos`)", vessel.MAX_RAO_BYTES)):
         assert limit % 2**20 == 0 and f"| {row} | {limit} bytes ({limit // 2**20} MiB) |" in section, row
-    assert f"within {sweep.SCHEDULER_TIMEOUT:g} s (`crane_model.sea.sweep.SCHEDULER_TIMEOUT`)" in section
+    assert f"within {sweep.SCHEDULER_TIMEOUT:g} s (`crane_model.apps.sweep.run.SCHEDULER_TIMEOUT`)" in section
     assert f"an exclusive lock on `DIR/{sweep.LOCK_FILE}`" in section
     assert "| `--workers N` | an integer 0..4096 " in section
     assert cli._workers("0") == 0 and cli._workers("4096") == 4096
@@ -89,7 +91,7 @@ def test_sweep_md_states_the_input_limits_the_code_applies(tmp_path):
     assert "integer in [1, 100000]" in (DOCS / "sweep.md").read_text()
     from crane_model.api.compile import MAX_SEA_COMPONENTS
 
-    assert f"is at most {sweep_file.MAX_CASES} (`crane_model.sea.sweep_file.MAX_CASES`" in section
+    assert f"is at most {sweep_file.MAX_CASES} (`crane_model.apps.sweep.sweep_file.MAX_CASES`" in section
     assert f"`n_components` is at most {MAX_SEA_COMPONENTS} (`crane_model.api.compile.MAX_SEA_COMPONENTS`" in section
     assert f"| `n_components` | - | no (64) | integer in [1, {MAX_SEA_COMPONENTS}] |" in (DOCS / "sweep.md").read_text()
     # nesting: the parser's own depth, a few hundred levels (the page's figures), 3000 refused by name

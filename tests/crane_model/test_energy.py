@@ -1,9 +1,9 @@
 """Energy balance: conserved without damping, never increasing with it (the checks of `crane-sim
-verify`: crane_model/verification/energy.py; these tests assert their verdicts and numbers)."""
+verify`: crane_model/apps/verification/energy.py; these tests assert their verdicts and numbers)."""
 
 
-from crane_model.verification import result
-from crane_model.verification.energy import UNDAMPED, _disturbed  # noqa: F401  (for energy tests of other parts)
+from crane_model.apps.verification import result
+from crane_model.apps.verification.energy import UNDAMPED, _disturbed  # noqa: F401  (for energy tests of other parts)
 
 
 def test_energy_conserved_without_damping():

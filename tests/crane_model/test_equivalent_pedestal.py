@@ -548,9 +548,9 @@ def test_law_validates_itself() -> None:
 
 
 def test_table1_check_of_crane_sim_verify() -> None:
-    """The report's Table 1 check (crane_model/verification/table1.py) passes every row the tests above
+    """The report's Table 1 check (crane_model/apps/verification/table1.py) passes every row the tests above
     check one by one."""
-    from crane_model.verification import result
+    from crane_model.apps.verification import result
 
     check = result("table1_reproduced")
     assert check.passed, check.failure()

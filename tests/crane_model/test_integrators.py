@@ -1,4 +1,4 @@
-"""RK4: order of convergence (the check of `crane-sim verify`, crane_model/verification/energy.py),
+"""RK4: order of convergence (the check of `crane-sim verify`, crane_model/apps/verification/energy.py),
 stability limit, and the step check."""
 
 import math
@@ -8,7 +8,7 @@ import pytest
 
 import crane_model as cm
 from crane_model.api.integrators import RK4, rk4_stability_limit, rk_step
-from crane_model.verification import result
+from crane_model.apps.verification import result
 
 
 def test_rk4_error_falls_sixteen_fold_when_the_step_is_halved():

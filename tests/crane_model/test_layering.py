@@ -55,7 +55,7 @@ def bare_env(tmp_path_factory) -> dict[str, str]:
 
 
 def _run(argv: list[str], env: dict[str, str], cwd: Path, timeout: float = 300) -> subprocess.CompletedProcess:
-    command = [str(CRANE_SIM)] if CRANE_SIM.exists() else [sys.executable, "-m", "crane_model.cli"]
+    command = [str(CRANE_SIM)] if CRANE_SIM.exists() else [sys.executable, "-m", "crane_model.apps.cli"]
     return subprocess.run([*command, *argv], capture_output=True, text=True, env=env, cwd=cwd, timeout=timeout)
 
 
@@ -75,7 +75,7 @@ def test_the_blocker_blocks(bare_env, tmp_path):
 
 
 def test_import_crane_model_needs_no_extra(bare_env, tmp_path):
-    code = ("import crane_model as cm, crane_model.cli\n"
+    code = ("import crane_model as cm, crane_model.apps.cli\n"
             "sim = cm.Simulator(cm.compile_model(cm.load_spec(), 'K0W0J0'), load_start='hanging')\n"
             "print(cm.__file__, sim.advance(0.01)['load_z'])")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=bare_env, cwd=tmp_path,
@@ -247,7 +247,7 @@ def test_no_import_circle():
     """No two first-party modules import each other, directly or around a circle, counting the imports
     inside functions (which only hide a circle from Python's start-up)."""
     graph = import_graph()
-    assert "crane_model.sea.sweep" in graph and "crane_model.progress" in graph["crane_model.sea.sweep"]
+    assert "crane_model.apps.sweep.run" in graph and "crane_model.apps.progress" in graph["crane_model.apps.sweep.run"]
     described = [[f"{m} imports {n} (line {graph[m][n]})" for m in circle for n in circle if n in graph[m]]
                  for circle in import_circles(graph)]
     assert described == []
@@ -306,7 +306,7 @@ def test_no_module_of_the_core_imports_an_adapter():
 
 
 # an extra's modules the core may import inside the function that needs them (plot, sweep, raos);
-# scipy: the sweep's statistics (crane_model.sea.statistics: the Gumbel fit, Clopper-Pearson)
+# scipy: the sweep's statistics (crane_model.apps.sweep.statistics: the Gumbel fit, Clopper-Pearson)
 # psutil comes with distributed (the `sweep` extra): crane-sim sweep ends its workers with it on SIGTERM
 LAZY_EXTRAS = {"matplotlib", "PIL", "dask", "distributed", "psutil", "pyarrow", "scipy", "xarray", "capytaine",
                "h5netcdf"}
@@ -344,11 +344,11 @@ def test_the_core_uses_no_module_outside_its_dependencies():
 
 
 def test_no_adapter_is_imported_with_the_command_line():
-    """``crane_model.cli`` loads the adapters' command modules when it builds its parser, and those
+    """``crane_model.apps.cli`` loads the adapters' command modules when it builds its parser, and those
     import none of their extras: ``--help`` works with any of them missing."""
     code = textwrap.dedent(f"""\
         import sys
-        import crane_model.cli as cli
+        import crane_model.apps.cli as cli
         before = sorted(m for m in sys.modules if m.partition(".")[0] in {ADAPTERS!r})
         cli.build_parser()
         heavy = sorted(m for m in sys.modules if m.partition(".")[0] in {EXTRA_MODULES!r})
@@ -360,11 +360,11 @@ def test_no_adapter_is_imported_with_the_command_line():
 
 
 def test_the_first_party_plugins_are_declared_as_entry_points():
-    """pyproject.toml declares what crane_model.cli.FIRST_PARTY falls back to, and every object exists."""
+    """pyproject.toml declares what crane_model.apps.cli.FIRST_PARTY falls back to, and every object exists."""
     import importlib
     import tomllib
 
-    from crane_model import cli
+    from crane_model.apps import cli
 
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
     declared = {group: dict(project["entry-points"].get(group, {})) for group in cli.GROUPS}

@@ -1,6 +1,6 @@
 """Natural modes from the linearised equations, checked against the pendulum formula and against
 free vibration of the nonlinear equations (a second formulation): the checks of `crane-sim verify`
-(crane_model/verification/modes.py), whose verdicts and numbers these tests assert."""
+(crane_model/apps/verification/modes.py), whose verdicts and numbers these tests assert."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from crane_model.api.modal import natural_modes
-from crane_model.verification import result
-from crane_model.verification.modes import FREE_CASES, SWAY_CASES, _zero_crossing_frequency, hanging  # noqa: F401
+from crane_model.apps.verification import result
+from crane_model.apps.verification.modes import FREE_CASES, SWAY_CASES, _zero_crossing_frequency, hanging  # noqa: F401
 
 
 def test_sway_modes_are_the_pendulum():

@@ -1,12 +1,12 @@
 """Hoist and luffing ropes, the load and the deck against hand-derived results (the checks of
-`crane-sim verify`: crane_model/verification/ropes.py; these tests assert their verdicts and numbers)."""
+`crane-sim verify`: crane_model/apps/verification/ropes.py; these tests assert their verdicts and numbers)."""
 
 import numpy as np
 import pytest
 
 import crane_model as cm
-from crane_model.verification import result
-from crane_model.verification.ropes import (  # noqa: F401  (the helpers, for rope tests of other parts)
+from crane_model.apps.verification import result
+from crane_model.apps.verification.ropes import (  # noqa: F401  (the helpers, for rope tests of other parts)
     _hanging,
     _modes,
     _two_dof_lower_frequency,

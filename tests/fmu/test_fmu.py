@@ -419,7 +419,7 @@ print(sum(rollout.stats.cache_hits.values()), sum(rollout.stats.cache_misses.val
 
 
 def test_build_fmu_command_writes_the_fmu(tmp_path, capsys):
-    from crane_model.cli import main
+    from crane_model.apps.cli import main
 
     assert main(["build-fmu", "--out", str(tmp_path / "out")]) == 0
     path = tmp_path / "out" / "OffshoreCrane.fmu"

@@ -163,7 +163,7 @@ def test_an_fmi2_state_is_refused_by_the_fmi3_fmu(unzipped_fmu, unzipped_fmu3, t
 
 def test_build_fmu_command_passes_the_fmi_version(tmp_path, capsys, monkeypatch):
     import fmu.build
-    from crane_model.cli import main
+    from crane_model.apps.cli import main
 
     asked = []
     monkeypatch.setattr(fmu.build, "build_fmu",

@@ -301,7 +301,7 @@ def test_fmi3_serialised_state_continues_bit_for_bit_in_another_instance(native3
     (["--native", "--discretizations", "K1W1"], "`discretization`: not of the form KxWyJz"),
 ])
 def test_build_fmu_refuses_bad_native_options(argv, message, tmp_path, capsys):
-    from crane_model.cli import main
+    from crane_model.apps.cli import main
 
     assert main(["build-fmu", "--out", str(tmp_path), *argv]) == 2
     assert message in capsys.readouterr().err

@@ -19,7 +19,7 @@ import pytest
 from fmpy import extract
 
 from crane_model.api import simulate
-from crane_model.cli import main
+from crane_model.apps.cli import main
 from fmu import build, vessel
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
 
-from crane_model.cli import main
+from crane_model.apps.cli import main
 from crane_model.kernels.layout import Point
 from crane_model.signals import OUTPUT_NAMES
 from ros2_node.live import LiveView

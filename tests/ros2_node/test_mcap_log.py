@@ -13,7 +13,7 @@ from mcap_ros2.decoder import DecoderFactory
 
 from crane_model.api.build import model_for
 from crane_model.api.spec import load_spec
-from crane_model.cli import main
+from crane_model.apps.cli import main
 from crane_model.kernels.layout import Point
 from crane_model.signals import INPUT_NAMES, OUTPUT_NAMES
 from ros2_node.mcap_log import SEPARATOR, element_frames, message_definition, read_metadata

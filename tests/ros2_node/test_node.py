@@ -115,7 +115,7 @@ def test_node_log_decodes_completely_with_both_readers(session):
 
 @pytest.fixture(scope="module")
 def run_log(tmp_path_factory) -> Path:
-    from crane_model.cli import main as crane_sim
+    from crane_model.apps.cli import main as crane_sim
 
     out = tmp_path_factory.mktemp("run")
     assert crane_sim(["run", "--discretization", "K0W0J0", "--t-end", "1", "--out", str(out), "--no-progress"]) == 0
@@ -167,7 +167,7 @@ def test_republish_starts_at_once_and_reports_the_subscribers(run_log):
 
 
 def test_resimulate_reproduces_a_node_log(tmp_path):
-    from crane_model.cli import main as crane_sim
+    from crane_model.apps.cli import main as crane_sim
     from ros2_node.replay import resimulate
 
     result, _ = run_node_with_client(tmp_path, "-p", "load_start:=hanging", "-p", "base_motion:=paper_eq38",
@@ -189,7 +189,7 @@ def test_resimulate_refuses_a_log_with_resets(session):
 
 
 def test_a_run_log_has_the_node_logs_topics_and_schemas(session, tmp_path):
-    from crane_model.cli import main as crane_sim
+    from crane_model.apps.cli import main as crane_sim
 
     _, _, node_log = session
     assert crane_sim(["run", "--discretization", "K1W1J1", "--t-end", "0.5", "--out", str(tmp_path),

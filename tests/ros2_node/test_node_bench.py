@@ -67,7 +67,7 @@ def test_bad_duration_and_case_are_refused_before_anything_runs():
 
 
 def test_bench_node_runs_the_node_and_returns_the_rows():
-    crane_sim = [sys.executable, "-m", "crane_model.cli"]
+    crane_sim = [sys.executable, "-m", "crane_model.apps.cli"]
     proc = subprocess.run([*crane_sim, "bench", "--node", "--cases", "K1W1J1", "--duration", "2"], cwd=ROOT,
                           capture_output=True, text=True, timeout=400)
     # exit 1 when the CPU target is missed on this shared machine: the figures, not the status, are tested

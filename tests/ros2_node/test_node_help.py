@@ -21,7 +21,7 @@ class Refuse:
         if name.split(".")[0] in ("rclpy", "rcl_interfaces") or name == "ros2_node.node":
             raise ImportError(f"{name} imported by --help")
 sys.meta_path.insert(0, Refuse())
-from crane_model.cli import main
+from crane_model.apps.cli import main
 status = main(sys.argv[1:])
 assert "rclpy" not in sys.modules
 sys.exit(status)

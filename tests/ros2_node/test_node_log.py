@@ -19,7 +19,7 @@ from fuzz_budget import LONG
 from ros_sandbox import namespace_prefix
 from test_node import CRANE_SIM, ENV, HERE
 
-from crane_model.cli import main
+from crane_model.apps.cli import main
 from ros2_node.mcap_log import read_metadata
 from ros2_node.node import FLUSH_EVERY
 from ros2_node.replay import read_recording, resimulate_log

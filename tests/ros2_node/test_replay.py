@@ -9,7 +9,7 @@ import pytest
 from mcap.reader import make_reader
 from mcap.writer import Writer
 
-from crane_model.cli import main
+from crane_model.apps.cli import main
 from ros2_node.replay import resimulate, subscriber_summary
 
 

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from crane_model.cli import main
+from crane_model.apps.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 CRANE_SIM = str(Path(sys.executable).with_name("crane-sim"))

@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 from mcap.reader import make_reader
 from mcap.writer import Writer
 
-from crane_model.cli import main
+from crane_model.apps.cli import main
 
 PER_CASE = 20.0  # s of wall time a case may take: more is a hang
 

@@ -12,7 +12,7 @@ from mcap.reader import make_reader
 from mcap.records import Message
 from mcap.stream_reader import StreamReader
 
-from crane_model.cli import main
+from crane_model.apps.cli import main
 
 
 @pytest.fixture(scope="module")

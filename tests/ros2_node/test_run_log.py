@@ -17,7 +17,7 @@ from mcap.reader import make_reader
 from mcap.records import Channel, Message
 from mcap.stream_reader import StreamReader
 
-from crane_model.cli import main
+from crane_model.apps.cli import main
 from ros2_node.mcap_log import read_metadata
 from ros2_node.replay import read_recording
 

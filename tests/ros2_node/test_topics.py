@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from crane_model.cli import main
+from crane_model.apps.cli import main
 from crane_model.signals import INPUT_NAMES, OUTPUT_NAMES
 from ros2_node.log_reader import read_log
 from ros2_node.topics import FLOAT64, TOPICS, resolved, topic_table_markdown

@@ -1,6 +1,6 @@
 """The fast equations of motion against the paper's trace formulas (second formulation), and the base
 wrench against the weights and the momentum balance: the checks of `crane-sim verify`
-(crane_model/verification/formulations.py), whose verdicts and numbers these tests assert."""
+(crane_model/apps/verification/formulations.py), whose verdicts and numbers these tests assert."""
 
 from dataclasses import replace
 
@@ -9,17 +9,17 @@ import pytest
 
 import crane_model as cm
 from crane_model.api.dynamics_reference import euler_transform, reference_mass_and_rhs
-from crane_model.kernels import dynamics as D
-from crane_model.kernels import stepping as S
-from crane_model.kernels.kinematics import harmonic_motion
-from crane_model.kernels.layout import BaseMotion, Drive, Par, Scal, Sim
-from crane_model.verification import result
-from crane_model.verification.formulations import (  # noqa: F401  (the helpers, for tests of other parts)
+from crane_model.apps.verification import result
+from crane_model.apps.verification.formulations import (  # noqa: F401  (the helpers, for tests of other parts)
     FORMULATION_CASES,
     _random_case,
     _read_only,
     _with_base_harmonics,
 )
+from crane_model.kernels import dynamics as D
+from crane_model.kernels import stepping as S
+from crane_model.kernels.kinematics import harmonic_motion
+from crane_model.kernels.layout import BaseMotion, Drive, Par, Scal, Sim
 
 
 def test_fast_equals_reference_on_random_states():

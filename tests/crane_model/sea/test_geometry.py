@@ -14,10 +14,10 @@ import pytest
 
 import crane_model as cm
 from crane_model.api.build import model_for
+from crane_model.apps.sweep.case import _spec_with_deck
+from crane_model.apps.sweep.sweep_file import SweepFileError, Vessel, expand_cases, load_sweep, parse_sweep
 from crane_model.kernels.layout import Par
 from crane_model.sea import geometry
-from crane_model.sea.case import _spec_with_deck
-from crane_model.sea.sweep_file import SweepFileError, Vessel, expand_cases, load_sweep, parse_sweep
 from crane_model.sea.vessel import load_raos, write_raos_csv
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -132,7 +132,7 @@ def test_a_lift_the_crane_cannot_start_is_refused_before_any_case():
     """case.check_lift_geometry: the example sweeps pass; a deck 300 m below the pedestal foot needs more
     hoist rope than the drum holds (refused naming supply_vessel.point); the PSV moved 10 m along +x puts
     the landing spot 10 m from under the boom head (refused naming supply_vessel.location)."""
-    from crane_model.sea.case import check_lift_geometry
+    from crane_model.apps.sweep.case import check_lift_geometry
 
     for path in EXAMPLES:
         check_lift_geometry(load_sweep(path))

@@ -16,9 +16,9 @@ from fuzz_budget import examples, report
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from crane_model import cli
+from crane_model.apps import cli
+from crane_model.apps.sweep.sweep_file import load_sweep
 from crane_model.errors import InputError, SpecError
-from crane_model.sea.sweep_file import load_sweep
 from crane_model.sea.vessel import DATA, read_raos_csv, read_raos_toml
 
 ROOT = Path(__file__).resolve().parents[3]
