@@ -259,7 +259,8 @@ GROUND = ("crane_model.signals", "crane_model.errors", "crane_model._version")  
 def _layer_offences(graph: dict[str, dict[str, int]]) -> list[str]:
     """Every import against docs/architecture.md's layers: the ground floor imports only itself; the
     kernels only the kernels and the ground floor; the model API only itself, the kernels and the ground
-    floor; the adapters never the kernels."""
+    floor; the sea domain and the package's face the model API, the kernels, the ground floor and the sea,
+    never an application; the adapters never the kernels."""
     offences = []
     for module, imports in sorted(graph.items()):
         for target, line in sorted(imports.items()):
@@ -269,6 +270,9 @@ def _layer_offences(graph: dict[str, dict[str, int]]) -> list[str]:
                 ok = target.startswith("crane_model.kernels") or target in GROUND
             elif module.startswith("crane_model.api"):
                 ok = target.startswith(("crane_model.api", "crane_model.kernels")) or target in GROUND
+            elif module.startswith("crane_model.sea") or module == "crane_model":
+                ok = target.startswith(("crane_model.api", "crane_model.kernels", "crane_model.sea")) \
+                    or target in GROUND
             elif module.partition(".")[0] in ADAPTERS:
                 ok = not target.startswith("crane_model.kernels")
             else:
@@ -280,16 +284,22 @@ def _layer_offences(graph: dict[str, dict[str, int]]) -> list[str]:
 
 def test_the_layer_check_finds_an_import_from_below():
     graph = {"crane_model.kernels.dynamics": {"crane_model.api.model": 67, "crane_model.signals": 68},
-             "crane_model.signals": {"crane_model.api.spec": 3}, "fmu.native_build": {"crane_model.kernels.layout": 9},
-             "crane_model.api.simulate": {"crane_model.kernels.dynamics": 21}}
-    assert _layer_offences(graph) == ["crane_model.kernels.dynamics imports crane_model.api.model (line 67)",
+             "crane_model.signals": {"crane_model.api.spec": 3},
+             "fmu.native_build": {"crane_model.kernels.layout": 9, "crane_model.api.native_entry": 10},
+             "crane_model.api.simulate": {"crane_model.kernels.dynamics": 21, "crane_model.sea.waves": 30},
+             "crane_model.sea.vessel": {"crane_model.apps.sweep.run": 5, "crane_model.api.files": 6},
+             "crane_model.apps.cli": {"crane_model.sea.waves": 1, "crane_model.api.build": 2}}
+    assert _layer_offences(graph) == ["crane_model.api.simulate imports crane_model.sea.waves (line 30)",
+                                      "crane_model.kernels.dynamics imports crane_model.api.model (line 67)",
+                                      "crane_model.sea.vessel imports crane_model.apps.sweep.run (line 5)",
                                       "crane_model.signals imports crane_model.api.spec (line 3)",
                                       "fmu.native_build imports crane_model.kernels.layout (line 9)"]
 
 
 def test_layers_import_only_below():
-    """The kernels and the model API import nothing above them, the vocabulary nothing at all, and the
-    adapters reach the kernels only through the model API (counting imports inside functions)."""
+    """The kernels, the model API and the sea domain import nothing above them, the vocabulary nothing at
+    all, and the adapters reach the kernels only through the model API (counting imports inside
+    functions)."""
     graph = import_graph()
     assert "crane_model.kernels.dynamics" in graph
     assert _layer_offences(graph) == []
