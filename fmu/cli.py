@@ -71,6 +71,14 @@ def cmd_build_fmu(args: argparse.Namespace) -> int:
         return error(f"build-fmu: `{given}` is an option of --native builds")
     if args.native and args.model != "crane":
         return error("build-fmu: --native builds the crane FMU: leave out --model vessel")
+    if args.discretizations is not None:  # before any build, naming the flag (the core's message names
+        from crane_model.api.discretization import parse_discretization  # `discretization`)
+
+        for text in (d.strip() for d in args.discretizations.split(",") if d.strip()):
+            try:
+                parse_discretization(text)
+            except CraneError as err:
+                return error(f"build-fmu: --discretizations {args.discretizations!r}: {err}")
 
     def log(msg: str) -> None:
         print(f"{PROG}: build-fmu: {msg}", file=sys.stderr)

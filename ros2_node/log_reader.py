@@ -134,28 +134,29 @@ def open_log(path: str | os.PathLike, limit: int = MAX_LOG) -> io.BufferedReader
     from crane_model.api.files import is_regular
 
     name = os.fspath(path)
+    shown = name if name.isprintable() and name.strip() else repr(name)  # a NUL, a newline: quoted
     if not is_regular(name):
         if not os.path.lexists(name):
-            raise LogError(f"{name}: no such file; expected an MCAP log")
+            raise LogError(f"{shown}: no such file; expected an MCAP log")
         try:
             mode = stat.filemode(os.stat(name).st_mode)
         except OSError as err:
-            raise LogError(f"{name}: cannot be read ({err.strerror or type(err).__name__}); "
+            raise LogError(f"{shown}: cannot be read ({err.strerror or type(err).__name__}); "
                            f"expected an MCAP log") from None
-        raise LogError(f"{name}: not a regular file ({mode}); expected an MCAP log file (a FIFO or a device "
+        raise LogError(f"{shown}: not a regular file ({mode}); expected an MCAP log file (a FIFO or a device "
                        f"would block or never end, a directory is no log)")
     try:
         fd = os.open(name, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
     except OSError as err:
-        raise LogError(f"{name}: cannot be read ({err.strerror or type(err).__name__}); expected a readable "
+        raise LogError(f"{shown}: cannot be read ({err.strerror or type(err).__name__}); expected a readable "
                        f"MCAP log") from None
     info = os.fstat(fd)
     if not stat.S_ISREG(info.st_mode):
         os.close(fd)
-        raise LogError(f"{name}: not a regular file ({stat.filemode(info.st_mode)}); expected an MCAP log file")
+        raise LogError(f"{shown}: not a regular file ({stat.filemode(info.st_mode)}); expected an MCAP log file")
     if info.st_size > limit:
         os.close(fd)
-        raise LogError(f"{name}: too large, {info.st_size} bytes; expected a log of at most {limit} bytes")
+        raise LogError(f"{shown}: too large, {info.st_size} bytes; expected a log of at most {limit} bytes")
     os.set_blocking(fd, True)
     return os.fdopen(fd, "rb")
 

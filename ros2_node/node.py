@@ -112,6 +112,10 @@ NODE_NAME = "crane_sim"
 # second on a machine loaded 3x): real time at the paper's 1 ms and 10 ms updates is 10 of them, and
 # real_time_factor = 1000 at 1 ms and 10 ms updates 10,000 (issue 23, defect 2)
 MAX_TICK_STEPS = 20_000
+# the slowest real time a positive real_time_factor may ask for: 1 s of simulation in 17 min of wall time. A
+# smaller one advanced by less than a nanosecond per update (the stamps' resolution) or by nothing at all
+# (5e-324 x 0.01 s added to t is t): the node looked frozen (issue 23's long fuzz of its parameters)
+MIN_REAL_TIME_FACTOR = 1.0e-3
 # the wall time one update may take, whatever an RK4 step costs: MAX_TICK_STEPS counts steps, but a step of
 # K10W10J10 costs ~0.4 ms and one of K40W40J40 ~15 ms (20,000 of them: 8 s and 300 s in one compiled call,
 # SIGTERM unseen), so an update runs in slices of about SLICE_WALL s and stops after TICK_WALL s, short of
@@ -326,6 +330,9 @@ def check_node_parameter(name: str, value: Any) -> Any:
             or not sig.minimum <= value <= sig.maximum:
         raise cm.InputError(f"`{name}`: out of range, got {value!r}; expected a number from {sig.minimum:g} to "
                             f"{sig.maximum:g}{' ' + sig.unit if sig.unit not in ('', '1') else ''}")
+    if name == "real_time_factor" and 0.0 < value < MIN_REAL_TIME_FACTOR:  # 5e-324 froze the simulated time
+        raise cm.InputError(f"`real_time_factor`: too slow to advance, got {value!r}; expected 0 (as fast as the "
+                            f"core goes) or from {MIN_REAL_TIME_FACTOR:g} to {sig.maximum:g}")
     return float(value)
 
 

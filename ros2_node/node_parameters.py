@@ -32,7 +32,8 @@ NODE_PARAMETERS: tuple[Signal, ...] = (
     _alias("step_size"),
     Signal("update_period", "s", "wall time between two advances of the core", default=0.01,
            minimum=0.001, maximum=1.0),
-    Signal("real_time_factor", "1", "simulated time per wall time; 0 = as fast as the core goes",
+    Signal("real_time_factor", "1", "simulated time per wall time; 0 = as fast as the core goes, else at least "
+           "0.001",
            default=1.0, minimum=0.0, maximum=1000.0),
     Signal("publish_clock", "", "publish /clock (simulation time)", kind="bool", default=True),
     Signal("command_timeout", "s", "a drive's command topic silent for longer counts as 0 (a base pose is "

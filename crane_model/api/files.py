@@ -85,7 +85,7 @@ def is_regular(path: str | os.PathLike) -> bool:
     """True for an existing regular file (no FIFO, device or directory), without opening it."""
     try:
         return stat.S_ISREG(Path(path).stat().st_mode)
-    except OSError:
+    except (OSError, ValueError):  # ValueError: a NUL byte in the name
         return False
 
 

@@ -23,6 +23,7 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
 from fuzz_budget import examples, report
 from mcap.reader import make_reader
 from rcl_interfaces.msg import ParameterType as T
@@ -228,6 +229,8 @@ def check_results(requests: list[dict], results: dict) -> dict:
                     assert lo <= value <= hi, f"`{name}` accepted {value!r} outside {lo:g} .. {hi:g}, {where}"
                 if name in ("internal_step", "step_size"):
                     assert value == 0.0 or value >= MIN_INTERNAL_STEP, f"`{name}` accepted {value!r}, {where}"
+                if name == "real_time_factor":  # a positive factor under 0.001 froze the node's time
+                    assert value == 0.0 or value >= 1e-3, f"`{name}` accepted {value!r}, {where}"
         assert after == expected, "read back: " + ", ".join(
             f"{n}: {before[n]} -> {after[n]}, expected {expected[n]}" for n in after if after[n] != expected[n]) \
             + f"; {where}"
@@ -311,3 +314,17 @@ def test_defect2_a_tick_of_costly_steps_ends_within_2s_of_sigterm(tmp_path):
     assert out.split("node_exit=")[1].split()[0] == "0" and stop < 2.0, f"{stop:.2f} s: {text[-3000:]}"
     with open(mcap, "rb") as f:
         assert make_reader(f).get_summary() is not None
+
+
+def test_long_fuzz_a_real_time_factor_too_small_to_advance_is_refused():
+    """The long campaign (seed 23, request 2149) set real_time_factor = 5e-324: accepted, and after the next
+    ~/reset the node's time stood still (t + 5e-324 x 0.01 s is t). A positive factor under 0.001 is now
+    refused by name; 0 (as fast as the core goes) and 0.001 .. 1000 are taken."""
+    import crane_model as cm
+    from ros2_node.node import MIN_REAL_TIME_FACTOR, check_node_parameter
+
+    for value in (5e-324, 1e-9, math.nextafter(MIN_REAL_TIME_FACTOR, 0.0)):
+        with pytest.raises(cm.InputError, match=r"`real_time_factor`: too slow to advance, got .*expected 0 \(as fast"):
+            check_node_parameter("real_time_factor", value)
+    for value in (0.0, MIN_REAL_TIME_FACTOR, 1.0, 1000.0):
+        assert check_node_parameter("real_time_factor", value) == value

@@ -524,6 +524,23 @@ def test_flags_fuzz_double_dash_value_refused(argv, places, monkeypatch, capsys)
     assert f"argument {option}" in err and "Traceback" not in err and not rec.where, err
 
 
+def test_long_fuzz_build_fmu_names_the_discretizations_flag(capsys, tmp_path):
+    """The long campaign: ``build-fmu --native --discretizations=' 3 '`` was refused naming the core's
+    `discretization`, not the flag given; now the flag, before any build."""
+    assert cli.main(["build-fmu", "--native", "--discretizations= 3 ", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("crane-sim: error: build-fmu: --discretizations ' 3 ': ") and err.count("\n") == 1, err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_long_fuzz_replay_of_a_nul_path_is_one_error_line(capsys, tmp_path):
+    """The long campaign: ``replay '\\x00' OUT --recover`` was a ValueError traceback (the regular-file
+    check let the NUL byte through); now one line, the path quoted."""
+    assert cli.main(["replay", "\x00", str(tmp_path / "out.mcap"), "--recover"]) == 2
+    err = capsys.readouterr().err
+    assert err == "crane-sim: error: replay: '\\x00': no such file; expected an MCAP log\n", err
+
+
 def test_flags_fuzz_empty_stray_argument_named(capsys):
     """``crane-sim verify ''``: argparse said ``unrecognized arguments: `` (an empty argument joined with
     spaces shows as nothing); the arguments are quoted now."""
