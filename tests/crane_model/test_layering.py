@@ -254,13 +254,17 @@ def test_no_import_circle():
 
 
 GROUND = ("crane_model.signals", "crane_model.errors", "crane_model._version")  # the vocabulary: every layer's
+# the applications an adapter may use (docs/architecture.md): crane-sim's messages and argument types for the
+# command-line plug-ins, the results' plots for replay --plot
+ADAPTER_APPS = {("fmu.cli", "crane_model.apps.cli"), ("ros2_node.cli", "crane_model.apps.cli"),
+                ("ros2_node.replay", "crane_model.apps.report")}
 
 
 def _layer_offences(graph: dict[str, dict[str, int]]) -> list[str]:
     """Every import against docs/architecture.md's layers: the ground floor imports only itself; the
     kernels only the kernels and the ground floor; the model API only itself, the kernels and the ground
     floor; the sea domain and the package's face the model API, the kernels, the ground floor and the sea,
-    never an application; the adapters never the kernels."""
+    never an application; the adapters never the kernels, and an application only as ADAPTER_APPS says."""
     offences = []
     for module, imports in sorted(graph.items()):
         for target, line in sorted(imports.items()):
@@ -274,7 +278,8 @@ def _layer_offences(graph: dict[str, dict[str, int]]) -> list[str]:
                 ok = target.startswith(("crane_model.api", "crane_model.kernels", "crane_model.sea")) \
                     or target in GROUND
             elif module.partition(".")[0] in ADAPTERS:
-                ok = not target.startswith("crane_model.kernels")
+                ok = not target.startswith("crane_model.kernels") and (
+                    not target.startswith("crane_model.apps") or (module, target) in ADAPTER_APPS)
             else:
                 ok = True
             if not ok:
@@ -288,11 +293,13 @@ def test_the_layer_check_finds_an_import_from_below():
              "fmu.native_build": {"crane_model.kernels.layout": 9, "crane_model.api.native_entry": 10},
              "crane_model.api.simulate": {"crane_model.kernels.dynamics": 21, "crane_model.sea.waves": 30},
              "crane_model.sea.vessel": {"crane_model.apps.sweep.run": 5, "crane_model.api.files": 6},
-             "crane_model.apps.cli": {"crane_model.sea.waves": 1, "crane_model.api.build": 2}}
+             "crane_model.apps.cli": {"crane_model.sea.waves": 1, "crane_model.api.build": 2},
+             "fmu.cli": {"crane_model.apps.cli": 15}, "fmu.bench": {"crane_model.apps.bench": 3}}
     assert _layer_offences(graph) == ["crane_model.api.simulate imports crane_model.sea.waves (line 30)",
                                       "crane_model.kernels.dynamics imports crane_model.api.model (line 67)",
                                       "crane_model.sea.vessel imports crane_model.apps.sweep.run (line 5)",
                                       "crane_model.signals imports crane_model.api.spec (line 3)",
+                                      "fmu.bench imports crane_model.apps.bench (line 3)",
                                       "fmu.native_build imports crane_model.kernels.layout (line 9)"]
 
 

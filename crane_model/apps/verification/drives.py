@@ -12,9 +12,10 @@ from ...api.compile import compile_model
 from ...api.simulate import Simulator
 from ...api.spec import load_spec
 from ...kernels.layout import Par, Scal
+from ...signals import BY_NAME
 from .core import CheckResult, rel, table
 
-LOAD_MASS = 1e4  # kg, the signal table's default load_mass
+LOAD_MASS = BY_NAME["load_mass"].default  # kg: the runs checked use the default load
 SLIP_RATIO = 0.5  # brake_torque_ratio: 0.5 M_n = 16.2 kN m against the hanging load's 29.4 kN m on the drum
 HOLD_RATIO = 2.5  # the default: 80.9 kN m
 STICK_ROLL = 0.2  # rad: tan 0.2 = 0.203 below mu = 0.3

@@ -11,9 +11,10 @@ from ...api.compile import compile_model
 from ...api.scenarios import run_scenario
 from ...api.simulate import SimState, Simulator
 from ...api.spec import CraneSpec, load_spec
+from ...signals import BY_NAME
 from .core import CheckResult, rel
 
-LOAD_MASS = 1e4  # kg, the signal table's default load_mass
+LOAD_MASS = BY_NAME["load_mass"].default  # kg: the runs checked use the default load
 HANGING = 30.0  # m of hanging rope in the rope checks
 STIFF_LUFF = {"luffing_rope": {"stiffness": 1e11, "damping_time": 0.0}}
 
