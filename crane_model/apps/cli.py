@@ -56,19 +56,6 @@ RUN_LOGS = "crane_sim.run_logs"  # the object: open(out_dir, metadata, schedule,
 BENCHMARKS = "crane_sim.benchmarks"  # the object: run(args) -> exit status, after the core's table
 LIVE_VIEWS = "crane_sim.live_views"  # the object: open(sim, port, rate) -> a run log that serves the run live
 GROUPS = (COMMANDS, RUN_LOGS, BENCHMARKS, LIVE_VIEWS)
-# The first-party adapters' plug-ins as pyproject.toml declares them: group -> name -> (object, extra).
-# Used for a name the installed metadata lacks (an editable install made before pyproject.toml declared
-# it).  Data only: nothing here is imported until the plug-in is used.
-FIRST_PARTY: dict[str, dict[str, tuple[str, str]]] = {
-    COMMANDS: {
-        "build-fmu": ("fmu.cli:add_build_fmu", "fmu"),
-        "replay": ("ros2_node.cli:add_replay", "ros"),
-        "node": ("ros2_node.cli:add_node", "ros"),
-    },
-    RUN_LOGS: {"mcap": ("ros2_node.cli:open_run_log", "ros")},
-    BENCHMARKS: {"fmu": ("fmu.cli:bench_fmu", "fmu"), "node": ("ros2_node.cli:bench_node", "ros")},
-    LIVE_VIEWS: {"foxglove": ("ros2_node.live:open_live_view", "live")},
-}
 # The extra that installs a module (by its top-level name): pyproject.toml's optional dependencies
 EXTRA_OF_MODULE = {
     **dict.fromkeys(("fmu", "pythonfmu", "fmpy", "libcosimpy"), "fmu"),
@@ -113,19 +100,17 @@ class Plugin:
 
 
 def plugins(group: str) -> list[Plugin]:
-    """The plug-ins of ``group``: its installed entry points, and the first-party ones of
-    :data:`FIRST_PARTY` the metadata lacks; the first-party names first, in the table's order."""
-    first = FIRST_PARTY.get(group, {})
-    found = {name: Plugin(group, name, value, extra) for name, (value, extra) in first.items()}
+    """The plug-ins of ``group``: its installed entry points, each with the extra its entry point names
+    (``name = "module:object [extra]"`` in pyproject.toml). An editable install made before an entry point
+    was declared lacks it: ``pip install -e .`` again (make does when pyproject.toml changes)."""
     try:
         installed = list(importlib_metadata.entry_points(group=group))
-    except Exception:  # a damaged metadata directory of some distribution: the first-party table still serves
+    except Exception:  # a damaged metadata directory of some distribution: no plug-in, the core's commands stay
         installed = []
-    seen: set[str] = set()
+    found: dict[str, Plugin] = {}
     for ep in installed:
-        if ep.name not in seen:  # the first distribution on the path that declares a name has it
-            seen.add(ep.name)
-            found[ep.name] = Plugin(group, ep.name, ep.value, first.get(ep.name, (None, None))[1])
+        if ep.name not in found:  # the first distribution on the path that declares a name has it
+            found[ep.name] = Plugin(group, ep.name, ep.value, ep.extras[0] if ep.extras else None)
     return list(found.values())
 
 

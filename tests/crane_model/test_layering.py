@@ -376,23 +376,23 @@ def test_no_adapter_is_imported_with_the_command_line():
     assert done.stdout.strip() == "[] []", done.stdout + done.stderr
 
 
-def test_the_first_party_plugins_are_declared_as_entry_points():
-    """pyproject.toml declares what crane_model.apps.cli.FIRST_PARTY falls back to, and every object exists."""
+def test_every_plugin_is_declared_with_its_extra_and_exists():
+    """pyproject.toml's entry points (docs/adapters.md): every group crane-sim reads, every object callable,
+    each with the one extra it needs; the extras as the README names them."""
     import importlib
     import tomllib
+    from importlib.metadata import EntryPoint
 
     from crane_model.apps import cli
 
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
-    declared = {group: dict(project["entry-points"].get(group, {})) for group in cli.GROUPS}
-    assert declared == {group: {name: value for name, (value, _extra) in table.items()}
-                        for group, table in cli.FIRST_PARTY.items()}
     extras = project["optional-dependencies"]
-    for table in cli.FIRST_PARTY.values():
-        for value, extra in table.values():
-            module, _, attr = value.partition(":")
-            assert callable(getattr(importlib.import_module(module), attr)), value
-            assert extra in extras, extra
+    assert set(project["entry-points"]) == set(cli.GROUPS)
+    for group, table in project["entry-points"].items():
+        for name, value in table.items():
+            ep = EntryPoint(name, value, group)
+            assert len(ep.extras) == 1 and ep.extras[0] in extras, (group, name, value)
+            assert callable(getattr(importlib.import_module(ep.module), ep.attr)), value
     assert set(extras) - {"raos"} == {"fmu", "ros", "plot", "sweep", "live", "all", "dev"}
     assert extras["all"] == ["offshore-crane-sim[fmu,ros,plot,sweep,live]"]
     assert set(cli.EXTRA_OF_MODULE.values()) <= set(extras)

@@ -181,21 +181,22 @@ def _entry_points(monkeypatch, declared: dict[str, dict[str, str]]) -> None:
     """The installed metadata declares ``declared`` (group -> name -> object) and nothing else."""
     from importlib.metadata import EntryPoint
 
-    def entry_points(group: str):
-        return [EntryPoint(name, value, group) for name, value in declared.get(group, {}).items()]
+    def entry_points(group: str | None = None, **select):  # matplotlib and numba ask for all of them
+        groups = declared if group is None else {group: declared.get(group, {})}
+        return [EntryPoint(name, value, g) for g, table in groups.items() for name, value in table.items()]
 
     monkeypatch.setattr(cli.importlib_metadata, "entry_points", entry_points)
 
 
-def test_the_first_party_plugins_are_found_without_their_entry_points(monkeypatch, capsys):
-    """An editable install made before pyproject.toml declared the entry points still has every command."""
-    _entry_points(monkeypatch, {})
-    assert [p.name for p in cli.plugins(cli.COMMANDS)] == ["build-fmu", "replay", "node"]
-    assert [p.value for p in cli.plugins(cli.RUN_LOGS)] == ["ros2_node.cli:open_run_log"]
+def test_a_plugin_comes_with_the_extra_its_entry_point_names(monkeypatch, capsys):
+    """pyproject.toml's ``name = "module:object [extra]"``: the extra a plug-in that cannot be imported
+    names (no table of the first-party plug-ins beside it)."""
+    _entry_points(monkeypatch, {cli.COMMANDS: {"build-fmu": "fmu.cli:add_build_fmu [fmu]",
+                                               "thing": "thing_adapter:add"}})
+    assert [(p.name, p.extra) for p in cli.plugins(cli.COMMANDS)] == [("build-fmu", "fmu"), ("thing", None)]
+    assert cli.plugins(cli.RUN_LOGS) == []
     assert cli.main(["--help"]) == 0
-    out = capsys.readouterr().out
-    for command in ("build-fmu", "node", "replay"):
-        assert command in out
+    assert "build-fmu" in capsys.readouterr().out
 
 
 def test_a_command_of_another_distribution_is_added(monkeypatch, capsys):
@@ -208,7 +209,7 @@ def test_a_command_of_another_distribution_is_added(monkeypatch, capsys):
     _entry_points(monkeypatch, {cli.COMMANDS: {"hello": "other_adapter:add"}})
     assert cli.main(["hello", "--name", "world"]) == 0
     assert capsys.readouterr().out == "hello world\n"
-    assert [p.name for p in cli.plugins(cli.COMMANDS)] == ["build-fmu", "replay", "node", "hello"]
+    assert [p.name for p in cli.plugins(cli.COMMANDS)] == ["hello"]
 
 
 def test_a_command_whose_module_of_an_extra_is_missing_names_the_extra(monkeypatch, capsys):
@@ -228,8 +229,7 @@ def test_a_command_whose_module_of_an_extra_is_missing_names_the_extra(monkeypat
 
 def test_a_command_whose_adapter_cannot_be_imported_is_listed_and_names_its_extra(monkeypatch, capsys):
     monkeypatch.setitem(sys.modules, "ros_like", None)  # importing it fails
-    monkeypatch.setitem(cli.FIRST_PARTY, cli.COMMANDS, {"ros-thing": ("ros_like:add", "ros")})
-    _entry_points(monkeypatch, {})
+    _entry_points(monkeypatch, {cli.COMMANDS: {"ros-thing": "ros_like:add [ros]"}})
     assert cli.main(["--help"]) == 0
     assert "needs the `ros` extra" in capsys.readouterr().out
     assert cli.main(["ros-thing", "--any", "argument"]) == 2
@@ -280,7 +280,8 @@ def test_run_writes_to_every_log_writer(tmp_path, capsys, monkeypatch):
         return Log()
 
     _module(monkeypatch, "text_log", open_log=open_log)
-    _entry_points(monkeypatch, {cli.RUN_LOGS: {"text": "text_log:open_log"}})
+    _entry_points(monkeypatch, {cli.RUN_LOGS: {"text": "text_log:open_log",
+                                                "mcap": "ros2_node.cli:open_run_log [ros]"}})
     assert cli.main(["run", "--discretization", "K0W0J0", "--t-end", "1.5", "--out", str(tmp_path),
                      "--no-progress"]) == 0
     assert calls[0] == ("open", tmp_path, "crane-sim run", 1.5, "K0W0J0")
