@@ -19,6 +19,8 @@ from typing import Any
 from .._version import __version__
 from ..errors import InputError
 from ..signals import INPUT_NAMES, PARAMETER_NAMES
+from .build import spec_digest
+from .spec import spec_to_dict
 
 __all__ = ["RunRecord", "make_record", "read_record", "record_fields"]
 
@@ -62,8 +64,6 @@ def make_record(source: str, sim: Any, parameters: Mapping[str, Any], *, t_start
     """The record of a run of simulator ``sim`` built from the flat ``parameters``: the model's
     parameters are taken from the model itself (the values it was compiled with), the RK4 step from
     the simulator (the one it chose when ``internal_step`` was 0)."""
-    from .build import spec_digest
-    from .spec import spec_to_dict
 
     model = sim.model
     params = {name: value for name, value in parameters.items() if name != "spec_file"}

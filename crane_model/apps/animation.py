@@ -31,6 +31,7 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Mapping
+from io import BytesIO
 from pathlib import Path
 from typing import Any
 
@@ -353,7 +354,6 @@ def _gif_writer(fps: float) -> Any:
     cut), which costs more than drawing the frame; a lift's frames share their colours (the same
     figure, the same artists), so the first frame's palette serves them all, and mapping onto a
     fixed palette, undithered, is 30x faster."""
-    from io import BytesIO
 
     from matplotlib.animation import AbstractMovieWriter
     from PIL import Image

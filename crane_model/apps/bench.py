@@ -15,9 +15,16 @@ running), without recording, per RK4 step.
 from __future__ import annotations
 
 import contextlib
+import json
+import os
+import shutil
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
+from pathlib import Path
 from typing import Any
 
 from ..api.build import model_for
@@ -25,6 +32,9 @@ from ..api.model import CraneModel
 from ..api.scenarios import SCENARIOS, run_scenario, scenario_simulator
 from ..api.spec import CraneSpec, load_spec
 from ..errors import InputError
+from .sweep.case import run_case
+from .sweep.run import dask_client, run_sweep
+from .sweep.sweep_file import expand_cases, parse_sweep
 
 __all__ = ["DEFAULT_CASES", "SCENARIO", "TARGETS", "format_table", "run_core_bench", "status", "step_cost"]
 
@@ -144,7 +154,6 @@ SWEEP_SEA = {"hs": [2.5], "tp": [8.0], "heading_deg": [240.0], "load_mass": [100
 
 
 def _bench_cases(discretization: str, count: int, first_seed: int) -> list[Any]:
-    from .sweep.sweep_file import expand_cases, parse_sweep
 
     data = {"sweep": {"discretization": discretization, "duration": SWEEP_DURATION, "hoist_start": 5.0,
                       "hook_speed": 0.5, "seeds": list(range(first_seed, first_seed + count)), "grid": SWEEP_SEA,
@@ -162,11 +171,6 @@ def _bench_cases(discretization: str, count: int, first_seed: int) -> list[Any]:
 def _tcp_cluster(tmp: Any, workers: int) -> Iterator[str]:
     """A ``dask scheduler`` and ``workers`` ``dask worker`` processes on 127.0.0.1 (one thread each), as
     a user starts them by hand; yields the scheduler's address and kills them all on leaving."""
-    import json
-    import os
-    import subprocess
-    import sys
-    from pathlib import Path
 
     dask = Path(sys.executable).with_name("dask")
     file = Path(tmp) / "scheduler.json"
@@ -196,12 +200,7 @@ def run_sweep_bench(log: Callable[[str], None] = print) -> int:
     """Lifts per second and simulated s per wall s, per discretization, on 1 and 2 local workers and on
     a scheduler with 2 worker processes over TCP (all on 127.0.0.1); prints a table.  Each configuration
     runs a warm-up sweep (numba kernels compiled or loaded in every worker) before the timed ones."""
-    import shutil
-    import tempfile
-    from pathlib import Path
 
-    from .sweep.case import run_case
-    from .sweep.run import dask_client, run_sweep
 
     rows = []
     seed = 0

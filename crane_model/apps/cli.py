@@ -19,12 +19,16 @@ import argparse
 import contextlib
 import math
 import os
+import shlex
+import signal
 import sys
+import threading
 import time
 from collections.abc import Callable
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from importlib import metadata as importlib_metadata
+from multiprocessing import resource_tracker
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +36,8 @@ import numpy as np
 
 from .._version import __version__
 from ..api.build import build_simulator, model_for
+from ..api.discretization import parse_discretization
+from ..api.files import check_out_dir  # the checks every command's --out has (empty, a NUL, /proc, a file)
 from ..api.metrics import lift_off_time, limit_events
 from ..api.run_record import RunRecord, make_record
 from ..api.scenarios import SCENARIOS
@@ -41,9 +47,17 @@ from ..api.spec import load_spec
 from ..errors import CraneError, InputError, StepError
 from ..signals import DEFAULT_DISCRETIZATION, INPUT_NAMES
 from . import bench as B
-from .animation import ANIMATION_FORMATS, FPS, MAGNIFY
+from .animation import ANIMATION_FORMATS, FPS, MAGNIFY, check_options, check_writer, lift_pictures
+from .paper import PARTS, reproduce_paper
 from .progress import Progress, WorkProgress
 from .report import plot_history, write_csv
+from .sweep import annual as A
+from .sweep.case import check_lift_geometry
+from .sweep.run import check_out_dir as sweep_out_dir
+from .sweep.run import check_scheduler, run_sweep
+from .sweep.sweep_file import expand_cases, load_sweep
+from .verification import check_names, run_checks
+from .verification.report import write_report
 
 PROG = "crane-sim"
 DISTRIBUTION = "offshore-crane-sim"
@@ -250,7 +264,6 @@ def _pictures(sim: Any, history: dict[str, np.ndarray], out_dir: Path, label: st
         return None
 
     def write() -> list[Path]:
-        from .animation import lift_pictures
 
         return lift_pictures(sim, history, out_dir, label, animate=not args.no_animation, fps=args.animation_fps,
                              magnify=args.magnify, fmt=args.animation_format, duration=args.animation_duration)
@@ -260,7 +273,6 @@ def _pictures(sim: Any, history: dict[str, np.ndarray], out_dir: Path, label: st
 
 def _check_pictures(args: argparse.Namespace) -> None:
     """The animation's options, refused before the run rather than after it."""
-    from .animation import check_options, check_writer
 
     check_options(args.animation_fps, args.magnify, args.animation_format)
     if not args.no_animation:
@@ -314,8 +326,6 @@ class _Stop:
         self._old: dict[int, Any] = {}
 
     def __enter__(self) -> _Stop:
-        import signal
-        import threading
 
         if threading.current_thread() is threading.main_thread():  # signal handlers live there only
             for name in self.SIGNALS:
@@ -324,12 +334,10 @@ class _Stop:
         return self
 
     def _on_signal(self, number: int, _frame: Any) -> None:
-        import signal
 
         self.signal = signal.Signals(number).name
 
     def __exit__(self, *exc: object) -> None:
-        import signal
 
         for number, handler in self._old.items():
             signal.signal(number, handler)
@@ -358,7 +366,6 @@ class _EndAtOnce(_Stop):
         self.what, self.note = what, note
 
     def _on_signal(self, number: int, _frame: Any) -> None:
-        import signal
 
         _end_children()
         sys.stdout.flush()
@@ -385,7 +392,6 @@ def _end_children() -> None:
         import psutil
     except ImportError:  # the core's own install has no psutil, and starts no processes
         return
-    from multiprocessing import resource_tracker
 
     tracker = getattr(resource_tracker._resource_tracker, "_pid", None)  # ends by itself, cleaning up
 
@@ -415,7 +421,6 @@ class _EndCommand(_Stop):
     ``run`` and ``sweep`` put their own handlers inside this one while they work."""
 
     def _on_signal(self, number: int, _frame: Any) -> None:
-        import signal
 
         self.signal = signal.Signals(number).name
         _end_children()
@@ -429,8 +434,6 @@ def cmd_run(args: argparse.Namespace) -> int:
         option = {"spec_file": "--spec", "discretization": "--discretization", "pedestal_model": "--pedestal-model"}
         return error(f"`{fixed[0]}`: fixed when the model is compiled, got --set {fixed[0]}=...; "
                      f"expected the option {option[fixed[0]]}")
-    from ..api.files import check_out_dir  # the checks every command's --out has (empty, a NUL, /proc, a file)
-
     try:
         check_out_dir(args.out, create=False)
     except CraneError as err:
@@ -631,7 +634,6 @@ def cmd_bench(args: argparse.Namespace) -> int:
     cases = [c.strip() for c in given.split(",") if c.strip()]
     if not cases:
         return error(f"`cases`: no case given, got {args.cases!r}; expected e.g. K0W0J0,K1W1J1,K3W3J3")
-    from ..api.discretization import parse_discretization
 
     for case in cases:  # before any start-up, naming the flag (the core's message named `discretization`)
         try:
@@ -674,10 +676,6 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     """``crane-sim sweep``: all its input is checked before any case runs (the file with its RAO tables and
     crane spec, every problem named; the lift geometry; ``--out``; the scheduler's address and that it
     answers), each problem one error line with status 2; the `sweep` extra is asked for before the runs."""
-    from .sweep.case import check_lift_geometry
-    from .sweep.run import check_out_dir, check_scheduler, run_sweep
-    from .sweep.sweep_file import expand_cases, load_sweep
-
     try:
         check_out_dir(args.out, create=False)  # the quick checks first: an answer in milliseconds
         if args.scheduler is not None:
@@ -685,7 +683,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         sweep = load_sweep(args.sweep_file)
         cases = expand_cases(sweep)
         check_lift_geometry(sweep)  # the crane reaches the deck the vessels give, under the boom head
-        out = check_out_dir(args.out)  # created only for a sweep that will run
+        out = sweep_out_dir(args.out)  # created (with its cases/) only for a sweep that will run
     except CraneError as err:
         return error(str(err))
     import pyarrow  # noqa: F401  (the `sweep` extra)
@@ -722,7 +720,6 @@ def cmd_operability(args: argparse.Namespace) -> int:
     """``crane-sim operability DIR --scatter FILE [--metocean FILE --duration H --contingency H]``: the
     percentage of time a lift is operable at a site (DIR/annual.csv, printed) and weather windows per month
     (DIR/windows.csv), from DIR/operability.csv (crane_model.apps.sweep.annual states the rules)."""
-    from .sweep import annual as A
 
     out = Path(args.dir)
     window_args = (args.metocean, args.duration, args.contingency)
@@ -778,9 +775,6 @@ def cmd_operability(args: argparse.Namespace) -> int:
 def cmd_paper(args: argparse.Namespace) -> int:
     import matplotlib  # noqa: F401  (the `plot` extra: asked for before the runs, not after them)
 
-    from ..api.files import check_out_dir
-    from .paper import PARTS, reproduce_paper
-
     try:  # before the runs: a bad --out named at once, not after them
         check_out_dir(args.out, create=False)
     except CraneError as err:
@@ -812,15 +806,11 @@ def cmd_paper(args: argparse.Namespace) -> int:
 def cmd_verify(args: argparse.Namespace) -> int:
     """``crane-sim verify``: every physics check (or those of ``--check``), DIR/report.md and its plots;
     status 0 when all pass, 1 when one fails (each failing check named on stderr)."""
-    from .verification import check_names, run_checks
-    from .verification.report import write_report
 
     try:
         names = check_names(args.check)
     except CraneError as err:
         return error(str(err))
-    from ..api.files import check_out_dir
-
     try:  # before the checks run, not after
         check_out_dir(args.out, create=False)
         Path(args.out).mkdir(parents=True, exist_ok=True)
@@ -863,7 +853,6 @@ class _Parser(argparse.ArgumentParser):
     with spaces: an empty argument showed as nothing, ``unrecognized arguments: ``)."""
 
     def parse_args(self, args=None, namespace=None):  # noqa: ANN001, ANN201  (argparse's signature)
-        import shlex
 
         parsed, extras = self.parse_known_args(args, namespace)
         if extras:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Iterable, Mapping
+from importlib.resources import files
 from pathlib import Path
 from typing import Any
 
@@ -19,7 +20,7 @@ import numpy as np
 
 from ..api.files import written_whole
 from ..api.run_record import RunRecord, read_record, record_fields
-from ..api.spec import RULES
+from ..api.spec import RULES, _default_data
 from ..errors import InputError
 from ..signals import BY_NAME, OUTPUT_NAMES, Signal
 
@@ -211,7 +212,6 @@ def signal_table_markdown(signals: Iterable[Signal], *, details: bool = False) -
 
 def _reference_comments() -> dict[tuple[str, str], str]:
     """``(section, key) -> comment`` of the built-in reference TOML (its unit and meaning)."""
-    from importlib.resources import files
 
     text = (files(__package__.rpartition(".")[0]) / "data" / "reference_crane.toml").read_text(encoding="utf-8")
     comments: dict[tuple[str, str], str] = {}
@@ -242,7 +242,6 @@ def spec_keys_markdown() -> str:
     """Every key of a crane spec as Markdown tables, one per section: the reference crane's value,
     its unit and meaning (the reference TOML's comment) and the allowed values (``spec.RULES``).
     ``docs/spec-format.md`` holds this output; a test keeps them equal."""
-    from ..api.spec import _default_data
 
     data = _default_data()
     comments = _reference_comments()

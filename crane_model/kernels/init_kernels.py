@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 from enum import IntEnum
 
+import numpy as np
 from numba import njit
 
 from .dynamics import evaluate
@@ -109,8 +110,6 @@ N_SETUP = len(Setup)
 
 def setup_vector(params: dict, start_time: float):
     """The ``setup`` vector of checked simulation parameters (``simulate.check_parameters``)."""
-    import numpy as np
-
     v = np.zeros(N_SETUP)
     v[Setup.LOAD_MASS] = params["load_mass"]
     v[Setup.INITIAL_SLEW] = params["initial_slew_angle"]

@@ -69,6 +69,7 @@ from typing import Any
 
 import numpy as np
 
+from ..api.simulate import Simulator
 from ..errors import InputError
 from ..kernels.layout import Par, Sim
 
@@ -186,7 +187,6 @@ def dnv_coefficients(hs: float, hook_speed: float, stiffness: float, hook_load_m
 
 
 def _hanging(sim: Any, mass: float, length: float, boom_angle: float | None = None):
-    from ..api.simulate import Simulator  # the simulator only when a stiffness is asked for
 
     params = {**sim.params, "load_start": "hanging", "base_motion": "none", "load_mass": mass,
               "hanging_rope_length": length}

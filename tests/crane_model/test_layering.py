@@ -329,6 +329,29 @@ LAZY_EXTRAS = {"matplotlib", "PIL", "dask", "distributed", "psutil", "pyarrow", 
                "h5netcdf"}
 
 
+def test_the_core_imports_inside_a_function_only_an_extra():
+    """An import inside a function of the core is of an extra's module (LAZY_EXTRAS: a command runs without
+    the extras it does not use) and nothing else: first-party and standard modules are imported at the
+    top of the module, where the import graph is plain to see."""
+    offences = []
+    for path in sorted((ROOT / "crane_model").rglob("*.py")):
+        tree = ast.parse(path.read_text(encoding="utf-8"), str(path))
+        for function in ast.walk(tree):
+            if not isinstance(function, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                continue
+            for node in ast.walk(function):
+                if isinstance(node, ast.Import):
+                    names = [alias.name for alias in node.names]
+                elif isinstance(node, ast.ImportFrom):
+                    names = ["." * node.level + (node.module or "")]
+                else:
+                    continue
+                for name in names:
+                    if name.startswith(".") or name.partition(".")[0] not in LAZY_EXTRAS:
+                        offences.append(f"{path.relative_to(ROOT)}:{node.lineno} imports {name} in {function.name}")
+    assert sorted(set(offences)) == []
+
+
 def test_the_core_uses_no_module_outside_its_dependencies():
     """The core's third-party imports are numpy and numba (pyproject.toml's dependencies); an extra's
     modules (matplotlib for a plot, dask and pyarrow for a sweep, xarray for Capytaine's RAO files) only

@@ -14,7 +14,7 @@ import numpy as np
 
 from ...api.files import written_whole
 from ..report import DPI, _pyplot
-from .cases import CONVERGENCE_SERIES, ONE_FLEXIBLE
+from .cases import ALL_FLEXIBLE, CONVERGENCE_SERIES, ONE_FLEXIBLE
 
 __all__ = ["FIGURES", "convergence_figure", "section3_figures", "section4_figure"]
 
@@ -104,7 +104,6 @@ def section3_figures(histories: Mapping[str, History], out_dir: str | os.PathLik
     ``histories`` maps a discretization name to its section-3 history and must hold
     every case of ``ALL_FLEXIBLE`` and ``ONE_FLEXIBLE``.
     """
-    from .cases import ALL_FLEXIBLE
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

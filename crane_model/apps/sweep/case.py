@@ -13,7 +13,19 @@ from typing import Any
 
 import numpy as np
 
-from .sweep_file import Case, Vessel, case_key
+import crane_model
+from crane_model.api.build import model_for
+from crane_model.api.spec import load_spec
+from crane_model.errors import CraneError
+from crane_model.kernels.layout import Par
+
+from ...sea import standards
+from ...sea.geometry import deck_height, to_frame0
+from ...sea.lift import run_lift
+from ...sea.standards import hook_stiffness
+from ...sea.vessel import load_raos, point_motion, vessel_response
+from ...sea.waves import Sea, realise
+from .sweep_file import Case, SweepFileError, Vessel, _reference_xy, case_key
 
 GRID_COLUMNS = ("hs", "tp", "heading_deg", "load_mass", "hook_speed", "seed")
 
@@ -21,14 +33,12 @@ GRID_COLUMNS = ("hs", "tp", "heading_deg", "load_mass", "hook_speed", "seed")
 @functools.lru_cache(maxsize=16)
 def _raos(source: str) -> Any:
     """A vessel's RAOs, read once per worker process (the tables take ~40 ms to parse)."""
-    from ...sea.vessel import load_raos
 
     return load_raos(source)
 
 
 def _vessel_motion(vessel: Vessel, waves: Any, point: Any = None) -> np.ndarray:
     """The motion coefficients (N, 6, 2) of ``point`` (vessel axes; default the vessel's own ``point``)."""
-    from ...sea.vessel import vessel_response
 
     raos = _raos(vessel.raos)
     return vessel_response(raos, waves, vessel.point if point is None else point, location=vessel.location,
@@ -61,15 +71,7 @@ def run_case(case: Case) -> dict[str, Any]:
       ``v_hook_required_api2c`` (API Spec 2C 5.4.5.2), ``v_hook_required_dnv`` (None: DNV-ST-0378's minimum
       hoisting speed was not found, standards module docstring).
     """
-    import crane_model
-    from crane_model.api.build import model_for
-    from crane_model.errors import CraneError
 
-    from ...sea import standards
-    from ...sea.geometry import deck_height
-    from ...sea.lift import run_lift
-    from ...sea.vessel import point_motion
-    from ...sea.waves import Sea, realise
 
     start = time.perf_counter()
     row: dict[str, Any] = {name: getattr(case, name) for name in GRID_COLUMNS}
@@ -114,7 +116,6 @@ def run_case(case: Case) -> dict[str, Any]:
 
 @functools.lru_cache(maxsize=8)
 def _spec(path: str | None):
-    from crane_model.api.spec import load_spec
 
     return load_spec(path or None)
 
@@ -153,11 +154,7 @@ def _lift_geometry(spec_path: str | None, discretization: str, load_mass: float,
     with the hook at the deck, i.e. the hanging length from that head down to the deck height ``deck``,
     less LIFT_OFF_CLEARANCE: the geometry of the load as it leaves the deck.  (The statics hold the boom
     angle, so the loaded head is where it is at any hanging length.)"""
-    import crane_model
-    from crane_model.api.build import model_for
-    from crane_model.kernels.layout import Par
 
-    from ...sea.standards import hook_stiffness
 
     model = model_for(_spec_with_deck(spec_path, deck), discretization)
     sim = crane_model.Simulator(model, load_start="hanging", base_motion="none", hoist_drive="torque",
@@ -179,12 +176,7 @@ def check_lift_geometry(sweep: Any) -> None:
     and the landing spot must lie under the boom head at slew 0 within LANDING_TOLERANCE (the model puts
     the deck's contact under the head; the deck's motion is the landing spot's).  Raises
     sweep_file.SweepFileError listing the problems."""
-    import crane_model
-    from crane_model.api.build import model_for
-    from crane_model.errors import CraneError
 
-    from ...sea.geometry import deck_height, to_frame0
-    from .sweep_file import SweepFileError, _reference_xy
 
     deck = deck_height(sweep.crane_vessel, sweep.supply_vessel)
     model = model_for(_spec_with_deck(sweep.spec, deck), sweep.discretization)

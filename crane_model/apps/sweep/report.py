@@ -23,6 +23,8 @@ from typing import Any
 
 import numpy as np
 
+from ...sea import standards
+from . import operability, statistics
 from .columns import CASE_COLUMNS, CELL_COLUMNS, markdown_columns
 
 __all__ = ["LETTERS", "heat_map_figure", "markdown_table", "plot_heat_map", "readme_block", "read_operability_csv",
@@ -193,8 +195,6 @@ def _seeds_used(cells: Sequence[Mapping[str, Any]]) -> str:
 def write_report(cells: Sequence[Mapping[str, Any]], criteria: Any, settings: Mapping[str, Any],
                  path: Path, heat_map: str | None = "operability.png") -> Path:
     """``report.md``: the verdicts, the method and the settings, the standards as implemented, the table."""
-    from ...sea import standards
-    from . import operability, statistics
 
     confidence = getattr(criteria, "confidence", None)
     undecided = sum(_verdict(c) == "U" for c in cells)

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import fcntl
 import math
 import os
 import re
@@ -35,7 +36,12 @@ from typing import Any
 from ...api import files
 from ...errors import InputError
 from ..progress import WorkProgress
-from .sweep_file import Case, Sweep, case_key
+from . import operability as op
+from . import report
+from .case import run_case
+from .columns import CASE_COLUMNS, CELL_COLUMNS, field_metadata
+from .operability import cell_verdict
+from .sweep_file import Case, Sweep, case_key, cell_cases, expand_cases, grid_cells
 
 CASES_DIR = "cases"
 RETRIES = 3
@@ -80,7 +86,6 @@ def out_dir_lock(out_dir: Path) -> Iterator[None]:
     """An exclusive, non-blocking ``flock`` on ``out_dir/.lock`` for the sweep's whole run: a second sweep
     on the same directory is refused at once (:class:`InputError`) instead of running every case again
     beside the first. The kernel drops the lock when the process ends, however it ends."""
-    import fcntl
 
     fd = os.open(Path(out_dir) / LOCK_FILE, os.O_RDWR | os.O_CREAT | getattr(os, "O_CLOEXEC", 0), 0o644)
     try:
@@ -131,7 +136,6 @@ def pending_cases(cases: Sequence[Case], out_dir: Path) -> list[tuple[str, Case]
 
 
 def _default_run_case(case: Case) -> dict[str, Any]:
-    from .case import run_case
 
     return run_case(case)
 
@@ -292,8 +296,6 @@ class _Runner:
 def _run_adaptive(sweep: Sweep, cases: Sequence[Case] | None,
                   runner: _Runner) -> tuple[list[dict[str, Any]], dict[tuple, int]]:
     """The rounds of adaptive seeds (:func:`run_sweep`); the rows in grid order and the seeds per cell."""
-    from .operability import cell_verdict
-    from .sweep_file import cell_cases, expand_cases, grid_cells
 
     policy = sweep.adaptive
     assert policy is not None
@@ -350,7 +352,6 @@ def cases_table(rows: Sequence[Mapping[str, Any]], columns: Mapping[str, Any] | 
     and polars see missing values, not NaN or ''; ``empty_is_null=False`` keeps '' as text)."""
     import pyarrow as pa
 
-    from .columns import CASE_COLUMNS, field_metadata
 
     columns = CASE_COLUMNS if columns is None else columns
     names: list[str] = []
@@ -395,9 +396,6 @@ def write_tables(rows: Sequence[Mapping[str, Any]], out: Path, sweep: Sweep | No
             writer.writerow([_csv_value(v) for v in row.values()])
     paths.append(out / "cases.csv")
     if sweep is not None:
-        from . import operability as op
-        from . import report
-        from .columns import CELL_COLUMNS
 
         cells = op.operability(rows, sweep.criteria)
         paths.append(op.write_operability_csv(cells, out / "operability.csv"))

@@ -20,8 +20,13 @@ from pathlib import Path
 from typing import Any
 
 from ...api import files
+from ...api.build import spec_digest
 from ...api.compile import MAX_SEA_COMPONENTS
+from ...api.discretization import parse_discretization
+from ...api.spec import load_spec
 from ...errors import InputError, SpecError, problem
+from ...sea import geometry
+from ...sea.vessel import MAX_RAO_BYTES, load_raos
 
 CASE_FORMAT = "crane-sim-sweep-case/2"  # 2: deck height from the geometry, boom-tip V_C, C at lift-off
 # changes whenever what a case computes changes: old results rerun
@@ -287,7 +292,6 @@ def _resolved(base: Path, name: str) -> Path | None:
 def _checked_raos(c: _Checker, key: str, raos: str, path: Path) -> str:
     """The SHA-256 of the RAO file ``path``, read and validated now (crane_model.sea.vessel.load_raos) so a
     bad table is a problem of the sweep file, reported before any case runs; "" (and a problem) when bad."""
-    from ...sea.vessel import MAX_RAO_BYTES, load_raos  # numpy: only for an RAO file
 
     try:
         data = files.read_bytes(path, what=key, limit=MAX_RAO_BYTES)
@@ -332,7 +336,6 @@ def _reference_xy(vessel: Vessel) -> tuple[float, float]:
     and ``fixed``; read from an RAO file."""
     if vessel.raos in BUILT_IN_RAOS:
         return 0.0, 0.0
-    from ...sea.vessel import load_raos  # numpy: only for a file's reference point
 
     ref = load_raos(vessel.raos).reference_point
     return float(ref[0]), float(ref[1])
@@ -344,7 +347,6 @@ FOOT_TOLERANCE = 0.01  # m: the pedestal foot may sit this far from {0}'s origin
 def _check_geometry(c: _Checker, crane: Vessel, supply: Vessel) -> list[str]:
     """The pedestal foot at {0}'s origin and the two hulls apart (crane_model.sea.geometry); returns notes on
     what could not be checked (a hull of unknown dimensions)."""
-    from ...sea import geometry
 
     def reference(name: str, vessel: Vessel) -> tuple[float, float] | None:
         try:
@@ -400,7 +402,6 @@ def parse_sweep(data: Mapping[str, Any], base: str | os.PathLike = ".", path: st
     c.unknown(sweep, "sweep", KEYS["sweep"])
     discretization = sweep.get("discretization", "K3W3J3")
     try:
-        from ...api.discretization import parse_discretization
 
         discretization = parse_discretization(discretization).name if isinstance(discretization, str) else None
     except (InputError, SpecError, ValueError):
@@ -434,7 +435,6 @@ def parse_sweep(data: Mapping[str, Any], base: str | os.PathLike = ".", path: st
         if candidate is None:
             c.bad("sweep.spec", "no such file", spec, "a crane spec TOML path relative to the sweep file")
         else:
-            from ...api.spec import load_spec  # validated now, before any case runs
 
             try:
                 load_spec(candidate)
@@ -527,8 +527,6 @@ def _adaptive_seeds(c: _Checker, table: Mapping[str, Any]) -> AdaptiveSeeds | No
 
 
 def _spec_digest(spec_path: str | None) -> str:
-    from ...api.build import spec_digest
-    from ...api.spec import load_spec
 
     return spec_digest(load_spec(spec_path))
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...api.compile import compile_model
+from ...api.equivalent_pedestal import equivalent_pedestal
 from ...api.simulate import SimState, Simulator
 from ...api.spec import CraneSpec, load_spec
 from .core import CheckResult, Figure, Series, table
@@ -92,7 +93,6 @@ def _equivalent_swing(step: float) -> tuple[float, float, np.ndarray, np.ndarray
     """The section-4 equivalent pedestal (K0W1J1) swinging undamped after a kick of the pedestal top's
     bending rates, drives held, 4 s: (largest |E - E(0)|, disturbance energy E(0) - E(rest), time, E - E(0),
     Table 1 knots the swing passes)."""
-    from ...api.equivalent_pedestal import equivalent_pedestal
 
     model = compile_model(load_spec(overrides=UNDAMPED), "K0W1J1", pedestal_model="equivalent")
     sim = Simulator(model, load_start="hanging", base_motion="none", hoist_drive="kinematic", internal_step=step)

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from ..._version import __version__
 from ...api.files import written_whole
+from ..report import DPI, _pyplot
 from .core import CheckResult, Figure
 
 TITLE = "# Verification report: offshore-crane-sim against independent references"
@@ -58,7 +59,6 @@ def _machine() -> str:
 
 def draw(figure: Figure, path: Path) -> Path:
     """``figure`` as a PNG at ``path`` (needs matplotlib)."""
-    from ..report import DPI, _pyplot
 
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
