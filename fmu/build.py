@@ -26,7 +26,7 @@ no Python reference twice (README, "The FMU").  The win64 binary stays
 pythonfmu's.
 
 ``build_fmu(..., fmi_version=3)`` writes ``OffshoreCrane-fmi3.fmu`` (``fmu3_from``): the FMI 2.0 FMU's
-resources, an FMI 3.0 model description from the same signal table (``model_description3``) and our
+resources, an FMI 3.0 model description from the same signal table (``description``) and our
 FMI 3.0 library, ``native/fmi3_python.c``, compiled against the FMI 3.0 headers FMPy ships; both
 libraries share ``native/fmi_python.h``.
 """
@@ -51,6 +51,7 @@ from crane_model.api.files import written_whole
 
 from . import offshore_crane
 from .build_cache import build_key, cached
+from .description import fmi3_description
 
 FMU_NAME = f"{offshore_crane.MODEL_NAME}.fmu"
 RUNTIME_DEPENDENCIES = ("numpy", "numba")  # what the bundled core imports
@@ -248,8 +249,6 @@ def fmu3_from(fmu2: Path, out_dir: Path) -> Path:
     """The FMI 3.0 FMU made of the FMI 2.0 one ``fmu2`` (built by ``build_fmu``): its resources (the same
     slave, core and numba cache), an FMI 3.0 model description from the same signal table, and our FMI 3.0
     library in place of the FMI 2.0 one; its instantiation token is ``fmu2``'s GUID."""
-    from .model_description3 import model_description3
-
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     with zipfile.ZipFile(fmu2) as z:
@@ -258,7 +257,7 @@ def fmu3_from(fmu2: Path, out_dir: Path) -> Path:
     token = "{" + re.search(r'\bguid="([^"]+)"', description2).group(1).strip("{}") + "}"
     with tempfile.TemporaryDirectory(prefix="offshore_crane_fmu3_") as tmp:
         library = compile_native(token, Path(tmp) / f"{offshore_crane.MODEL_NAME}.so", fmi_version=3).read_bytes()
-    added = {"modelDescription.xml": model_description3(token),
+    added = {"modelDescription.xml": fmi3_description(token).encode(),
              f"binaries/{FMI3_PLATFORM}/{offshore_crane.MODEL_NAME}.so": library,
              **{f"sources/{path.name}": path.read_bytes() for path in (NATIVE_SOURCE3, NATIVE_HEADER, LIVE_HEADER)}}
     target = out_dir / FMU3_NAME

@@ -363,9 +363,9 @@ def _build_native_fmu(out_dir: Path, spec, spec_name: str, cases: list[str], cpu
         sources = {f"sources/{C_SOURCE.name}": C_SOURCE.read_bytes(),
                    **{f"sources/{h.name}": h.read_bytes() for h in C_HEADERS}}
         if fmi_version == 3:
-            from .fmi3_description import model_description_fmi3
+            from .description import fmi3_description  # pythonfmu's slave gives the value references
 
-            description = model_description_fmi3(guid, generation_tool=GENERATION_TOOL)
+            description = fmi3_description(guid, generation_tool=GENERATION_TOOL)
             sources[f"sources/{C_SOURCE_FMI3.name}"] = C_SOURCE_FMI3.read_bytes()
         target = out_dir / FMU_NAME
         if target.exists():

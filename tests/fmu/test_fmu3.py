@@ -167,7 +167,7 @@ def test_build_fmu_command_passes_the_fmi_version(tmp_path, capsys, monkeypatch)
 
     asked = []
     monkeypatch.setattr(fmu.build, "build_fmu",
-                        lambda out, model="crane", fmi_version=2: asked.append(fmi_version) or tmp_path)
+                        lambda out, fmi_version=2, **cache: asked.append(fmi_version) or tmp_path)
     assert main(["build-fmu", "--fmi-version", "3", "--out", str(tmp_path)]) == 0
     assert main(["build-fmu", "--out", str(tmp_path)]) == 0
     assert asked == [3, 2]

@@ -1,16 +1,17 @@
-"""The FMI 3.0 model description of the crane, from the same signal table as the FMI 2.0 one.
+"""The FMI 3.0 model description of the crane, one for both FMI 3.0 FMUs (the Python one and the native
+one), from the same signal table as the FMI 2.0 one.
 
 The variables are the FMI 2.0 FMU's, with the same value references (pythonfmu's, so the same
-Python slave answers both), names, causalities, variabilities, units, display units, ranges,
-start values and descriptions, in FMI 3.0's form (``Float64``, ``Boolean``, ``String`` with a
-``Start`` element); FMI 3.0 adds the independent variable ``time``, after every other.  The
-model structure declares the outputs' direct dependencies (``Signal.depends_on``) by value
-reference, and every output as an initial unknown depending on all knowns, as in FMI 2.0.
+Python slave answers both, and the native FMU's C layer indexes them the same), names, causalities,
+variabilities, units, display units, ranges, start values and descriptions, in FMI 3.0's form
+(``Float64``, ``Boolean``, ``String`` with a ``Start`` element); FMI 3.0 adds the independent variable
+``time``, after every other.  The model structure declares the outputs' direct dependencies
+(``Signal.depends_on``) by value reference, and every output as an initial unknown depending on all
+knowns, as in FMI 2.0.  No date: a build of the same sources writes the same file.
 """
 
 from __future__ import annotations
 
-import datetime
 import math
 from xml.etree.ElementTree import Element, SubElement, indent, tostring
 
@@ -29,20 +30,23 @@ def _start(sig) -> str:
     return sig.default if sig.kind == "string" else _fmi_number(sig.default)
 
 
-def model_description3(token: str) -> bytes:
-    """``modelDescription.xml`` of the FMI 3.0 FMU whose instantiation token is ``token``."""
+GENERATION_TOOL = "offshore-crane-sim fmu/description.py"
+
+
+def fmi3_description(token: str, *, generation_tool: str = GENERATION_TOOL) -> str:
+    """``modelDescription.xml`` (UTF-8 XML text) of an FMI 3.0 FMU whose instantiation token is ``token``."""
     slave = OffshoreCrane(instance_name="describe", resources=None, visible=False)
     signal_of = {sig.name: sig for sig in (*PARAMETERS, *INPUTS, *OUTPUTS)}
-    now = datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")
     root = Element("fmiModelDescription", {
         "fmiVersion": "3.0", "modelName": MODEL_NAME, "instantiationToken": token,
         "description": OffshoreCrane.description, "author": OffshoreCrane.author, "version": OffshoreCrane.version,
-        "license": OffshoreCrane.license, "generationTool": "offshore-crane-sim fmu/model_description3.py",
-        "generationDateAndTime": now, "variableNamingConvention": "structured"})
+        "license": OffshoreCrane.license, "generationTool": generation_tool,
+        "variableNamingConvention": "structured"})
     SubElement(root, "CoSimulation", {
         "modelIdentifier": MODEL_NAME, "canHandleVariableCommunicationStepSize": "true",
         "canGetAndSetFMUState": "true", "canSerializeFMUState": "true", "hasEventMode": "false",
-        "canBeInstantiatedOnlyOncePerProcess": "false", "providesIntermediateUpdate": "false"})
+        "canBeInstantiatedOnlyOncePerProcess": "false", "providesIntermediateUpdate": "false",
+        "canReturnEarlyAfterIntermediateUpdate": "false", "needsExecutionTool": "false"})
     root.append(unit_definitions(signal_of.values()))
     categories = SubElement(root, "LogCategories")
     for category, description in slave.log_categories.items():
@@ -85,4 +89,4 @@ def model_description3(token: str) -> bytes:
     for sig in outputs:  # calculated at initialization from every parameter and input: no dependencies
         SubElement(structure, "InitialUnknown", valueReference=str(vr_of[sig.name]))
     indent(root)
-    return ('<?xml version="1.0" encoding="UTF-8"?>\n' + tostring(root, encoding="unicode") + "\n").encode()
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + tostring(root, encoding="unicode") + "\n"
