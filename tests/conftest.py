@@ -8,12 +8,16 @@ freshly random each time. Tests size themselves with ``fuzz_budget.examples(n)``
 from __future__ import annotations
 
 import os
+import signal
+import subprocess
+import sys
 from pathlib import Path
 
 from fuzz_budget import LONG
 from hypothesis import HealthCheck, settings
 
 ROOT = Path(__file__).resolve().parents[1]
+TESTS = ROOT / "tests"
 
 settings.register_profile("crane", deadline=None, derandomize=not LONG, print_blob=True,
                           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
@@ -48,3 +52,30 @@ def pytest_collection_modifyitems(config, items) -> None:
             seconds = TIMEOUTS.get(test, TIMEOUTS.get(file, config.getini("timeout")))
             method = "thread" if file in THREAD_TIMEOUT else "signal"
             item.add_marker(pytest.mark.timeout(float(seconds), method=method), append=False)
+
+
+def pytest_sessionstart(session) -> None:
+    """A whole run on several workers (``make test``) builds every FMU of the suite in one process of its
+    own from the start (tests/fmu/artefacts.py), into the build cache, while the workers run what needs no
+    FMU; a fixture that needs one before it is ready waits on the cache's lock and copies it."""
+    config = session.config
+    if LONG or hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):
+        return
+    markexpr = config.getoption("markexpr", "") or ""
+    whole = all(Path(arg).resolve() == TESTS for arg in config.args)
+    if not whole or "not fmu" in markexpr or "not slow" in markexpr:
+        return
+    log = ROOT / ".pytest_cache" / "fmu-prebuild.log"
+    log.parent.mkdir(exist_ok=True)
+    with open(log, "w") as out:
+        config.crane_prebuild = subprocess.Popen(
+            [sys.executable, str(TESTS / "fmu" / "artefacts.py")], cwd=ROOT, stdout=out, stderr=subprocess.STDOUT,
+            env={**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))},
+            start_new_session=True)
+
+
+def pytest_unconfigure(config) -> None:
+    proc = getattr(config, "crane_prebuild", None)
+    if proc is not None and proc.poll() is None:  # the run ended first (a failure with -x, ^C): stop it
+        os.killpg(proc.pid, signal.SIGTERM)
+        proc.wait(timeout=60)

@@ -117,6 +117,7 @@ FILES: dict[str, tuple[str, ...]] = {
 # single slow tests of files that are otherwise fast: "file::test function" (over 3 s at load 4, the
 # durations of `pytest --durations=0` beside other work; BENCHMARKS.md "The test suite")
 TESTS: dict[str, tuple[str, ...]] = {
+    "fmu/test_build_cache.py::test_a_second_build_of_the_same_sources_is_the_sessions_fmu": (SLOW,),  # builds one
     "crane_model/apps/sweep/test_annual.py::test_generated_files_give_a_result_or_one_error_line": (SLOW,),
     "crane_model/apps/sweep/test_operability_report.py::"
     "test_readme_operability_table_is_a_fresh_run_of_the_stated_sweep": (SLOW,),

@@ -8,6 +8,7 @@ import zipfile
 from pathlib import Path
 
 import pytest
+from artefacts import NATIVE, quiet
 from fmpy import extract
 from fmu_driver import Driver
 
@@ -48,7 +49,7 @@ def driver(fmu_path):
 def native(tmp_path_factory) -> dict:
     """The native FMU (FMI 2.0) for this machine's CPU, unzipped, with the C master compiled."""
     out = tmp_path_factory.mktemp("native_fmu")
-    fmu = build_native_fmu(out, discretizations=("K1W1J1",), cpu="host", log=lambda msg: None)
+    fmu = build_native_fmu(out, **NATIVE, log=quiet)
     root = out / "unzipped"
     with zipfile.ZipFile(fmu) as z:
         z.extractall(root)
@@ -66,8 +67,7 @@ def native(tmp_path_factory) -> dict:
 
 @pytest.fixture(scope="session")
 def native3(tmp_path_factory) -> Path:
-    return build_native_fmu(tmp_path_factory.mktemp("native_fmu3"), discretizations=("K1W1J1",), cpu="host",
-                            fmi_version=3, log=lambda msg: None)
+    return build_native_fmu(tmp_path_factory.mktemp("native_fmu3"), **NATIVE, fmi_version=3, log=quiet)
 
 
 @pytest.fixture(scope="session")

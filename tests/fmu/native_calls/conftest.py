@@ -12,17 +12,16 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # fmu_driver, fmi_host, the test modules
 
+from artefacts import CARRIED, quiet  # noqa: E402
 from fmpy import extract  # noqa: E402
 
 from fmu.native_build import build_native_fmu  # noqa: E402  (the model description is the pythonfmu slave's)
-
-CARRIED = ("K0W0J0", "K1W1J1", "K2W2J2", "K0W4J1")  # what the imported tests initialize
 
 
 @pytest.fixture(scope="session")
 def fmu_path(tmp_path_factory) -> Path:
     return build_native_fmu(tmp_path_factory.mktemp("native_calls"), discretizations=CARRIED, cpu="host",
-                            log=lambda msg: None)
+                            log=quiet)
 
 
 @pytest.fixture(scope="session")

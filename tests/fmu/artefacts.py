@@ -1,0 +1,38 @@
+"""The FMUs the suite builds, with the arguments their fixtures use, so that the early build in the
+background (``python tests/fmu/artefacts.py``, started by tests/conftest.py when ``make test`` runs on
+several workers) fills the build cache with exactly what the fixtures then copy."""
+
+from __future__ import annotations
+
+import signal
+import sys
+import tempfile
+from pathlib import Path
+
+NATIVE = {"discretizations": ("K1W1J1",), "cpu": "host"}  # tests/fmu/conftest.py's native and native3
+CARRIED = ("K0W0J0", "K1W1J1", "K2W2J2", "K0W4J1")  # what tests/fmu/native_calls' imported tests initialize
+
+
+def quiet(message: str) -> None:
+    """The builds' progress, left out of the test output."""
+
+
+def build_all(folder: Path) -> None:
+    """Every FMU of the suite into ``folder`` (through the build cache): the native kernels first, the
+    longest compile, while the workers run the tests that need no FMU."""
+    from fmu.build import build_fmu
+    from fmu.native_build import build_native_fmu
+    from fmu.vessel_build import build_vessel_fmu
+
+    build_native_fmu(folder / "native", **NATIVE, log=quiet)
+    build_fmu(folder / "crane")
+    build_vessel_fmu(folder / "vessel")
+    build_native_fmu(folder / "native3", **NATIVE, fmi_version=3, log=quiet)
+    build_native_fmu(folder / "native_calls", discretizations=CARRIED, cpu="host", log=quiet)
+
+
+if __name__ == "__main__":
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(1))  # stopped with the run: the cache's temporaries go
+    with tempfile.TemporaryDirectory(prefix="crane_fmu_prebuild_") as tmp:
+        build_all(Path(tmp))
+    print("prebuilt every FMU of the suite", file=sys.stderr)
