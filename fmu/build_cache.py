@@ -72,8 +72,10 @@ def _host_cpu() -> str:
     return f"{llvm.get_host_cpu_name()} {llvm.get_host_cpu_features().flatten()}"
 
 
-def build_key(kind: str, *arguments: object) -> str:
-    """The digest of a build of ``kind`` with ``arguments``: every input named in the module docstring."""
+def build_key(kind: str, *arguments: object, adapter: tuple[str, ...] | None = None) -> str:
+    """The digest of a build of ``kind`` with ``arguments``: every input named in the module docstring.
+    ``adapter``: the adapter's files the build reads, when not all of them (the native kernels' object
+    reads the core and fmu/native_build.py only, so an edit of the Python FMU does not recompile it)."""
     digest = hashlib.sha256()
 
     def add(text: str | bytes) -> None:
@@ -86,6 +88,8 @@ def build_key(kind: str, *arguments: object) -> str:
         add(repr(argument))
     for root in (CORE, ADAPTER):
         for path in _files(root):
+            if root is ADAPTER and adapter is not None and path.relative_to(ADAPTER).as_posix() not in adapter:
+                continue
             add(path.relative_to(root.parent).as_posix())
             add(path.read_bytes())
     add(sys.version)

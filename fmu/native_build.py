@@ -275,7 +275,8 @@ def _kernels(work: Path, cpu: str, log, use_cache: bool = True) -> tuple[Path, d
                 z.writestr("kernels.json", json.dumps(meta))
             return folder / "kernels.zip"
 
-        archive = cached("kernels", build_key("kernels", cpu), "kernels.zip", work, compile_into,
+        archive = cached("kernels", build_key("kernels", cpu, adapter=("native_build.py",)), "kernels.zip", work,
+                         compile_into,
                          use_cache=use_cache, member="kernels.json")
         with zipfile.ZipFile(archive) as z:
             _COMPILED[key] = (z.read("crane_kernels.o"), json.loads(z.read("kernels.json")))

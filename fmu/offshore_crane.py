@@ -89,6 +89,7 @@ BUILD = cm.__name__.removesuffix(".crane_model") if cm.__name__ != "crane_model"
 # the module once: one reference more on a dictionary that lives until exit anyway.
 ctypes.pythonapi.Py_IncRef(ctypes.py_object(globals()))
 signals = importlib.import_module(cm.__name__ + ".signals")
+simulate = importlib.import_module(cm.__name__ + ".api.simulate")  # the step floor's check (set_real)
 
 MODEL_NAME = "OffshoreCrane"
 # FMI unit definitions: SI base-unit exponents of every unit in the signal table
@@ -544,7 +545,7 @@ class Fmi2Bridge:
                               f"finite number from {lo:g} to {hi:g} ({unit}); `{name}` keeps {held!r}")
             if name == "internal_step":  # the core's RK4 step floor, now and not at initialization (defect 2)
                 try:
-                    cm.simulate.check_step_count(value)
+                    simulate.check_step_count(value)
                 except cm.InputError as exc:
                     held = self._variable[vr].getter()
                     raise Refused(f"{self.CALLS['set_real']} refused: {exc}; `{name}` keeps {held!r}") from exc

@@ -124,8 +124,20 @@ def test_the_key_changes_with_every_input(tmp_path, monkeypatch):
     (core / "dynamics.py").write_text("x = 2\n")
     assert build_cache.build_key("native", 2, "host") != base  # a source
     (core / "dynamics.py").write_text("x = 1\n")
+    adapter = tmp_path / "fmu"
+    adapter.mkdir()
+    (adapter / "native_build.py").write_text("a = 1\n")
+    (adapter / "offshore_crane.py").write_text("b = 1\n")
+    monkeypatch.setattr(build_cache, "ADAPTER", adapter)
+    only = build_cache.build_key("kernels", "host", adapter=("native_build.py",))
+    every = build_cache.build_key("native", 2, "host")
+    (adapter / "offshore_crane.py").write_text("b = 2\n")  # not the kernels' object's
+    assert build_cache.build_key("kernels", "host", adapter=("native_build.py",)) == only
+    assert build_cache.build_key("native", 2, "host") != every
+    (adapter / "native_build.py").write_text("a = 2\n")
+    assert build_cache.build_key("kernels", "host", adapter=("native_build.py",)) != only
     monkeypatch.setattr(build_cache.metadata, "version", lambda tool: "0.0-other")
-    assert build_cache.build_key("native", 2, "host") != base  # a tool's version
+    assert build_cache.build_key("native", 2, "host") != every  # a tool's version
 
 
 def test_a_second_build_of_the_same_sources_is_the_sessions_fmu(fmu_path, tmp_path):

@@ -27,7 +27,7 @@ directory, known names).  What is replaced, and why there:
   --duration and --cases, about to start the node).
 - ``paper``: ``crane_model.apps.paper.run_jobs`` (the cases; parts, --max-sdes, --workers, --spec and the
   --out directory are checked and made before it).
-- ``verify``: ``crane_model.apps.verification.run_checks`` (the checks; names and --out are checked first).
+- ``verify``: ``run_checks`` as crane_model.apps.cli imports it (the checks; names and --out are checked first).
 - ``build-fmu``: ``fmu.build._warm_kernels`` (the kernels compiled in a process of their own),
   ``fmu.native_build._kernels`` (the native kernels' compilation; a --cpu the real compile refuses at
   once is refused the same way), ``fmu.vessel_build.vessel_hash`` (the vessel FMU's build starts).
@@ -288,9 +288,7 @@ def _stubs(command: str, monkeypatch, rec: Recorder) -> None:
 
         monkeypatch.setattr(paper, "run_jobs", rec.stub("paper.run_jobs"))
     elif command == "verify":
-        import crane_model.apps.verification as verification
-
-        monkeypatch.setattr(verification, "run_checks", rec.stub("verification.run_checks"))
+        monkeypatch.setattr(cli, "run_checks", rec.stub("verification.run_checks"))  # where verify finds it
     elif command == "build-fmu":
         import fmu.build
         import fmu.native_build
