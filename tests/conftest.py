@@ -54,13 +54,30 @@ def pytest_collection_modifyitems(config, items) -> None:
             item.add_marker(pytest.mark.timeout(float(seconds), method=method), append=False)
 
 
+# The core's kernels compiled in one process, in the order an FMU's warm-up compiles its bundled copy
+# (fmu/build.py): numba compiles a caller with the code of the callees it compiles with it, so a kernel
+# compiled by one xdist worker while another's cached callees are loaded can differ in its last bits,
+# and the FMU then no longer equals the core bit for bit (test_fmu, test_one_behaviour).
+WARM_CORE = """
+import crane_model as cm
+from crane_model.api.simulate import warm_up
+sim = cm.build_simulator({})
+for k in range(3):
+    sim.advance(sim.t + 0.01)
+warm_up(sim.model)
+"""
+
+
 def pytest_sessionstart(session) -> None:
-    """A whole run on several workers (``make test``) builds every FMU of the suite in one process of its
-    own from the start (tests/fmu/artefacts.py), into the build cache, while the workers run what needs no
-    FMU; a fixture that needs one before it is ready waits on the cache's lock and copies it."""
+    """On several workers: the core's kernels first, in one process (WARM_CORE: seconds when numba's cache
+    is warm). A whole run (``make test``) then builds every FMU of the suite in one process of its own
+    (tests/fmu/artefacts.py), into the build cache, while the workers run what needs no FMU; a fixture that
+    needs one before it is ready waits on the cache's lock and copies it."""
     config = session.config
     if LONG or hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):
         return
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))}
+    subprocess.run([sys.executable, "-c", WARM_CORE], cwd=ROOT, env=env, check=True, timeout=1800)
     markexpr = config.getoption("markexpr", "") or ""
     whole = all(Path(arg).resolve() == TESTS for arg in config.args)
     if not whole or "not fmu" in markexpr or "not slow" in markexpr:
@@ -70,8 +87,7 @@ def pytest_sessionstart(session) -> None:
     with open(log, "w") as out:
         config.crane_prebuild = subprocess.Popen(
             [sys.executable, str(TESTS / "fmu" / "artefacts.py")], cwd=ROOT, stdout=out, stderr=subprocess.STDOUT,
-            env={**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))},
-            start_new_session=True)
+            env=env, start_new_session=True)
 
 
 def pytest_unconfigure(config) -> None:
