@@ -41,7 +41,9 @@ from pathlib import Path
 from xml.dom import minidom
 from xml.etree.ElementTree import tostring
 
+from crane_model.api import setup_messages
 from crane_model.api.files import written_whole
+from crane_model.signals import PARAMETER_NAMES
 
 from .build import FMU_NAME, compile_library
 from .build_cache import build_key, cached
@@ -117,6 +119,73 @@ def _c_number(value: float) -> str:
     return repr(float(value))
 
 
+def setup_message_source() -> list[str]:
+    """C lines of ``setup_message()``: the set-up's refusals in the words of crane_model/api/setup_messages.py,
+    each template turned into one printf call whose cuts are filled as its ``render`` fills them (a given
+    value by ``shortest``, a figure of ``info`` or a parameter by its format, the caller's words as text)."""
+    context = {"model": "c->model", "case": "c->case_name", "load_start": "c->load_start",
+               "rope_parameter": "c->rope_parameter", "rope_value": "c->rope_value"}
+    lines = [
+        "/* the shortest %g text of `value` that reads back as it, a whole number below 1e16 in full",
+        " * (setup_messages.shortest: 1e-09, 0.5236, 10000) */",
+        "static void shortest(char *out, size_t size, double value)",
+        "{",
+        "    for (int digits = 1; digits <= 17; digits++) {",
+        "        snprintf(out, size, \"%.*g\", digits, value);",
+        "        if (strtod(out, NULL) == value) break;",
+        "    }",
+        "    const char *e = strchr(out, 'e');",
+        "    int exponent = e != NULL ? atoi(e + 1) : -1;",
+        "    if (exponent >= 0 && exponent < 16) snprintf(out, size, \"%.*g\", exponent + 1, value);",
+        "}",
+        "typedef struct {",
+        "    const char *model, *case_name, *load_start, *rope_parameter;  /* the caller's words */",
+        "    double rope_value;",
+        "    const double *params;  /* the real parameters by P_ index */",
+        "    const double *info;    /* the set-up's figures by I_ index */",
+        "} SetupContext;",
+        "/* the set-up's message for `status` (crane_model/api/setup_messages.py SETUP_MESSAGES) */",
+        "static void setup_message(char *out, size_t size, int status, const SetupContext *c)",
+        "{",
+        "    char given[4][32];",
+        "    switch (status) {",
+    ]
+    for status, message in setup_messages.SETUP_MESSAGES.items():
+        form, args, pieces, at = [], [], [], 0
+        for match in setup_messages.FIELD.finditer(message.template):
+            form.append(message.template[at : match.start()].replace("%", "%%"))
+            name, spec = match.group(1), match.group(2) or ""
+            if name in setup_messages.INFO_FIELDS:
+                value = f"c->info[I_{name}]"
+            elif name in PARAMETER_NAMES:
+                value = f"c->params[P_{name.upper()}]"
+            elif name == "rope_value":
+                value = context[name]
+            else:
+                form.append("%s")
+                args.append(context[name])
+                at = match.end()
+                continue
+            if spec:
+                form.append(f"%{spec}")
+                args.append(value)
+            else:  # a value the user gave, said as it reads back
+                k = len(pieces)
+                pieces.append(f"shortest(given[{k}], sizeof given[{k}], {value});")
+                form.append("%s")
+                args.append(f"given[{k}]")
+            at = match.end()
+        form.append(message.template[at:].replace("%", "%%"))
+        lines += [f"    case INIT_{status.name}:", *(f"        {p}" for p in pieces),
+                  f"        snprintf(out, size, {_c_string(''.join(form))}, {', '.join(args)});" if args else
+                  f"        snprintf(out, size, \"%s\", {_c_string(''.join(form))});", "        return;"]
+    lines += ["    default:",
+              "        snprintf(out, size, \"static initial state (%s): the compiled set-up failed (status %d)\", "
+              "c->model, status);",
+              "    }", "}"]
+    return lines
+
+
 def variable_header(description_xml: str, digest: str, cases: list[str], spec_name: str) -> str:
     """``crane_variables.h``: the FMU's variables (value reference, kind, causality, range, start)
     from the model description and the signal table, and the constants the C layer shares with
@@ -177,15 +246,14 @@ def variable_header(description_xml: str, digest: str, cases: list[str], spec_na
         f"#define N_INPUTS {len(INPUT_NAMES)}",
         f"#define N_OUTPUTS {len(OUTPUT_NAMES)}",
         *(f"#define {name} {value}" for name, value in constants.items()
-          if name != "IMAGE_VERSION" and not name.startswith(("S_", "I_", "INIT_"))),
+          if name != "IMAGE_VERSION" and not name.startswith(("I_", "INIT_"))),
         f"#define MAX_SDES {disc.MAX_SDES}",
         f"#define MAX_TIME {_c_number(simulate.MAX_TIME)}",
         f"#define MAX_SUBSTEPS {offshore_crane.MAX_SUBSTEPS}",
-        f"#define MIN_INTERNAL_STEP {_c_number(simulate.MIN_INTERNAL_STEP)}",
-        f"#define MAX_STEPS_PER_SECOND {simulate.MAX_STEPS_PER_SECOND:d}",
+        f"#define MIN_INTERNAL_STEP {_c_number(setup_messages.MIN_INTERNAL_STEP)}",
         f"#define N_STEP_STATUS {len(status_text)}",
         *(f"#define P_{name.upper()} {i}" for i, name in enumerate(PARAMETER_NAMES)),
-        *(f"#define {name} {value}" for name, value in constants.items() if name.startswith(("S_", "I_", "INIT_"))),
+        *(f"#define {name} {value}" for name, value in constants.items() if name.startswith(("I_", "INIT_"))),
         "enum { K_REAL, K_BOOLEAN, K_STRING, K_INTEGER };",
         "enum { C_PARAMETER, C_INPUT, C_OUTPUT };",
         "typedef struct {",
@@ -211,6 +279,7 @@ def variable_header(description_xml: str, digest: str, cases: list[str], spec_na
         *limits,
         "};",
         f"static const char *const STEP_STATUS_TEXT[N_STEP_STATUS] = {{{', '.join(map(_c_string, status_text))}}};",
+        *setup_message_source(),
     ]
     assert len(OUTPUTS) == len(OUTPUT_NAMES)
     return "\n".join(lines) + "\n"

@@ -218,9 +218,7 @@ def c_constants() -> list[tuple[str, int]]:
         ("OP_SETUP", OP_SETUP),
         ("OP_ADVANCE", OP_ADVANCE),
         ("OP_OUTPUTS", OP_OUTPUTS),
-        ("NEWTON_ITERATIONS", IK.MAX_ITERATIONS),
         ("STEP_OUTPUT_NOT_FINITE", S.OUTPUT_NOT_FINITE),
-        *((f"S_{m.name}", int(m)) for m in IK.Setup),
         *((f"I_{m.name}", int(m)) for m in IK.Info),
         *((f"INIT_{m.name}", int(m)) for m in IK.InitStatus),
     ]

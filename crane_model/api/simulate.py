@@ -18,17 +18,16 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import CraneError, InputError, StaticsError, StepError
+from ..errors import CraneError, InputError, StepError
 from ..kernels import dynamics as D
+from ..kernels import init_kernels as IK
 from ..kernels import stepping as S
-from ..kernels.init_kernels import MAX_STEPS_PER_SECOND, MIN_INTERNAL_STEP, STABILITY_MARGIN, UNSTABLE_RATE
-from ..kernels.layout import BaseMotion, Par, Point, Scal, Sim
+from ..kernels.layout import Point, Scal, Sim
 from ..signals import BY_NAME, INPUT_NAMES, INPUTS, OUTPUT_NAMES, PARAMETERS
 from .discretization import parse_discretization
-from .integrators import rk4_stability_limit
 from .model import CraneModel
+from .setup_messages import check_step_count, setup_error
 from .spec import load_spec
-from .statics import central_jacobian, state_rate, static_state
 
 MODEL_PARAMETERS = ("discretization", "pedestal_model", "spec_file")  # fixed by compile_model
 SIM_PARAMETERS = tuple(p.name for p in PARAMETERS if p.name not in MODEL_PARAMETERS)
@@ -40,7 +39,7 @@ MAX_TIME = 1.0e7
 MIN_OUTPUT_STEP = 1.0e-6  # s: finer recording than this is no output step but a bug
 MAX_RECORD_BYTES = 2 * 1024**3  # a run() history larger than this is refused before it is allocated
 # MAX_STEPS_PER_RUN bounds the steps of one run or advance (issue 23, defect 2; the step's own floor is
-# kernels.init_kernels.MIN_INTERNAL_STEP): MAX_TIME at the paper's 1 ms (a 115-day run, as before).
+# IK.MIN_INTERNAL_STEP): MAX_TIME at the paper's 1 ms (a 115-day run, as before).
 MAX_STEPS_PER_RUN = 10_000_000_000
 # a run with a stop predicate (crane-sim run) integrates at most this many RK4 steps between two
 # looks at it (~0.1-0.3 s of wall time on one core), so SIGINT/SIGTERM stop it within 2 s whatever
@@ -157,88 +156,21 @@ def _switches(state: SimState) -> np.ndarray:
 
 
 # --- the parts of a simulator's set-up, each a function of (model, data): the constructor calls them in turn
-def new_data(model: CraneModel, params: dict[str, Any]) -> D.SimData:
-    """The data of one simulation of ``model`` with the (checked) simulation ``params``: load, base
-    motion and hoist mode set, rope rest lengths slack until the statics set them."""
-    data = D.make_data(model.kernel)
-    data.sim[Sim.LOAD_MASS] = params["load_mass"]
-    data.sim[Sim.BASE_MODE] = BaseMotion[params["base_motion"].upper()]
-    data.sim[Sim.HOIST_TORQUE_MODE] = 1.0 if params["hoist_drive"] == "torque" else 0.0
-    return data
+@dataclass(frozen=True)
+class StaticsResult:
+    """What Newton's method did for the static initial state: the ``iterations`` taken and the
+    largest ``residual`` left (accelerations, m/s^2 and rad/s^2; lengths, m)."""
+
+    iterations: int
+    residual: float
 
 
-def initial_state(model: CraneModel, data: D.SimData, t0: float, params: dict[str, Any]) -> tuple[np.ndarray, Any]:
-    """The static initial state at ``t0`` (Newton, section 2.4) and what Newton did; places the deck
-    under the boom head of the undeformed crane and sets the rope rest lengths in ``data.sim``."""
-    S.load_base_inputs(data, t0)
-    y = np.zeros(2 * model.nq)
-    if model.structure == "crane":
-        y[model.i_psi] = params["initial_boom_angle"]
-        y[model.i_slew] = params["initial_slew_angle"]
-        state_rate(model, data, t0, y)
-        head = data.pt_pos[Point.HEAD]
-        data.sim[Sim.DECK_X] = head[0]
-        data.sim[Sim.DECK_Y] = head[1]
-    return static_state(
-        model, data, t0, load_start=params["load_start"], psi0=params["initial_boom_angle"],
-        rope_slack=params["rope_slack"], hanging_length=params["hanging_rope_length"],
-        slew0=params["initial_slew_angle"],
-    )
-
-
-def check_hoist_limits(model: CraneModel, data: D.SimData, t: float, y: np.ndarray, params: dict[str, Any]) -> None:
-    """The start lies within the hoist's limits; the limit switch takes its first reading."""
-    hoist = model.spec.hoist
-    state_rate(model, data, t, y)
-    hook = y[model.i_load : model.i_load + 3]
-    clearance = float(np.linalg.norm(data.pt_pos[Point.HEAD] - hook))
-    paid_out = data.sim[Sim.HOIST_L0]
-    rope_max = model.kernel.par[Par.ROPE_MAX]
-    if paid_out > rope_max:
-        name = "hanging_rope_length" if params["load_start"] == "hanging" else "rope_slack"
-        raise InputError(
-            f"`{name}`: the start needs {paid_out:.4g} m of hoist rope paid out, got {params[name]!r} "
-            f"(load_start = {params['load_start']}); expected at most {rope_max:.4g} m "
-            f"(hoist.rope_length less hoist.minimum_wraps on the drum)")
-    if clearance <= hoist.two_block_clearance:
-        raise InputError(
-            f"`hanging_rope_length`: the hook would start within the two-block clearance, got "
-            f"{params['hanging_rope_length']!r}; expected more than hoist.two_block_clearance = "
-            f"{hoist.two_block_clearance:g} m below the boom-head sheave")
-    data.sim[Sim.HOOK_CLEARANCE] = clearance
-    # the brake's first reading of the rope's torque and the deck friction's anchor under a load on the deck
-    if model.structure == "crane":
-        data.sim[Sim.ROPE_TORQUE] = data.scal[Scal.ROPE_TORQUE]
-        S.deck_anchor_update(model.kernel, data, y, model.n_struct, model.nq)
-
-
-def linearization(model: CraneModel, data: D.SimData, t: float, y: np.ndarray, eps: float = 1e-7) -> np.ndarray:
-    """Jacobian d(y')/dy of the state equations at (t, y), drives held (scratch of ``data`` only)."""
-    return central_jacobian(lambda x: state_rate(model, data, t, x), y, eps, size=len(y))
-
-
-def stability_limit(model: CraneModel, data: D.SimData, t: float, y: np.ndarray, params: dict[str, Any]) -> float:
-    """The largest stable RK4 step at the static state (t, y), which must itself be stable."""
-    eigenvalues = np.linalg.eigvals(linearization(model, data, t, y))
-    growth = float(np.max(eigenvalues.real))
-    if growth > UNSTABLE_RATE:
-        raise StaticsError(
-            f"static initial state ({model.name}): unstable, its linearisation grows at {growth:.3g} 1/s "
-            f"(doubling every {math.log(2) / growth:.3g} s); with load_mass = {params['load_mass']:g} kg and "
-            f"load_start = {params['load_start']} the structure would buckle or collapse instead of holding "
-            f"the load: expected a load the crane can carry"
-        )
-    return rk4_stability_limit(eigenvalues)
-
-
-def check_step_count(internal_step: float) -> None:
-    """Refuse an RK4 step needing more than MAX_STEPS_PER_SECOND steps per simulated second (0, the
-    simulator's choice, passes: it is a fraction of the stability limit, at most 10 ms)."""
-    if 0.0 < internal_step < MIN_INTERNAL_STEP:
-        raise InputError(
-            f"`internal_step`: too small, got {internal_step!r}; expected 0 (the simulator's choice) or at "
-            f"least {MIN_INTERNAL_STEP:g} s: a smaller step needs more than {MAX_STEPS_PER_SECOND:d} RK4 steps "
-            f"per simulated second (the paper takes 1 ms)")
+def state_rate(model: CraneModel, data: D.SimData, t: float, y: np.ndarray) -> np.ndarray:
+    """y' at (t, y) with the drives at rest (drum held): the scratch of ``data`` evaluated there."""
+    ydot = np.empty_like(y)
+    data.drv[:] = 0.0
+    D.evaluate(model.kernel, data, t, y, ydot)
+    return ydot
 
 
 def check_steps_per_run(duration: float, internal_step: float) -> None:
@@ -249,20 +181,6 @@ def check_steps_per_run(duration: float, internal_step: float) -> None:
             f"at most {MAX_STEPS_PER_RUN * internal_step:g} s ({MAX_STEPS_PER_RUN:d} RK4 steps per run)")
 
 
-def choose_step(requested: float, stable_step: float, model_name: str) -> float:
-    """The RK4 step: ``requested``, which must be stable, or for 0 a safe fraction of the limit."""
-    if requested == 0.0:
-        return STABILITY_MARGIN * min(stable_step, 0.01 / STABILITY_MARGIN)
-    check_step_count(requested)
-    if requested > stable_step:
-        raise InputError(
-            f"`internal_step`: too large for RK4 stability of {model_name}, got {requested!r}; "
-            f"expected at most {stable_step:.4g} s (the largest stable step of the linearised "
-            f"model at the static state), or 0 to let the simulator choose"
-        )
-    return requested
-
-
 class Simulator:
     """A crane simulation: the state, its inputs and the stepping.
 
@@ -270,7 +188,10 @@ class Simulator:
     parameter of the signal table by name (``signals.PARAMETERS``), computes
     the static initial state (Newton, section 2.4) at ``start_time`` (s,
     default 0: the base and deck motions are evaluated there) and checks the
-    RK4 step against the stability limit of the linearised model there.
+    RK4 step against the stability limit of the linearised model there: the
+    compiled set-up (``kernels.init_kernels.setup_simulation``, the native
+    FMU's too), whose refusals are raised in the words of
+    ``api.setup_messages``.
 
     The model (constants) is shared and never changes; everything this simulation changes is in
     ``data`` (:class:`~crane_model.kernels.dynamics.SimData`), advanced by the compiled
@@ -282,25 +203,26 @@ class Simulator:
         start_time = check_time("start_time", start_time)
         self.model = model
         self.params = check_parameters(params, model)
-        p = self.params
-        winch = model.spec.luffing_winch
-        if model.structure == "crane" and not winch.minimum_boom_angle <= p["initial_boom_angle"] \
-                <= winch.maximum_boom_angle:
-            raise InputError(f"`initial_boom_angle`: beyond the luffing end stops, got {p['initial_boom_angle']!r}; "
-                             f"expected from {winch.minimum_boom_angle:g} to {winch.maximum_boom_angle:g} rad "
-                             f"(luffing_winch.minimum_boom_angle and maximum_boom_angle of the spec)")
-        self.data = new_data(model, p)
+        self.data = D.make_data(model.kernel)
+        # numba links the kernels' cached libraries by name as they are loaded, so which compiled copy
+        # of the equations of motion a kernel ends up calling depends on the order a process first
+        # called them in: a process that evaluated the model on its own (the node asks joint_efforts
+        # before its first step) stepped otherwise than one that did not, in the last bits.  One
+        # evaluation here, before the set-up and the stepping, loads them in one order in every
+        # process: API = CLI = FMU = node, bit for bit (tests/test_one_behaviour.py).
+        state_rate(model, self.data, float(start_time), self.data.y)
         if inputs:
             self.set_inputs(**inputs)
-        self._t = float(start_time)  # the static state is the one at the start time (base and deck phase)
-        y, self.statics = initial_state(model, self.data, self._t, p)
-        self.data.y[:] = y
-        if model.structure == "crane":
-            check_hoist_limits(model, self.data, self._t, self.data.y, p)
-        self.stable_step = stability_limit(model, self.data, self._t, self.data.y, p)
-        state_rate(model, self.data, self._t, self.data.y)  # the scratch at the state itself, not a perturbed one
-        self.internal_step = choose_step(p["internal_step"], self.stable_step, model.name)
-        self.data.sim[Sim.LAST_STEP] = self.internal_step
+        n = 2 * model.nq
+        info = np.zeros(IK.N_INFO)
+        status = IK.setup_simulation(model.kernel, self.data, IK.setup_vector(self.params, float(start_time)),
+                                     np.zeros((n, n)), np.zeros(IK.work_size(model.nq, model.n_struct)), info)
+        if status != IK.InitStatus.OK:
+            raise setup_error(status, info, self.params, model.name, model.structure == "crane")
+        self.statics = StaticsResult(int(info[IK.Info.ITERATIONS]), float(info[IK.Info.RESIDUAL]))
+        self.stable_step = float(info[IK.Info.STABLE_STEP])
+        self.internal_step = float(info[IK.Info.INTERNAL_STEP])
+        self._info = info
         self._initial = self.get_state()
 
     def make_data(self) -> D.SimData:
@@ -313,13 +235,21 @@ class Simulator:
         """Another RK4 step from now on (0: the simulator's choice), checked against the stability
         limit found at the static state; nothing changes on error."""
         step = check_value("internal_step", step)
-        self.internal_step = choose_step(step, self.stable_step, self.model.name)
+        chosen = IK.choose_step(step, self.stable_step)
+        if chosen < 0.0:
+            raise setup_error(IK.InitStatus.STEP_TOO_LARGE, self._info, {**self.params, "internal_step": step},
+                              self.model.name)
+        self.internal_step = float(chosen)
         self.data.sim[Sim.LAST_STEP] = self.internal_step
         self._initial = replace(self._initial, last_step=self.internal_step)
 
     def linearize(self, eps: float = 1e-7) -> np.ndarray:
         """Jacobian d(y')/dy of the state equations at the current state, drives held."""
-        jac = linearization(self.model, self.data, self._t, self.data.y.copy(), eps)
+        y = self.data.y.copy()
+        n = len(y)
+        jac = np.empty((n, n))
+        IK.linearization(self.model.kernel, self.data, self._t, y, jac, np.empty(n), np.empty(n), np.empty(n),
+                         float(eps))
         state_rate(self.model, self.data, self._t, self.data.y)  # the scratch back at the state itself
         return jac
 
@@ -681,7 +611,7 @@ def rollout(model: CraneModel, data: D.SimData, state: SimState, grid: np.ndarra
         raise InputError(f"`internal_step`: not a step, got {internal_step!r}; expected a time > 0 and at most "
                          f"{BY_NAME['internal_step'].maximum:g} s")
     if data.y.shape != state.y.shape or data.stiffness.shape != model.kernel.sde_stiffness.shape:
-        raise InputError(f"`data`: not the data of {model.name}; expected new_data(model, ...) or its simulator's")
+        raise InputError(f"`data`: not the data of {model.name}; expected a simulator's make_data() or its data")
     data.y[:] = state.y
     data.sim[Sim.TIME] = state.t
     data.sim[Sim.SEA_TIME] = math.nan  # the data may have served another model's sea
@@ -750,5 +680,5 @@ def _history(rec: np.ndarray) -> dict[str, np.ndarray]:
     return hist
 
 
-__all__ = ["INPUTS", "RolloutResult", "SimState", "Simulator", "check_hoist_limits", "check_inputs", "check_parameters",
-           "choose_step", "initial_state", "linearization", "new_data", "rollout", "stability_limit", "warm_up"]
+__all__ = ["INPUTS", "RolloutResult", "SimState", "Simulator", "StaticsResult", "check_inputs", "check_parameters",
+           "check_step_count", "rollout", "state_rate", "warm_up"]

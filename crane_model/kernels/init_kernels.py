@@ -1,24 +1,23 @@
 """A simulator's set-up as compiled kernels: the static state, the limit checks and the step choice.
 
-The same algorithms as the Python set-up (``simulate.initial_state``, ``statics.static_state``,
-``simulate.check_hoist_limits``, ``simulate.stability_limit``, ``simulate.choose_step``), written
-for numba without the NRT and without LAPACK, so that the native FMU (``native_entry``) can run
-them from object code with no Python and no numba at run time:
+The only set-up there is: ``Simulator`` (crane_model/api/simulate.py) calls :func:`setup_simulation`
+and raises from its status through the one message table (crane_model/api/setup_messages.py), and
+the native FMU (``native_entry``) runs the same kernel from object code with no Python and no numba
+at run time, its messages generated from that table.  Written for numba without the NRT and without
+LAPACK:
 
-- Newton's method (paper, section 2.4) with the same central-difference Jacobian, backtracking and
-  convergence tests as ``statics.newton``; the linear solve is Gaussian elimination with partial
-  pivoting (what LAPACK's ``dgesv`` does, in another order of operations: the iterates agree to
-  rounding, the converged state to 1e-9 and better; tests/crane_model/kernels/test_init_kernels.py);
+- Newton's method (paper, section 2.4) with a central-difference Jacobian and backtracking; the
+  linear solve is Gaussian elimination with partial pivoting (what LAPACK's ``dgesv`` does, in another
+  order of operations);
 - the eigenvalues of the linearisation by balancing, reduction to Hessenberg form by stabilised
   elimination and the shifted (Francis double-shift) QR iteration: the textbook algorithms of
-  EISPACK's ``balanc``/``elmhes``/``hqr`` (LAPACK's ``dgeev`` balances and uses a Householder
-  reduction; the eigenvalues agree to rounding relative to the matrix' norm).
-
-The core's ``Simulator`` keeps its numpy/LAPACK set-up (vectorised, and what every result so far
-was computed with); these kernels must give the same state to 1e-9, which the tests check.
+  EISPACK's ``balanc``/``elmhes``/``hqr``.  tests/crane_model/kernels/test_init_kernels.py holds both
+  against independent routines (scipy's root finder on the same residual, numpy's ``eigvals``).
 
 Every kernel answers a status (``INIT_OK`` or why not) and leaves the figures a message needs in
 ``info`` (``Info``); nothing raises.  Scratch comes from the caller (``work``, ``work_size``).
+The parameters come in one index space, the signal table's (``Setup``): the FMU's P_* indices and
+the order of ``signals.PARAMETERS``.
 """
 
 from __future__ import annotations
@@ -29,12 +28,13 @@ from enum import IntEnum
 import numpy as np
 from numba import njit
 
+from ..signals import BY_NAME, PARAMETER_NAMES
 from .dynamics import evaluate
 from .jit import KERNEL
-from .layout import N_TAIL, BaseMotion, Coord, Par, Point, Scal, Sim
+from .layout import N_TAIL, Coord, Par, Point, Scal, Sim
 from .stepping import deck_anchor_update, load_base_inputs
 
-# The set-up's limits, shared with the Python set-up (crane_model.api.simulate, crane_model.api.statics imports them)
+# The set-up's limits (crane_model.api.simulate imports those its own checks need)
 STABILITY_MARGIN = 0.8  # internal_step = 0 picks this fraction of the stability limit
 UNSTABLE_RATE = 1.0e-3  # 1/s: a static state whose linearisation grows faster than this is reported
 # Stoppable by construction (issue 23, defect 2): a step that would need more RK4 steps than these is
@@ -48,25 +48,25 @@ TOLERANCE = 1e-11  # relative Newton step at convergence
 RESIDUAL_TOLERANCE = 1e-6  # largest residual (accelerations, m and rad) accepted with a converged step
 BACKTRACKS = 20  # halvings of a Newton step that would raise the residual
 
-FOLLOW_DT = 1e-4  # s: statics._follow_motion's central difference of the followed point's velocity
-JACOBIAN_STEP = 1e-7  # the relative step of statics.central_jacobian (Newton and the linearisation)
+FOLLOW_DT = 1e-4  # s: the central difference of the followed point's velocity (_follow_motion)
+JACOBIAN_STEP = 1e-7  # the relative step of the central-difference Jacobians (Newton and the linearisation)
 QR_ITERATIONS = 60  # QR sweeps per eigenvalue before hqr gives up
 
 
 class InitStatus(IntEnum):
-    """Why a set-up failed; ``simulate``'s exceptions name the same causes."""
+    """Why a set-up failed; crane_model/api/setup_messages.py says it in words."""
 
     OK = 0
     BOOM_ANGLE = 1  # initial_boom_angle beyond the luffing end stops (info: PSI_MIN, PSI_MAX)
     HOOK_IN_DECK = 2  # hanging: the hook would hang in the deck (info: HEAD_ABOVE_DECK)
-    NEWTON_SINGULAR = 3  # statics: singular Jacobian
-    NEWTON_DIVERGED = 4  # statics: no convergence in MAX_ITERATIONS (info: RESIDUAL)
+    NEWTON_SINGULAR = 3  # the statics: a singular Jacobian
+    NEWTON_DIVERGED = 4  # the statics: no convergence in MAX_ITERATIONS (info: RESIDUAL)
     ROPE_TOO_LONG = 5  # the start needs more rope than the drum holds (info: PAID_OUT, ROPE_MAX)
     TWO_BLOCK = 6  # the hook starts within the two-block clearance (info: TWO_BLOCK)
     UNSTABLE = 7  # the static state's linearisation grows (info: GROWTH)
     EIGENVALUES = 8  # the QR iteration did not converge
     STEP_TOO_LARGE = 9  # internal_step beyond the stability limit (info: STABLE_STEP)
-    STEP_TOO_SMALL = 10  # 0 < internal_step < MIN_INTERNAL_STEP (simulate.check_step_count; issue 23, defect 2)
+    STEP_TOO_SMALL = 10  # 0 < internal_step < MIN_INTERNAL_STEP (issue 23, defect 2)
 
 
 class Info(IntEnum):
@@ -83,43 +83,37 @@ class Info(IntEnum):
     GROWTH = 8
     PSI_MIN = 9
     PSI_MAX = 10
+    DOUBLING = 11  # s: the time an unstable static state takes to double (log 2 / GROWTH)
 
 
 N_INFO = len(Info)
 
 
-class Setup(IntEnum):
-    """The simulation parameters the set-up reads (float64 vector ``setup``): the signal table's
-    numbers, its strings as codes (``load_start``: 1 hanging, 0 deck; ``base_motion``: BaseMotion;
-    ``hoist_drive``: 1 torque, 0 kinematic)."""
-
-    LOAD_MASS = 0
-    INITIAL_SLEW = 1
-    INITIAL_BOOM = 2
-    HANGING = 3
-    ROPE_SLACK = 4
-    HANGING_LENGTH = 5
-    BASE_MODE = 6
-    TORQUE_MODE = 7
-    INTERNAL_STEP = 8
-    START_TIME = 9
-
-
+# The simulation parameters the set-up reads (float64 vector ``setup``), in the signal table's order:
+# a number as it is, a string of choices as the index of its value among them (``setup_code``), a
+# free-form string (the model's own: discretization, spec_file) as 0; the start time after them.
+Setup = IntEnum("Setup", {**{name.upper(): i for i, name in enumerate(PARAMETER_NAMES)},
+                          "START_TIME": len(PARAMETER_NAMES)})
 N_SETUP = len(Setup)
+HANGING = BY_NAME["load_start"].choices.index("hanging")
+TORQUE_DRIVE = BY_NAME["hoist_drive"].choices.index("torque")
 
 
-def setup_vector(params: dict, start_time: float):
-    """The ``setup`` vector of checked simulation parameters (``simulate.check_parameters``)."""
+def setup_code(name: str, value) -> float:
+    """The number the ``setup`` vector holds for parameter ``name`` = ``value``."""
+    sig = BY_NAME[name]
+    if sig.kind != "string":
+        return float(value)
+    return float(sig.choices.index(value)) if sig.choices else 0.0
+
+
+def setup_vector(params: dict, start_time: float) -> np.ndarray:
+    """The ``setup`` vector of checked simulation parameters (``simulate.check_parameters``; the model's
+    own, fixed when it is compiled and absent there, are 0: the set-up reads none of them)."""
     v = np.zeros(N_SETUP)
-    v[Setup.LOAD_MASS] = params["load_mass"]
-    v[Setup.INITIAL_SLEW] = params["initial_slew_angle"]
-    v[Setup.INITIAL_BOOM] = params["initial_boom_angle"]
-    v[Setup.HANGING] = 1.0 if params["load_start"] == "hanging" else 0.0
-    v[Setup.ROPE_SLACK] = params["rope_slack"]
-    v[Setup.HANGING_LENGTH] = params["hanging_rope_length"]
-    v[Setup.BASE_MODE] = BaseMotion[params["base_motion"].upper()]
-    v[Setup.TORQUE_MODE] = 1.0 if params["hoist_drive"] == "torque" else 0.0
-    v[Setup.INTERNAL_STEP] = params["internal_step"]
+    for i, name in enumerate(PARAMETER_NAMES):
+        if name in params:
+            v[i] = setup_code(name, params[name])
     v[Setup.START_TIME] = start_time
     return v
 
@@ -134,7 +128,8 @@ def work_size(nq: int, ns: int) -> int:
 
 @njit(**KERNEL, inline="always")
 def _rate(model, data, t, y, ydot):
-    """statics.state_rate: y' at (t, y) with the drives at rest (drum held)."""
+    """y' at (t, y) with the drives at rest (drum held): the balance the statics solve and the
+    linearisation differentiates."""
     for i in range(data.drv.shape[0]):
         data.drv[i] = 0.0
     evaluate(model, data, t, y, ydot)
@@ -142,7 +137,8 @@ def _rate(model, data, t, y, ydot):
 
 @njit(**KERNEL, inline="always")
 def _followed_velocity(model, data, t, y, ydot, hanging, il, out):
-    """statics._follow_motion's velocity(t): the boom head's (hanging) or the deck point's under the load."""
+    """The velocity at t of the point the load moves with at rest: the boom head's (hanging) or the
+    deck point's under the load."""
     _rate(model, data, t, y, ydot)
     if hanging:
         for k in range(3):
@@ -160,7 +156,7 @@ def _followed_velocity(model, data, t, y, ydot, hanging, il, out):
 
 @njit(**KERNEL, inline="always")
 def _follow_motion(model, data, t, y, ydot, hanging, il, vel, acc, tmp):
-    """statics._follow_motion: velocity and acceleration (central difference) of the followed point."""
+    """Velocity and acceleration (central difference) of the point the load moves with at rest."""
     _followed_velocity(model, data, t, y, ydot, hanging, il, vel)
     _followed_velocity(model, data, t + FOLLOW_DT, y, ydot, hanging, il, acc)
     _followed_velocity(model, data, t - FOLLOW_DT, y, ydot, hanging, il, tmp)
@@ -180,10 +176,19 @@ def _unpack(data, x, y, ns, il):
 
 @njit(**KERNEL)
 def static_residual(model, data, t0, x, r, y, ydot, small, hanging, psi0, rope_slack, hanging_length):
-    """statics.static_state's residual(x) into ``r`` (ns + 5); ``y`` is the state it unpacks into,
-    ``ydot`` (2 nq) and ``small`` (9) scratch."""
+    """The static balance's residual at ``x`` into ``r``; ``y`` is the state it unpacks into, ``ydot``
+    (2 nq) and ``small`` (9) scratch.  For the crane ``x`` (ns + 5) holds the structure's coordinates,
+    the load's position and the two ropes' rest lengths; for a component alone (no ropes, no load)
+    its ns coordinates, which its own balance sets."""
     ns = model.sde_stiffness.shape[0]
     nq = ns + N_TAIL
+    if model.par[Par.HAS_CRANE] == 0.0:
+        for i in range(ns):
+            y[i] = x[i]
+        _rate(model, data, t0, y, ydot)
+        for i in range(ns):
+            r[i] = ydot[nq + i]
+        return
     il = ns + Coord.LOAD_X
     ip = int(model.par[Par.I_PSI])
     _unpack(data, x, y, ns, il)
@@ -264,8 +269,8 @@ def solve_in_place(a, b):
 
 @njit(**KERNEL)
 def static_newton(model, data, t0, x, y, ydot, hanging, psi0, rope_slack, hanging_length, mat, work, info):
-    """statics.newton on static_residual from ``x`` (ns + 5, overwritten with the solution); ``mat``
-    at least (ns + 5) x (ns + 5) and ``work`` (5 (ns + 5) + 9) scratch."""
+    """Newton's method with backtracking on static_residual from ``x`` (ns + 5, or ns for a component
+    alone; overwritten with the solution); ``mat`` at least m x m and ``work`` (5 m + 9) scratch."""
     m = x.shape[0]
     jac = mat[:m, :m]
     o = 0
@@ -278,7 +283,7 @@ def static_newton(model, data, t0, x, y, ydot, hanging, psi0, rope_slack, hangin
     static_residual(model, data, t0, x, r, y, ydot, small, hanging, psi0, rope_slack, hanging_length)
     for iteration in range(1, MAX_ITERATIONS + 1):
         info[Info.ITERATIONS] = iteration
-        # statics.central_jacobian: column j from x + step and x - step
+        # the central-difference Jacobian: column j from x + step and x - step
         for j in range(m):
             step = JACOBIAN_STEP * max(1.0, abs(x[j]))
             for i in range(m):
@@ -325,20 +330,40 @@ def static_newton(model, data, t0, x, y, ydot, hanging, psi0, rope_slack, hangin
 
 @njit(**KERNEL)
 def static_state(model, data, t0, setup, y, ydot, mat, work, info):
-    """simulate.initial_state and statics.static_state for the crane: the static state at t0 into
-    ``y`` (2 nq), the deck placed under the boom head and the rope rest lengths in ``data.sim``."""
+    """The static initial state at t0 (paper, section 2.4) into ``y`` (2 nq).  For the crane the flexible
+    coordinates, psi and the load are put in equilibrium for the given drive positions: the luffing
+    rope's rest length is chosen so that psi is the requested boom angle; for a hanging load the hoist
+    rope's so that the hook hangs ``hanging_rope_length`` below the boom head; for a load on the deck
+    the hoist rope is slack by ``rope_slack`` and the load rests on the deck as it is at t0, pressed
+    into the contact spring by its weight; the deck is placed under the boom head of the undeformed
+    crane and the rope rest lengths are left in ``data.sim``.  With a moving base the state is the
+    quasi-static one at t0: the structure at rest relative to the base, the load moving with the boom
+    head (hanging) or with the deck (on deck).  A component alone (no ropes, no load) is put in its
+    own balance."""
     ns = model.sde_stiffness.shape[0]
     nq = ns + N_TAIL
     il = ns + Coord.LOAD_X
     ip = int(model.par[Par.I_PSI])
     i_slew = ns + Coord.SLEW
     par = model.par
-    psi0 = setup[Setup.INITIAL_BOOM]
-    slew0 = setup[Setup.INITIAL_SLEW]
-    hanging = setup[Setup.HANGING] > 0.0
+    psi0 = setup[Setup.INITIAL_BOOM_ANGLE]
+    slew0 = setup[Setup.INITIAL_SLEW_ANGLE]
+    hanging = setup[Setup.LOAD_START] == HANGING
     rope_slack = setup[Setup.ROPE_SLACK]
-    hanging_length = setup[Setup.HANGING_LENGTH]
+    hanging_length = setup[Setup.HANGING_ROPE_LENGTH]
     load_base_inputs(data, t0)
+    if par[Par.HAS_CRANE] == 0.0:  # a component alone, from its undeformed state
+        for i in range(y.shape[0]):
+            y[i] = 0.0
+        y[i_slew] = slew0
+        x = work[:ns]
+        for i in range(ns):
+            x[i] = 0.0
+        status = static_newton(model, data, t0, x, y, ydot, hanging, psi0, rope_slack, hanging_length, mat,
+                               work[ns:], info)
+        for i in range(ns):
+            y[i] = x[i]
+        return status
     # the deck under the boom head of the undeformed crane
     for i in range(y.shape[0]):
         y[i] = 0.0
@@ -347,7 +372,7 @@ def static_state(model, data, t0, setup, y, ydot, mat, work, info):
     _rate(model, data, t0, y, ydot)
     data.sim[Sim.DECK_X] = data.pt_pos[Point.HEAD, 0]
     data.sim[Sim.DECK_Y] = data.pt_pos[Point.HEAD, 1]
-    # statics.static_state: the initial guess from the rigid crane's geometry
+    # the initial guess from the rigid crane's geometry, the ropes' stretch from the load
     for i in range(y.shape[0]):
         y[i] = 0.0
     y[i_slew] = slew0
@@ -358,7 +383,8 @@ def static_state(model, data, t0, setup, y, ydot, mat, work, info):
     mL = data.sim[Sim.LOAD_MASS]
     n = par[Par.REEVING]
     ef = par[Par.HOIST_EF]
-    # statics._on_deck_under: the deck point under the head, pressed in by the load's weight
+    # the deck point under the head, pressed in by the load's weight: placed anywhere off the deck the
+    # load would feel no contact, and the Jacobian of its vertical balance would be zero
     compression = mL * g / par[Par.DECK_STIFFNESS]
     o = data.frames[1, 0]
     nx, ny, nz = data.frame_R[1, 0, 2], data.frame_R[1, 1, 2], data.frame_R[1, 2, 2]
@@ -376,6 +402,7 @@ def static_state(model, data, t0, setup, y, ydot, mat, work, info):
     _rate(model, data, t0, y, ydot)
     luff_geometric = data.scal[Scal.LUFF_ELONGATION] + 1e9
     hoist_geometric = data.scal[Scal.HOIST_ELONGATION] + 1e9
+    # both legs of the luffing rope (drum -> apex, falls x apex -> head), stretched by a 1 MN guess
     luff_stiffness = par[Par.LUFF_EF] / luff_geometric if par[Par.LUFF_ELASTIC] > 0 else par[Par.LUFF_STIFFNESS]
     data.sim[Sim.LUFF_L0] = luff_geometric - 1e6 / luff_stiffness
     if hanging:
@@ -404,7 +431,8 @@ def static_state(model, data, t0, setup, y, ydot, mat, work, info):
 
 @njit(**KERNEL)
 def check_hoist_limits(model, data, t, y, ydot, info):
-    """simulate.check_hoist_limits: the start within the hoist's limits; the switches' first readings."""
+    """The start within the hoist's limits; the limit switch, the brake and the deck friction take
+    their first readings."""
     ns = model.sde_stiffness.shape[0]
     nq = ns + N_TAIL
     il = ns + Coord.LOAD_X
@@ -428,7 +456,8 @@ def check_hoist_limits(model, data, t, y, ydot, info):
 
 @njit(**KERNEL)
 def linearization(model, data, t, y, jac, xp, fp, fm, eps):
-    """simulate.linearization: d(y')/dy at (t, y) by central differences, drives held."""
+    """d(y')/dy at (t, y) by central differences (a step of ``eps * max(1, |y_j|)`` per column), drives
+    held: ``Simulator.linearize`` and the stability limit."""
     n = y.shape[0]
     for j in range(n):
         step = eps * max(1.0, abs(y[j]))
@@ -649,7 +678,7 @@ def hessenberg_eigenvalues(a, wr, wi):
 
 @njit(**KERNEL, inline="always")
 def _rk4_amplification(zr, zi):
-    """|R(z)| of classical RK4 (integrators.rk4_amplification).  The modulus by sqrt, not abs() (libm's
+    """|R(z)| of classical RK4, R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24.  The modulus by sqrt, not abs() (libm's
     hypot, whose current symbol version would tie the native FMU to glibc 2.35 and later)."""
     z = complex(zr, zi)
     z2 = z * z
@@ -659,7 +688,9 @@ def _rk4_amplification(zr, zi):
 
 @njit(**KERNEL)
 def rk4_stability_limit(wr, wi, ignore_below):
-    """integrators.rk4_stability_limit over the eigenvalues wr + i wi."""
+    """The largest step h for which every eigenvalue wr + i wi has h lambda in RK4's stability region.
+    Eigenvalues with |lambda| below ``ignore_below`` (rigid-body drift) or with a positive real part (a
+    physical instability no step size cures) are skipped; inf when nothing limits the step."""
     limit = math.inf
     for e in range(wr.shape[0]):
         re, im = wr[e], wi[e]
@@ -682,8 +713,8 @@ def rk4_stability_limit(wr, wi, ignore_below):
 
 @njit(**KERNEL)
 def stability_limit(model, data, t, y, jac, work, info):
-    """simulate.stability_limit: the largest stable RK4 step at the static state (info STABLE_STEP);
-    UNSTABLE when the linearisation grows faster than UNSTABLE_RATE (info GROWTH).  ``jac`` (2 nq x
+    """The largest stable RK4 step at the static state (info STABLE_STEP); UNSTABLE when the
+    linearisation grows faster than UNSTABLE_RATE (info GROWTH, DOUBLING).  ``jac`` (2 nq x
     2 nq) and ``work`` (12 nq) scratch."""
     n = y.shape[0]
     o = 0
@@ -703,9 +734,21 @@ def stability_limit(model, data, t, y, jac, work, info):
         growth = max(growth, wr[e])
     info[Info.GROWTH] = growth
     if growth > UNSTABLE_RATE:
+        info[Info.DOUBLING] = math.log(2.0) / growth
         return InitStatus.UNSTABLE
     info[Info.STABLE_STEP] = rk4_stability_limit(wr, wi, 1e-6)
     return InitStatus.OK
+
+
+@njit(**KERNEL)
+def choose_step(requested, stable):
+    """The RK4 step for a requested ``internal_step``: itself when stable, for 0 (the simulator's
+    choice) STABILITY_MARGIN of the ``stable`` limit and at most 10 ms; -1 when beyond the limit."""
+    if requested == 0.0:
+        return STABILITY_MARGIN * min(stable, 0.01 / STABILITY_MARGIN)
+    if requested > stable:
+        return -1.0
+    return requested
 
 
 @njit(**KERNEL)
@@ -720,15 +763,16 @@ def setup_simulation(model, data, setup, mat, work, info):
     n = 2 * nq
     t0 = setup[Setup.START_TIME]
     requested = setup[Setup.INTERNAL_STEP]
-    if 0.0 < requested < MIN_INTERNAL_STEP:  # refused before any work, as simulate.check_step_count does
+    if 0.0 < requested < MIN_INTERNAL_STEP:  # refused before any work (issue 23, defect 2)
         return InitStatus.STEP_TOO_SMALL
+    has_crane = model.par[Par.HAS_CRANE] > 0.0
     info[Info.PSI_MIN] = model.par[Par.PSI_MIN]
     info[Info.PSI_MAX] = model.par[Par.PSI_MAX]
-    if not model.par[Par.PSI_MIN] <= setup[Setup.INITIAL_BOOM] <= model.par[Par.PSI_MAX]:
+    if has_crane and not model.par[Par.PSI_MIN] <= setup[Setup.INITIAL_BOOM_ANGLE] <= model.par[Par.PSI_MAX]:
         return InitStatus.BOOM_ANGLE
     data.sim[Sim.LOAD_MASS] = setup[Setup.LOAD_MASS]
-    data.sim[Sim.BASE_MODE] = setup[Setup.BASE_MODE]
-    data.sim[Sim.HOIST_TORQUE_MODE] = setup[Setup.TORQUE_MODE]
+    data.sim[Sim.BASE_MODE] = setup[Setup.BASE_MOTION]
+    data.sim[Sim.HOIST_TORQUE_MODE] = 1.0 if setup[Setup.HOIST_DRIVE] == TORQUE_DRIVE else 0.0
     data.sim[Sim.TIME] = t0
     y = data.y
     ydot = work[:n]
@@ -736,20 +780,17 @@ def setup_simulation(model, data, setup, mat, work, info):
     status = static_state(model, data, t0, setup, y, ydot, mat, rest, info)
     if status != InitStatus.OK:
         return status
-    status = check_hoist_limits(model, data, t0, y, ydot, info)
-    if status != InitStatus.OK:
-        return status
+    if has_crane:
+        status = check_hoist_limits(model, data, t0, y, ydot, info)
+        if status != InitStatus.OK:
+            return status
     status = stability_limit(model, data, t0, y, mat, rest, info)
     if status != InitStatus.OK:
         return status
     _rate(model, data, t0, y, ydot)  # the scratch at the state itself, not a perturbed one
-    stable = info[Info.STABLE_STEP]
-    if requested == 0.0:
-        step = STABILITY_MARGIN * min(stable, 0.01 / STABILITY_MARGIN)
-    elif requested > stable:
+    step = choose_step(requested, info[Info.STABLE_STEP])
+    if step < 0.0:
         return InitStatus.STEP_TOO_LARGE
-    else:
-        step = requested
     info[Info.INTERNAL_STEP] = step
     data.sim[Sim.LAST_STEP] = step
     return InitStatus.OK

@@ -203,7 +203,7 @@ def hook_stiffness(sim: Any, *, hanging_length: float | None = None, relative_ma
     ropes held (the hoist drum and the luffing winch stopped), from static states of ``sim``'s crane
     (its model and parameters, in still water).
 
-    The statics of a hanging load (``crane_model.api.statics``) choose the rest lengths of the hoist
+    The statics of a hanging load (the simulator's compiled set-up) choose the rest lengths of the hoist
     rope and of the luffing rope that hang the load at the asked length below the head with the
     asked boom angle.  So four static states: A (load mass ``m``, hanging length ``l``, boom angle
     ``psi``), B (``m + dm``, ``l``, ``psi``), B_l (``m + dm``, ``l + dl``, ``psi``) and B_psi

@@ -387,15 +387,6 @@ static void refuse_real(Instance *inst, const char *prefix, const Variable *var,
                value, var->min, var->max, var->unit);
 }
 
-/* the shortest %g form of `value` that reads back as it (Python's repr: 1e-09, not 1.0000000000000001e-09) */
-static void shortest(char *out, size_t size, double value)
-{
-    for (int digits = 1; digits <= 17; digits++) {
-        snprintf(out, size, "%.*g", digits, value);
-        if (strtod(out, NULL) == value) return;
-    }
-}
-
 /* the core's floor on the RK4 step (crane_model/api/simulate.py check_step_count; issue 23, defect 2): 0 is
  * the simulator's choice, a positive step must be at least MIN_INTERNAL_STEP, or one simulated second
  * would take more than MAX_STEPS_PER_SECOND RK4 steps (1e-12 s never ended) */
@@ -405,14 +396,13 @@ static int step_count_ok(const Variable *var, double value)
              && value < MIN_INTERNAL_STEP);
 }
 
-/* the core's message for a step below the floor */
+/* the core's message for a step below the floor (the set-up's own words, crane_variables.h) */
 static void step_floor_text(char *out, size_t size, double value)
 {
-    char got[32];
-    shortest(got, sizeof got, value);
-    snprintf(out, size, "`internal_step`: too small, got %s; expected 0 (the simulator's choice) or at least %g s: "
-             "a smaller step needs more than %d RK4 steps per simulated second (the paper takes 1 ms)", got,
-             MIN_INTERNAL_STEP, MAX_STEPS_PER_SECOND);
+    double params[N_PARAMS] = {0}, info[N_INFO] = {0};
+    params[P_INTERNAL_STEP] = value;
+    const SetupContext c = {"", "", "", "", 0.0, params, info};
+    setup_message(out, size, INIT_STEP_TOO_SMALL, &c);
 }
 
 static const Variable *param(int index)
@@ -515,83 +505,29 @@ static fmi2Status initialize(Instance *inst)
     snprintf(v->case_name, sizeof v->case_name, "%s", name);
     memcpy(DATA(inst, D_INPUTS), v->inputs, sizeof v->inputs);  /* every input held from the start */
     memset(v->changed, 0, sizeof v->changed);
+    /* the set-up vector in the signal table's index space (init_kernels.Setup): a number as it is, a
+     * string of choices as its value's index among them, a free-form one as 0; the start time after */
     double args[N_SETUP + 1], info[N_INFO];
     memset(info, 0, sizeof info);
-    const int hanging = strcmp(v->pstrings[P_LOAD_START], "hanging") == 0;
-    args[S_LOAD_MASS] = v->params[P_LOAD_MASS];
-    args[S_INITIAL_SLEW] = v->params[P_INITIAL_SLEW_ANGLE];
-    args[S_INITIAL_BOOM] = v->params[P_INITIAL_BOOM_ANGLE];
-    args[S_HANGING] = hanging;
-    args[S_ROPE_SLACK] = v->params[P_ROPE_SLACK];
-    args[S_HANGING_LENGTH] = v->params[P_HANGING_ROPE_LENGTH];
-    args[S_BASE_MODE] = choice(param(P_BASE_MOTION), v->pstrings[P_BASE_MOTION]);
-    args[S_TORQUE_MODE] = strcmp(v->pstrings[P_HOIST_DRIVE], "torque") == 0;
-    args[S_INTERNAL_STEP] = v->params[P_INTERNAL_STEP];
-    args[S_START_TIME] = v->start_time;
+    for (int i = 0; i < N_PARAMS; i++) {
+        const Variable *var = param(i);
+        args[i] = var->kind == K_REAL ? v->params[i] : var->n_choices ? choice(var, v->pstrings[i]) : 0.0;
+    }
+    args[N_PARAMS] = v->start_time;
     args[N_SETUP] = (double)inst->work_len;
     int status = crane_kernel(OP_SETUP, inst->mp, inst->ms, inst->dp, inst->ds, args, inst->work, info, inst->mat);
-    const char *what = hanging ? "hanging" : "deck";
-    char model[80];
-    snprintf(model, sizeof model, "%s", name);
-    char *dash = strstr(model, "-rfem");
-    if (dash) *dash = '\0';  /* the core's model name: K1W1J1, or K1W1J1-equivalent */
-    switch (status) {
-    case INIT_OK: break;
-    case INIT_BOOM_ANGLE:
-        logf_error(inst, "%s`initial_boom_angle`: beyond the luffing end stops, got %.17g; expected from %g to %g rad "
-                   "(luffing_winch.minimum_boom_angle and maximum_boom_angle of the spec)", INIT_PREFIX,
-                   v->params[P_INITIAL_BOOM_ANGLE], info[I_PSI_MIN], info[I_PSI_MAX]);
-        break;
-    case INIT_HOOK_IN_DECK:
-        logf_error(inst, "%s`hanging_rope_length`: the hook would hang in the supply-vessel deck, got %.17g; expected "
-                   "less than %.4g m, the height of the boom head above the deck (or load_start = deck)", INIT_PREFIX,
-                   v->params[P_HANGING_ROPE_LENGTH], info[I_HEAD_ABOVE_DECK]);
-        break;
-    case INIT_NEWTON_SINGULAR:
-        logf_error(inst, "%sstatic initial state (%s, load_start = %s): singular Jacobian", INIT_PREFIX, model, what);
-        break;
-    case INIT_NEWTON_DIVERGED:
-        logf_error(inst, "%sstatic initial state (%s, load_start = %s): Newton's method did not converge in %d "
-                   "iterations; largest residual %.3g", INIT_PREFIX, model, what, NEWTON_ITERATIONS, info[I_RESIDUAL]);
-        break;
-    case INIT_ROPE_TOO_LONG: {
-        const char *p = hanging ? "hanging_rope_length" : "rope_slack";
-        logf_error(inst, "%s`%s`: the start needs %.4g m of hoist rope paid out, got %.17g (load_start = %s); expected "
-                   "at most %.4g m (hoist.rope_length less hoist.minimum_wraps on the drum)", INIT_PREFIX, p,
-                   info[I_PAID_OUT], hanging ? v->params[P_HANGING_ROPE_LENGTH] : v->params[P_ROPE_SLACK], what,
-                   info[I_ROPE_MAX]);
-        break;
-    }
-    case INIT_TWO_BLOCK:
-        logf_error(inst, "%s`hanging_rope_length`: the hook would start within the two-block clearance, got %.17g; "
-                   "expected more than hoist.two_block_clearance = %g m below the boom-head sheave", INIT_PREFIX,
-                   v->params[P_HANGING_ROPE_LENGTH], info[I_TWO_BLOCK]);
-        break;
-    case INIT_UNSTABLE:
-        logf_error(inst, "%sstatic initial state (%s): unstable, its linearisation grows at %.3g 1/s (doubling every "
-                   "%.3g s); with load_mass = %g kg and load_start = %s the structure would buckle or collapse instead "
-                   "of holding the load: expected a load the crane can carry", INIT_PREFIX, model, info[I_GROWTH],
-                   log(2.0) / info[I_GROWTH], v->params[P_LOAD_MASS], what);
-        break;
-    case INIT_EIGENVALUES:
-        logf_error(inst, "%sstatic initial state (%s): the eigenvalues of its linearisation did not converge",
-                   INIT_PREFIX, model);
-        break;
-    case INIT_STEP_TOO_SMALL: {
-        char text[512];
-        step_floor_text(text, sizeof text, v->params[P_INTERNAL_STEP]);
-        logf_error(inst, "%s%s", INIT_PREFIX, text);
-        break;
-    }
-    case INIT_STEP_TOO_LARGE:
-        logf_error(inst, "%s`internal_step`: too large for RK4 stability of %s, got %.17g; expected at most %.4g s "
-                   "(the largest stable step of the linearised model at the static state), or 0 to let the simulator "
-                   "choose", INIT_PREFIX, model, v->params[P_INTERNAL_STEP], info[I_STABLE_STEP]);
-        break;
-    default:
-        logf_error(inst, "%sthe compiled set-up failed (status %d)", INIT_PREFIX, status);
-    }
     if (status != INIT_OK) {
+        const int hanging = strcmp(v->pstrings[P_LOAD_START], "hanging") == 0;
+        char model[80], case_name[128], text[2048];
+        snprintf(model, sizeof model, "%s", name);
+        char *dash = strstr(model, "-rfem");
+        if (dash) *dash = '\0';  /* the core's model name: K1W1J1, or K1W1J1-equivalent */
+        snprintf(case_name, sizeof case_name, "%s, load_start = %s", model, v->pstrings[P_LOAD_START]);
+        const SetupContext c = {model, case_name, v->pstrings[P_LOAD_START],
+                                hanging ? "hanging_rope_length" : "rope_slack",
+                                hanging ? v->params[P_HANGING_ROPE_LENGTH] : v->params[P_ROPE_SLACK], v->params, info};
+        setup_message(text, sizeof text, status, &c);
+        logf_error(inst, "%s%s", INIT_PREFIX, text);
         release_model(inst);
         return fmi2Error;
     }

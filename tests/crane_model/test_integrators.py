@@ -7,8 +7,14 @@ import numpy as np
 import pytest
 
 import crane_model as cm
-from crane_model.api.integrators import RK4, rk4_stability_limit, rk_step
+from crane_model.api.integrators import RK4, rk_step
 from crane_model.apps.verification import result
+from crane_model.kernels.init_kernels import rk4_stability_limit as kernel_limit
+
+
+def rk4_stability_limit(eigenvalues):
+    eigenvalues = np.asarray(eigenvalues, dtype=complex)
+    return kernel_limit(eigenvalues.real.copy(), eigenvalues.imag.copy(), 1e-6)
 
 
 def test_rk4_error_falls_sixteen_fold_when_the_step_is_halved():

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 import crane_model as cm
-from crane_model.api.simulate import new_data
-from crane_model.api.statics import newton
+from crane_model.api.setup_messages import setup_error
+from crane_model.kernels import init_kernels as IK
 from crane_model.kernels import stepping as S
 from crane_model.kernels.layout import N_PAR, Par
 from crane_model.signals import INPUT_NAMES, OUTPUT_NAMES
@@ -97,7 +97,7 @@ def test_the_stateless_rollout_fills_the_callers_arrays_and_repeats(model):
 ])
 def test_a_refused_rollout_runs_nothing(model, change, fragment):
     sim = cm.Simulator(model, **PARAMS)
-    data = new_data(model, sim.params)
+    data = sim.make_data()
     before = data.y.copy()
     blank = (np.arange(4) * DT, np.zeros((3, len(INPUT_NAMES))), np.zeros((4, 1 + len(OUTPUT_NAMES))))
     grid, commands, out = change(*blank)
@@ -145,12 +145,26 @@ def test_the_drive_limits_live_in_the_model(model):
 
 def test_newton_reports_its_status_and_iterations(model):
     sim = cm.Simulator(model, **PARAMS)
-    assert sim.statics.converged and 1 <= sim.statics.iterations <= 40 and sim.statics.residual < 1e-6
-    # x^2 + 1 = 0 has no real root: reported, not raised
-    failed = newton(lambda x: x**2 + 1.0, np.array([0.5]), max_iter=10)
-    assert not failed.converged and failed.iterations == 10 and "did not converge" in failed.reason
-    solved = newton(lambda x: x**2 - 4.0, np.array([1.0]))
-    assert solved.converged and solved.x[0] == pytest.approx(2.0, rel=1e-12)
+    assert 1 <= sim.statics.iterations <= IK.MAX_ITERATIONS and sim.statics.residual < IK.RESIDUAL_TOLERANCE
+    # a failed Newton is said with the figures the kernel left: its iterations and residual
+    info = np.zeros(IK.N_INFO)
+    info[IK.Info.RESIDUAL] = 0.0123
+    error = setup_error(IK.InitStatus.NEWTON_DIVERGED, info, sim.params, model.name)
+    assert isinstance(error, cm.StaticsError)
+    assert str(error) == (f"static initial state ({model.name}, load_start = hanging): Newton's method did not "
+                          f"converge in {IK.MAX_ITERATIONS} iterations; largest residual 0.0123")
+
+
+def test_the_set_up_solves_as_lapack_does_and_says_when_it_cannot():
+    rng = np.random.default_rng(24)
+    a = rng.normal(size=(7, 7)) + 7 * np.eye(7)
+    b = rng.normal(size=7)
+    x = b.copy()
+    assert IK.solve_in_place(a.copy(), x)
+    assert np.allclose(x, np.linalg.solve(a, b), rtol=1e-12, atol=1e-14)
+    singular = a.copy()
+    singular[3] = 0.0  # a zero row: no pivot in its column below the others
+    assert not IK.solve_in_place(singular, b.copy())
 
 
 def test_the_step_is_chosen_without_a_second_simulator(model):
@@ -162,3 +176,31 @@ def test_the_step_is_chosen_without_a_second_simulator(model):
     with pytest.raises(cm.InputError, match="`internal_step`: too large for RK4 stability"):
         sim.set_internal_step(min(0.1, 2 * sim.stable_step))
     assert sim.internal_step == chosen / 2  # unchanged by the refusal
+
+
+ORDER_SCRIPT = """
+import sys
+import numpy as np
+import crane_model as cm
+sim = cm.build_simulator({"discretization": "K1W1J1", "rope_slack": 0.05, "load_start": "deck"})
+if sys.argv[1] == "asks_first":
+    sim.joint_efforts()  # what the node does before its first step
+    sim.geometry()
+rows = [list(sim.advance(sim.t + 0.01, **({"hoist_speed_cmd": 0.7} if k == 0 else {})).values())
+        for k in range(60)]
+sys.stdout.write(np.array(rows, dtype=np.float64).tobytes().hex())
+"""
+
+
+def test_a_process_that_asks_before_it_steps_steps_bit_for_bit_as_one_that_does_not():
+    """numba links the kernels' cached libraries by name as they load: before the Simulator evaluated
+    the model once ahead of its set-up, a process that asked joint_efforts before its first step ran
+    other compiled code than one that did not (1 ulp from row 10 on; the node against the API)."""
+    import subprocess
+    import sys
+
+    runs = [subprocess.run([sys.executable, "-c", ORDER_SCRIPT, order], capture_output=True, text=True, timeout=300)
+            for order in ("steps_first", "asks_first")]
+    for run in runs:
+        assert run.returncode == 0, run.stderr[-2000:]
+    assert len(runs[0].stdout) > 1000 and runs[0].stdout == runs[1].stdout

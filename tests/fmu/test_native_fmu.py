@@ -174,6 +174,27 @@ def test_a_bad_parameter_fails_initialisation_with_a_message(native, settings, m
     assert message in run.stderr, run.stderr
 
 
+@pytest.mark.parametrize("params", [
+    {"initial_boom_angle": 1.44},
+    {"load_start": "hanging", "hanging_rope_length": 199.0},
+    {"load_start": "hanging", "hanging_rope_length": 1.0},
+    {"rope_slack": 20.0, "load_mass": 1.0},
+    {"internal_step": 0.05},
+])
+def test_a_refused_set_up_says_the_cores_words(native, params):
+    """One set-up, one message table: the native FMU's C layer says what the Simulator raises, word
+    for word (its messages are generated from crane_model/api/setup_messages.py)."""
+    with pytest.raises(cm.CraneError) as refused:
+        cm.build_simulator(params)
+    words = str(refused.value)
+    args = []
+    for name, value in params.items():
+        args += ["--str" if isinstance(value, str) else "--set", f"{native['vr'][name]}={value}"]
+    run = master(native, 1.0, *args, check=False)
+    assert run.returncode == 3 and "init_status 3" in run.stdout, run.stdout + run.stderr
+    assert f"OffshoreCrane initialization failed: {words}" in run.stderr, (words, run.stderr)
+
+
 def test_starts_in_milliseconds(native):
     run = master(native, 0.1, *_lift_settings(native), "--time")
     startup = float(re.search(r"startup_ms (\S+)", run.stdout).group(1))

@@ -2,7 +2,7 @@
 bounded time (``doStep(0, 1e9)`` had not returned after 100 s), as the crane FMU does; ``build-fmu``
 whose warm-up outlasts its timeout says so in one ``crane-sim: error:`` line (it was an uncaught
 ``subprocess.TimeoutExpired``); every crane FMU (native and pythonfmu, FMI 2.0 and 3.0) applies the
-core's floor on the RK4 step (``simulate.MIN_INTERNAL_STEP``, 1 us: at most 1e6 steps per simulated
+core's floor on the RK4 step (``init_kernels.MIN_INTERNAL_STEP``, 1 us: at most 1e6 steps per simulated
 second) at set time and again at initialization, where the native FMU took 1e-9 s and each doStep was
 bounded only by its 1e7 sub-steps (about 75 s of wall time per call at 1 us)."""
 
@@ -18,8 +18,8 @@ from pathlib import Path
 import pytest
 from fmpy import extract
 
-from crane_model.api import simulate
 from crane_model.apps.cli import main
+from crane_model.kernels import init_kernels as IK
 from fmu import build, vessel
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -124,8 +124,8 @@ _FLOOR_HOST = textwrap.dedent("""
         fmu.close()
     print("RESULT " + json.dumps(out), flush=True)
 """)
-FLOOR = (f"expected 0 (the simulator's choice) or at least {simulate.MIN_INTERNAL_STEP:g} s: a smaller step needs "
-         f"more than {simulate.MAX_STEPS_PER_SECOND:d} RK4 steps per simulated second")
+FLOOR = (f"expected 0 (the simulator's choice) or at least {IK.MIN_INTERNAL_STEP:g} s: a smaller step needs "
+         f"more than {IK.MAX_STEPS_PER_SECOND:d} RK4 steps per simulated second")
 OK, DISCARD, ERROR = 0, 2, 3
 
 

@@ -16,7 +16,8 @@ import pytest
 
 import crane_model as cm
 from crane_model.api import simulate
-from crane_model.api.simulate import MAX_STEPS_PER_SECOND, check_value
+from crane_model.api.simulate import check_value
+from crane_model.kernels.init_kernels import MAX_STEPS_PER_SECOND
 
 ROOT = Path(__file__).resolve().parents[3]
 CRANE_SIM = str(Path(sys.executable).with_name("crane-sim"))

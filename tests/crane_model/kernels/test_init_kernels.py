@@ -1,16 +1,19 @@
-"""The compiled set-up (crane_model/kernels/init_kernels.py, what the native FMU runs) against the Python one."""
+"""The compiled set-up (crane_model/kernels/init_kernels.py: the Simulator's and the native FMU's, the only
+one) against independent routines: scipy's root finder (MINPACK's hybrid method) on the same static
+balance, numpy's eigenvalues (LAPACK's dgeev) of the same linearisation, and the message table."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy import optimize
 
 import crane_model as cm
 from crane_model.api.build import model_for
-from crane_model.api.integrators import rk4_stability_limit
-from crane_model.api.simulate import check_parameters, linearization
-from crane_model.kernels import dynamics as D
+from crane_model.api.setup_messages import SETUP_MESSAGES, fields, shortest
 from crane_model.kernels import init_kernels as IK
+from crane_model.kernels.layout import Coord, Sim
+from crane_model.signals import PARAMETER_NAMES
 
 CASES = [
     ("K1W1J1", "rfem", {}),
@@ -20,37 +23,50 @@ CASES = [
 ]
 
 
-def compiled_setup(model, params, start_time=0.0):
-    data = D.make_data(model.kernel)
-    n = 2 * model.nq
-    info = np.zeros(IK.N_INFO)
-    status = IK.setup_simulation(model.kernel, data, IK.setup_vector(check_parameters(params, model), start_time),
-                                 np.zeros((n, n)), np.zeros(IK.work_size(model.nq, model.n_struct)), info)
-    return status, data, info
+def balance(model, sim, start_time):
+    """The static balance's residual as a function of its unknowns x (structure, load, rope rest
+    lengths), the kernel's own residual on a copy of the simulator's data, and the solution found."""
+    data = sim.make_data()
+    ns, nq = model.n_struct, model.nq
+    il = ns + Coord.LOAD_X
+    p = sim.params
+    hanging = p["load_start"] == "hanging"
+    y = sim.data.y.copy()
+    ydot = np.zeros(2 * nq)
+    small = np.zeros(9)
+
+    def residual(x):
+        r = np.zeros(ns + 5)
+        IK.static_residual(model.kernel, data, start_time, np.ascontiguousarray(x), r, y, ydot, small, hanging,
+                           p["initial_boom_angle"], p["rope_slack"], p["hanging_rope_length"])
+        return r
+
+    solution = np.concatenate([sim.data.y[:ns], sim.data.y[il : il + 3],
+                               [sim.data.sim[Sim.HOIST_L0], sim.data.sim[Sim.LUFF_L0]]])
+    return residual, solution
 
 
 @pytest.mark.parametrize(("disc", "pedestal", "params"), CASES)
-def test_the_compiled_setup_gives_the_simulators_state(disc, pedestal, params):
+def test_the_static_state_is_the_root_scipy_finds(disc, pedestal, params):
     model = model_for(cm.load_spec(), disc, pedestal)
     sim = cm.Simulator(model, start_time=1.5, **params)
-    status, data, info = compiled_setup(model, params, 1.5)
-    assert status == IK.InitStatus.OK
-    # the same Newton iterations from the same start; the linear solves round differently (Gaussian
-    # elimination against LAPACK's blocked LU): the state agrees to 1e-9 of its scale (measured 1e-14)
-    assert np.allclose(data.y, sim.data.y, rtol=0, atol=1e-9 * max(1.0, np.max(np.abs(sim.data.y))))
-    finite = np.isfinite(sim.data.sim)
-    assert np.allclose(data.sim[finite], sim.data.sim[finite], rtol=1e-12, atol=1e-12)
-    assert info[IK.Info.ITERATIONS] == sim.statics.iterations
-    # the stability limit from the QR eigenvalues against numpy's (LAPACK dgeev), to 1e-8 relative:
-    # the eigenvalues of the balanced matrix agree to rounding of its norm
-    assert info[IK.Info.STABLE_STEP] == pytest.approx(sim.stable_step, rel=1e-8)
-    assert info[IK.Info.INTERNAL_STEP] == pytest.approx(sim.internal_step, rel=1e-8)
+    residual, solution = balance(model, sim, 1.5)
+    assert np.max(np.abs(residual(solution))) < IK.RESIDUAL_TOLERANCE
+    # MINPACK's hybrid method from a start 1e-6 off (relative) finds the same root: the state agrees to
+    # 1e-9 of its scale (measured 1e-16 to 2e-11).  Further off the deck starts leave its trust region:
+    # the deck's stiff contact spring and the slack rope make the balance non-smooth (1e-4 failed them)
+    start = solution * (1 + 1e-6) + 1e-6
+    found = optimize.root(residual, start, method="hybr", options={"xtol": 1e-13, "factor": 0.1})
+    assert found.success, found.message
+    scale = np.maximum(1.0, np.abs(solution))
+    assert np.max(np.abs(found.x - solution) / scale) < 1e-9
+    assert 1 <= sim.statics.iterations <= IK.MAX_ITERATIONS
 
 
 def test_the_qr_eigenvalues_are_numpys():
     model = model_for(cm.load_spec(), "K3W3J3")
     sim = cm.Simulator(model)
-    jac = linearization(model, sim.data, sim.t, sim.data.y.copy())
+    jac = sim.linearize()
     reference = np.linalg.eigvals(jac)
     a = jac.copy()
     scale, wr, wi = np.zeros(len(a)), np.zeros(len(a)), np.zeros(len(a))
@@ -63,21 +79,44 @@ def test_the_qr_eigenvalues_are_numpys():
     radius = np.max(np.abs(reference))
     for lam in reference:
         assert np.min(np.abs(ours - lam)) < 1e-7 * radius
-    assert IK.rk4_stability_limit(wr, wi, 1e-6) == pytest.approx(rk4_stability_limit(reference), rel=1e-8)
+    # the simulator's stable step is RK4's limit over numpy's eigenvalues to 1e-8
+    limit = IK.rk4_stability_limit(reference.real.copy(), reference.imag.copy(), 1e-6)
+    assert sim.stable_step == pytest.approx(limit, rel=1e-8)
 
 
-@pytest.mark.parametrize(("params", "status"), [
-    ({"initial_boom_angle": 1.44}, IK.InitStatus.BOOM_ANGLE),
-    ({"load_mass": 20000.0}, None),
-    ({"load_start": "hanging", "hanging_rope_length": 199.0}, IK.InitStatus.HOOK_IN_DECK),
-    ({"internal_step": 0.05}, IK.InitStatus.STEP_TOO_LARGE),
+@pytest.mark.parametrize(("params", "status", "words"), [
+    ({"initial_boom_angle": 1.44}, IK.InitStatus.BOOM_ANGLE,
+     "`initial_boom_angle`: beyond the luffing end stops, got 1.44; expected from "),
+    ({"load_start": "hanging", "hanging_rope_length": 199.0}, IK.InitStatus.HOOK_IN_DECK,
+     "`hanging_rope_length`: the hook would hang in the supply-vessel deck, got 199; expected less than "),
+    ({"internal_step": 0.05}, IK.InitStatus.STEP_TOO_LARGE,
+     "`internal_step`: too large for RK4 stability of K1W1J1, got 0.05; expected at most "),
+    ({"internal_step": 1e-9}, IK.InitStatus.STEP_TOO_SMALL, "`internal_step`: too small, got 1e-09; expected 0"),
 ])
-def test_the_compiled_setup_refuses_what_the_simulator_refuses(params, status):
+def test_a_refused_set_up_says_its_status_in_the_tables_words(params, status, words):
     model = model_for(cm.load_spec(), "K1W1J1")
-    got, _, _ = compiled_setup(model, params)
-    try:
+    error = SETUP_MESSAGES[status].error
+    with pytest.raises(error) as refused:
         cm.Simulator(model, **params)
-    except cm.CraneError:
-        assert got == status and got != IK.InitStatus.OK
-    else:
-        assert got == IK.InitStatus.OK and status is None
+    assert str(refused.value).startswith(words)
+    assert "{" not in str(refused.value)
+
+
+def test_every_status_but_ok_has_words_the_c_layer_can_fill():
+    assert set(SETUP_MESSAGES) == set(IK.InitStatus) - {IK.InitStatus.OK}
+    known = {*IK.Info.__members__, *PARAMETER_NAMES, "model", "case", "load_start", "rope_parameter",
+             "rope_value"}
+    for status, message in SETUP_MESSAGES.items():
+        for name, form in fields(message.template):
+            assert name in known, (status, name)
+            assert form in ("", "g", ".3g", ".4g"), (status, form)
+            assert form or name not in IK.Info.__members__, (status, name)  # a figure always has its format
+
+
+@pytest.mark.parametrize(("value", "text"), [
+    (10000.0, "10000"), (1e-9, "1e-09"), (0.5236, "0.5236"), (0.1 + 0.2, "0.30000000000000004"), (25.0, "25"),
+    (-2.5e-300, "-2.5e-300"),
+])
+def test_a_value_given_is_said_as_its_shortest_text(value, text):
+    assert shortest(value) == text
+    assert float(shortest(value)) == value
