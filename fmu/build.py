@@ -61,7 +61,9 @@ NATIVE = Path(__file__).resolve().parent / "native"
 NATIVE_SOURCE = NATIVE / "fmi2_python.c"
 NATIVE_SOURCE3 = NATIVE / "fmi3_python.c"
 NATIVE_HEADER = NATIVE / "fmi_python.h"  # what both libraries share
-LIVE_HEADER = NATIVE / "live_instances.h"  # fmi_python.h includes it
+MACHINE_HEADER = NATIVE / "fmi_machine.h"  # the state machine, the native FMU's too; fmi_python.h includes it
+LIVE_HEADER = NATIVE / "live_instances.h"  # fmi_machine.h includes it
+C_HEADERS = (NATIVE_HEADER, MACHINE_HEADER, LIVE_HEADER)  # the libraries' headers, shipped in sources/
 FMU3_NAME = f"{offshore_crane.MODEL_NAME}-fmi3.fmu"
 FMI3_PLATFORM = "x86_64-linux"  # FMI 3.0's name of the platform FMI 2.0 calls linux64
 CORE = Path(crane_model.__file__).parent
@@ -75,7 +77,7 @@ def _core_files() -> list[Path]:
 def build_hash() -> str:
     """Digest of everything bundled: the core's files and the slave script."""
     digest = hashlib.sha256()
-    for path in [*_core_files(), SCRIPT, NATIVE_SOURCE, NATIVE_SOURCE3, NATIVE_HEADER, LIVE_HEADER]:
+    for path in [*_core_files(), SCRIPT, NATIVE_SOURCE, NATIVE_SOURCE3, *C_HEADERS]:
         digest.update(str(path.relative_to(path.parents[1])).encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()[:12]
@@ -235,7 +237,7 @@ def replace_linux_library(fmu: Path, work: Path, extra: dict[str, bytes]) -> Non
     identifier = re.search(r'<CoSimulation[^>]*\bmodelIdentifier="([^"]+)"', description).group(1)
     library = compile_native(guid, work / f"{identifier}.so")
     replaced = {f"binaries/linux64/{identifier}.so": library.read_bytes(),
-                **{f"sources/{path.name}": path.read_bytes() for path in (NATIVE_SOURCE, NATIVE_HEADER, LIVE_HEADER)},
+                **{f"sources/{path.name}": path.read_bytes() for path in (NATIVE_SOURCE, *C_HEADERS)},
                 **extra}
     with written_whole(fmu) as partial, zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
         for info, data in entries:
@@ -259,7 +261,7 @@ def fmu3_from(fmu2: Path, out_dir: Path) -> Path:
         library = compile_native(token, Path(tmp) / f"{offshore_crane.MODEL_NAME}.so", fmi_version=3).read_bytes()
     added = {"modelDescription.xml": fmi3_description(token).encode(),
              f"binaries/{FMI3_PLATFORM}/{offshore_crane.MODEL_NAME}.so": library,
-             **{f"sources/{path.name}": path.read_bytes() for path in (NATIVE_SOURCE3, NATIVE_HEADER, LIVE_HEADER)}}
+             **{f"sources/{path.name}": path.read_bytes() for path in (NATIVE_SOURCE3, *C_HEADERS)}}
     target = out_dir / FMU3_NAME
     with written_whole(target) as partial, zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
         for name, data in entries:  # the FMI 2.0 binaries and library source go: they are FMI 2.0's

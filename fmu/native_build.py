@@ -49,7 +49,8 @@ from .build_cache import build_key, cached
 NATIVE_DIR = Path(__file__).resolve().parent / "native"
 C_SOURCE = NATIVE_DIR / "fmi2_native.c"
 C_SOURCE_FMI3 = NATIVE_DIR / "fmi3_native.c"  # includes C_SOURCE
-C_HEADERS = (NATIVE_DIR / "sha256.h", NATIVE_DIR / "live_instances.h")  # C_SOURCE includes them
+C_HEADERS = (NATIVE_DIR / "fmi_machine.h", NATIVE_DIR / "sha256.h",  # C_SOURCE includes them;
+             NATIVE_DIR / "live_instances.h")  # fmi_machine.h, live_instances.h
 BINARY_DIR = {2: "binaries/linux64", 3: "binaries/x86_64-linux"}  # FMI 2.0's and FMI 3.0's platform names
 DEFAULT_DISCRETIZATIONS = ("K0W0J0", "K1W1J1", "K3W3J3", "K5W5J5")  # the paper's section-3 cases
 PEDESTAL_MODELS = ("rfem", "equivalent")

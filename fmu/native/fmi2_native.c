@@ -1,7 +1,10 @@
 /* FMI 2.0 co-simulation entry points of the native OffshoreCrane.fmu: no Python, no numba.
  *
  * Written for this project from the FMI 2.0 standard (section 2.1 types and functions, section 4
- * co-simulation and its state machine), after fmi2_python.c (the same state machine and messages).
+ * co-simulation and its state machine).  The state machine (the states, which states each call is
+ * allowed in, the refusals and their messages) and the instantiation checks are fmi_machine.h's, the
+ * same header the Python FMU's libraries include (through fmi_python.h); this file keeps its own
+ * Instance, logger and entry points.
  * The physics is the core's own kernels, compiled ahead of time by numba to object code
  * (crane_model/api/native_entry.py, fmu/native_build.py) and linked here: one C function
  *
@@ -44,11 +47,6 @@
 extern int32_t crane_kernel(int32_t op, void **mp, int64_t *ms, void **dp, int64_t *ds, double *args, double *work,
                             double *info, double *mat);
 
-/* --- the calling-sequence state machine (FMI 2.0, section 4.2.4), one bit per state */
-enum { INSTANTIATED = 1, INIT_MODE = 2, STEP_COMPLETE = 4, TERMINATED = 8, LOST = 16 };
-#define ANY_LIVE (INSTANTIATED | INIT_MODE | STEP_COMPLETE | TERMINATED)
-#define INITIALIZED (STEP_COMPLETE | TERMINATED)
-
 #define STATE_MAGIC 0x0FC2A7E6u
 #define SERIAL_MAGIC "OCNSTAT2"  /* 2: with the SHA-256 trailer */
 #define MAX_ARRAYS 64
@@ -71,7 +69,7 @@ typedef struct Instance Instance;
 
 /* what an FMU state holds: the variables and, once initialized, the simulation's whole data */
 typedef struct {
-    int machine;
+    int machine;                 /* the state machine's state (fmi_machine.h), saved and restored with the rest */
     double start_time;
     double params[N_PARAMS];     /* the real parameters' values (strings in pstrings) */
     char *pstrings[N_PARAMS];    /* owned; NULL for a real parameter */
@@ -114,78 +112,25 @@ struct Instance {
     SavedState *states;
 };
 
-#include "live_instances.h"
+/* the state machine (fmi_machine.h) reads and writes the state in the variables; its refusals name
+ * FMI 2.0's state machine, which the FMI 3.0 layer (fmi3_native.c) maps onto */
+#define FMI_MACHINE_STATE(inst) ((inst)->v.machine)
+#define FMI_MACHINE_VERSION(inst) 2
+#include "fmi_machine.h"
 #include "sha256.h"
 
-static const char *const STATE_NAMES[] = {"instantiated", "initialization mode", "step complete", "terminated",
-                                          "lost (after fmi2Fatal)"};
-
-static const char *state_name(int machine)
+/* fmi_machine.h's messages to the host: FMI 3.0's logger takes the text, FMI 2.0's a printf format, the
+ * message as one that shows as it is (fmi2_format_of) */
+static void log_text(const Instance *inst, int status, const char *category, const char *text)
 {
-    for (int i = 0; i < 5; i++)
-        if (machine == (1 << i)) return STATE_NAMES[i];
-    return "?";
-}
-
-/* FMI's logger takes a printf format, which many hosts show unformatted: pass the message itself as
- * the format with every '%' doubled, so both kinds of host show it as it is. */
-static void log_message(const Instance *inst, fmi2Status status, const char *category, const char *text)
-{
-    if (inst->logger3 != NULL) {  /* FMI 3.0: the message is text, not a format */
-        inst->logger3(inst->env, (int)status, category, text);
+    if (inst->logger3 != NULL) {
+        inst->logger3(inst->env, status, category, text);
         return;
     }
     if (inst->logger == NULL) return;
     char format[4096];
-    size_t o = 0;
-    for (const char *p = text; *p && o + 2 < sizeof format; p++) {
-        if (*p == '%') format[o++] = '%';
-        format[o++] = *p;
-    }
-    format[o] = '\0';
-    inst->logger(inst->env, inst->name, status, category, format);
-}
-
-static void logf_status(const Instance *inst, fmi2Status status, const char *fmt, ...)
-{
-    char text[2048];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(text, sizeof text, fmt, ap);
-    va_end(ap);
-    log_message(inst, status, status == fmi2Warning ? "logStatusWarning" : "logStatusError", text);
-}
-#define logf_error(inst, ...) logf_status(inst, fmi2Error, __VA_ARGS__)
-
-static int allowed(Instance *inst, const char *call, int states)
-{
-    if (inst->v.machine & states) return 1;
-    logf_error(inst, "%s refused: not allowed when the instance is %s (FMI 2.0 co-simulation state machine)", call,
-               state_name(inst->v.machine));
-    return 0;
-}
-
-/* Is `c` a live instance of this library?  A freed one is refused with a message to its host's
- * logger when it is one of the last freed (live_instances.h), any other pointer silently. */
-static int instance_ok(const void *c, const char *call)
-{
-    if (live_has(c)) return 1;
-    Instance note;
-    if (live_freed_note(c, &note))
-        logf_error(&note, "%s refused: the instance was freed; nothing was done", call);
-    return 0;
-}
-
-#define CHECK(c, call, states)                                   \
-    Instance *inst = (Instance *)(c);                            \
-    if (!instance_ok(inst, call)) return fmi2Error;              \
-    if (!allowed(inst, call, states)) return fmi2Error
-
-static int vr_ok(Instance *inst, const char *call, const fmi2ValueReference vr[], size_t nvr, const void *values)
-{
-    if (nvr == 0 || (vr != NULL && values != NULL)) return 1;
-    logf_error(inst, "%s refused: NULL value reference or value array for %zu values", call, nvr);
-    return 0;
+    fmi2_format_of(text, format, sizeof format);
+    inst->logger(inst->env, inst->name, (fmi2Status)status, category, format);
 }
 
 static const Variable *variable(fmi2ValueReference vr)
@@ -610,26 +555,24 @@ static fmi2Status initialize(Instance *inst)
 FMI2_EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
 FMI2_EXPORT const char *fmi2GetVersion(void) { return "2.0"; }
 
-static char *resource_path(const char *uri)
+/* The instance `probe` (its name, logger and logging) describes, once fmiX_instantiation_ok passed it;
+ * NULL, with the reason logged, when out of memory. */
+static Instance *new_instance(const Instance *probe, const char *call, const char *resource_location)
 {
-    const char *p = uri;
-    if (strncmp(p, "file://localhost/", 17) == 0) p += 16;
-    else if (strncmp(p, "file:///", 8) == 0) p += 7;
-    else if (strncmp(p, "file:/", 6) == 0) p += 5;
-    char *out = malloc(strlen(p) + 1), *o = out;
-    if (out == NULL) return NULL;
-    for (; *p; p++) {
-        unsigned hex;
-        if (p[0] == '%' && p[1] && p[2] && sscanf(p + 1, "%2x", &hex) == 1) {
-            *o++ = (char)hex;
-            p += 2;
-        } else {
-            *o++ = *p;
-        }
+    char *resources;
+    Instance *inst = allocate_instance(probe, call, resource_location, &resources);
+    if (inst == NULL) return NULL;
+    inst->resources = resources;
+    vars_defaults(&inst->v);
+    if (!live_add(inst)) {
+        vars_free(&inst->v);
+        free(inst->resources);
+        free(inst->name);
+        free(inst);
+        logf_error(probe, "%s: out of memory", call);
+        return NULL;
     }
-    while (o > out + 1 && o[-1] == '/') o--;
-    *o = '\0';
-    return out;
+    return inst;
 }
 
 FMI2_EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
@@ -640,50 +583,15 @@ FMI2_EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuT
     Instance probe;
     memset(&probe, 0, sizeof probe);
     probe.name = (char *)(instanceName ? instanceName : "?");
+    probe.logging_on = loggingOn != fmi2False;
     if (functions != NULL) {
         probe.logger = functions->logger;
         probe.env = functions->componentEnvironment;
     }
-    if (instanceName == NULL || instanceName[0] == '\0') {
-        logf_error(&probe, "fmi2Instantiate: the instance name must not be empty");
+    if (!fmi2_instantiation_ok(&probe, instanceName, fmuType == fmi2CoSimulation, (int)fmuType, fmuGUID, FMU_GUID,
+                               fmuResourceLocation))
         return NULL;
-    }
-    if (fmuType != fmi2CoSimulation) {
-        logf_error(&probe, "fmi2Instantiate: this FMU is for co-simulation only, got fmuType %d", (int)fmuType);
-        return NULL;
-    }
-    if (fmuGUID == NULL || strcmp(fmuGUID, FMU_GUID) != 0) {
-        logf_error(&probe, "fmi2Instantiate: GUID %s does not match this FMU's %s", fmuGUID ? fmuGUID : "NULL",
-                   FMU_GUID);
-        return NULL;
-    }
-    if (fmuResourceLocation == NULL) {
-        logf_error(&probe, "fmi2Instantiate: no resource location");
-        return NULL;
-    }
-    Instance *inst = calloc(1, sizeof *inst);
-    char *name = strdup(instanceName);
-    char *resources = resource_path(fmuResourceLocation);
-    if (inst == NULL || name == NULL || resources == NULL) {
-        free(inst);
-        free(name);
-        free(resources);
-        logf_error(&probe, "fmi2Instantiate: out of memory");
-        return NULL;
-    }
-    *inst = probe;
-    inst->name = name;
-    inst->resources = resources;
-    inst->logging_on = loggingOn != fmi2False;
-    vars_defaults(&inst->v);
-    if (!live_add(inst)) {
-        free(inst->resources);
-        free(inst->name);
-        free(inst);
-        logf_error(&probe, "fmi2Instantiate: out of memory");
-        return NULL;
-    }
-    return inst;
+    return new_instance(&probe, "fmi2Instantiate", fmuResourceLocation);
 }
 
 static void free_states(Instance *inst)
@@ -718,7 +626,7 @@ FMI2_EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingO
 {
     (void)nCategories;
     (void)categories;
-    CHECK(c, "fmi2SetDebugLogging", ANY_LIVE);
+    CHECK(c, "fmi2SetDebugLogging", SET_DEBUG_LOGGING_STATES);
     inst->logging_on = loggingOn != fmi2False;
     return fmi2OK;
 }
@@ -728,7 +636,7 @@ FMI2_EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranc
 {
     (void)toleranceDefined;
     (void)tolerance;
-    CHECK(c, "fmi2SetupExperiment", INSTANTIATED);
+    CHECK(c, "fmi2SetupExperiment", SETUP_EXPERIMENT_STATES);
     if (!isfinite(startTime) || fabs(startTime) > MAX_TIME) {
         logf_error(inst, "fmi2SetupExperiment: the start time must be finite (within +-%g s), got %.17g", MAX_TIME,
                    startTime);
@@ -744,39 +652,37 @@ FMI2_EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranc
 
 FMI2_EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c)
 {
-    CHECK(c, "fmi2EnterInitializationMode", INSTANTIATED);
+    CHECK(c, "fmi2EnterInitializationMode", ENTER_INITIALIZATION_STATES);
     inst->v.machine = INIT_MODE;
     return fmi2OK;
 }
 
 FMI2_EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c)
 {
-    CHECK(c, "fmi2ExitInitializationMode", INIT_MODE);
+    CHECK(c, "fmi2ExitInitializationMode", EXIT_INITIALIZATION_STATES);
     fmi2Status status = initialize(inst);
-    if (status == fmi2OK) inst->v.machine = STEP_COMPLETE;
+    if (status == fmi2OK) inst->v.machine = STEP_MODE;
     return status;  /* on error the instance stays in initialization mode, nothing changed */
 }
 
 FMI2_EXPORT fmi2Status fmi2Terminate(fmi2Component c)
 {
-    CHECK(c, "fmi2Terminate", STEP_COMPLETE);
+    CHECK(c, "fmi2Terminate", TERMINATE_STATES);
     inst->v.machine = TERMINATED;
     return fmi2OK;
 }
 
 FMI2_EXPORT fmi2Status fmi2Reset(fmi2Component c)
 {
-    CHECK(c, "fmi2Reset", ANY_LIVE);
+    CHECK(c, "fmi2Reset", RESET_STATES);
     release_model(inst);
     vars_free(&inst->v);
     vars_defaults(&inst->v);
     return fmi2OK;
 }
 
-/* --- getting and setting values (FMI 2.0, section 4.2.4: values are read from initialization mode on,
- * set until the instance is terminated) */
-#define GET_STATES (INIT_MODE | STEP_COMPLETE | TERMINATED)
-#define SET_STATES (INSTANTIATED | INIT_MODE | STEP_COMPLETE)
+/* --- getting and setting values (fmi_machine.h's GET_STATES and SET_STATES: read from initialization
+ * mode on, set until the instance is terminated) */
 
 static fmi2Status check_vrs(Instance *inst, const char *call, const fmi2ValueReference vr[], size_t nvr, int kind,
                             int setting)
@@ -933,7 +839,7 @@ FMI2_EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunication
                                   fmi2Boolean noSetFMUStatePriorToCurrentPoint)
 {
     (void)noSetFMUStatePriorToCurrentPoint;
-    CHECK(c, "fmi2DoStep", STEP_COMPLETE);
+    CHECK(c, "fmi2DoStep", DO_STEP_STATES);
     Vars *v = &inst->v;
     double *sim = DATA(inst, D_SIM);
     double t = sim[SIM_TIME];
@@ -992,7 +898,7 @@ FMI2_EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunication
 
 FMI2_EXPORT fmi2Status fmi2CancelStep(fmi2Component c)
 {
-    CHECK(c, "fmi2CancelStep", STEP_COMPLETE);
+    CHECK(c, "fmi2CancelStep", UNDECLARED_FMI2_STATES);
     logf_error(inst, "fmi2CancelStep: fmi2DoStep always completes before it returns; nothing to cancel");
     return fmi2Error;
 }
@@ -1007,13 +913,13 @@ FMI2_EXPORT fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fm
 {
     (void)s;
     (void)value;
-    CHECK(c, "fmi2GetStatus", INITIALIZED);
+    CHECK(c, "fmi2GetStatus", GET_STATUS_STATES);
     return no_status(inst, "fmi2GetStatus");
 }
 
 FMI2_EXPORT fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
 {
-    CHECK(c, "fmi2GetRealStatus", INITIALIZED);
+    CHECK(c, "fmi2GetRealStatus", GET_STATUS_STATES);
     if (s == fmi2LastSuccessfulTime && value != NULL) {
         *value = DATA(inst, D_SIM)[SIM_TIME];
         return fmi2OK;
@@ -1025,13 +931,13 @@ FMI2_EXPORT fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKin
 {
     (void)s;
     (void)value;
-    CHECK(c, "fmi2GetIntegerStatus", INITIALIZED);
+    CHECK(c, "fmi2GetIntegerStatus", GET_STATUS_STATES);
     return no_status(inst, "fmi2GetIntegerStatus");
 }
 
 FMI2_EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
 {
-    CHECK(c, "fmi2GetBooleanStatus", INITIALIZED);
+    CHECK(c, "fmi2GetBooleanStatus", GET_STATUS_STATES);
     if (s == fmi2Terminated && value != NULL) {
         *value = fmi2False;
         return fmi2OK;
@@ -1043,7 +949,7 @@ FMI2_EXPORT fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind
 {
     (void)s;
     (void)value;
-    CHECK(c, "fmi2GetStringStatus", INITIALIZED);
+    CHECK(c, "fmi2GetStringStatus", GET_STATUS_STATES);
     return no_status(inst, "fmi2GetStringStatus");
 }
 
@@ -1054,7 +960,7 @@ FMI2_EXPORT fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2Va
     (void)nvr;
     (void)order;
     (void)value;
-    CHECK(c, "fmi2SetRealInputDerivatives", ANY_LIVE);
+    CHECK(c, "fmi2SetRealInputDerivatives", UNDECLARED_FMI2_STATES);
     logf_error(inst, "fmi2SetRealInputDerivatives: the FMU holds its inputs constant over a step "
                "(canInterpolateInputs = false)");
     return fmi2Error;
@@ -1067,7 +973,7 @@ FMI2_EXPORT fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2V
     (void)nvr;
     (void)order;
     (void)value;
-    CHECK(c, "fmi2GetRealOutputDerivatives", ANY_LIVE);
+    CHECK(c, "fmi2GetRealOutputDerivatives", UNDECLARED_FMI2_STATES);
     logf_error(inst, "fmi2GetRealOutputDerivatives: not provided (maxOutputDerivativeOrder = 0)");
     return fmi2Error;
 }
@@ -1082,7 +988,7 @@ FMI2_EXPORT fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2V
     (void)nKnown;
     (void)dvKnown;
     (void)dvUnknown;
-    CHECK(c, "fmi2GetDirectionalDerivative", ANY_LIVE);
+    CHECK(c, "fmi2GetDirectionalDerivative", UNDECLARED_FMI2_STATES);
     logf_error(inst, "fmi2GetDirectionalDerivative: not provided (providesDirectionalDerivative = false)");
     return fmi2Error;
 }
@@ -1107,7 +1013,7 @@ static SavedState *any_state(Instance *inst, fmi2FMUstate state)
 
 FMI2_EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
 {
-    CHECK(c, "fmi2GetFMUstate", ANY_LIVE);
+    CHECK(c, "fmi2GetFMUstate", FMU_STATE_STATES);
     if (FMUstate == NULL) {
         logf_error(inst, "fmi2GetFMUstate: NULL state pointer");
         return fmi2Error;
@@ -1196,7 +1102,7 @@ static fmi2Status restore(Instance *inst, const Vars *vars, const char *call)
 
 FMI2_EXPORT fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
 {
-    CHECK(c, "fmi2SetFMUstate", ANY_LIVE);
+    CHECK(c, "fmi2SetFMUstate", FMU_STATE_STATES);
     SavedState *s = any_state(inst, FMUstate);
     if (s == NULL) {
         logf_error(inst, "fmi2SetFMUstate: not a state of this FMU (or freed)");
@@ -1207,7 +1113,7 @@ FMI2_EXPORT fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate)
 
 FMI2_EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
 {
-    CHECK(c, "fmi2FreeFMUstate", ANY_LIVE | LOST);
+    CHECK(c, "fmi2FreeFMUstate", FREE_FMU_STATE_STATES);
     if (FMUstate == NULL || *FMUstate == NULL) return fmi2OK;
     SavedState *s = our_state(inst, *FMUstate);
     if (s == NULL) {
@@ -1254,7 +1160,7 @@ static size_t serial_size(const Vars *v)
 
 FMI2_EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size)
 {
-    CHECK(c, "fmi2SerializedFMUstateSize", ANY_LIVE);
+    CHECK(c, "fmi2SerializedFMUstateSize", FMU_STATE_STATES);
     SavedState *s = any_state(inst, FMUstate);
     if (s == NULL || size == NULL) {
         logf_error(inst, "fmi2SerializedFMUstateSize: not a state of this instance (or freed), or NULL size");
@@ -1267,7 +1173,7 @@ FMI2_EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate 
 FMI2_EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serializedState[],
                                              size_t size)
 {
-    CHECK(c, "fmi2SerializeFMUstate", ANY_LIVE);
+    CHECK(c, "fmi2SerializeFMUstate", FMU_STATE_STATES);
     SavedState *s = any_state(inst, FMUstate);
     if (s == NULL || serializedState == NULL) {
         logf_error(inst, "fmi2SerializeFMUstate: not a state of this instance (or freed), or NULL buffer");
@@ -1311,7 +1217,7 @@ FMI2_EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUst
 FMI2_EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size,
                                                fmi2FMUstate *FMUstate)
 {
-    CHECK(c, "fmi2DeSerializeFMUstate", ANY_LIVE);
+    CHECK(c, "fmi2DeSerializeFMUstate", FMU_STATE_STATES);
     SerialHeader h;
     if (serializedState == NULL || FMUstate == NULL || size < sizeof h + SHA256_BYTES) {
         logf_error(inst, "fmi2DeSerializeFMUstate: no serialised state of this FMU (%zu bytes, fewer than the "

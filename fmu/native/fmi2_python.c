@@ -9,9 +9,12 @@
  * never raises; fmi2Fatal comes only from Python saying the instance is lost,
  * or from a call into Python that failed in a way it could not report.
  *
- * What this library shares with the FMI 3.0 one (the embedded Python, the
- * bridge calls, the FMU states and their serialized bytes) is in
- * fmi_python.h; here are FMI 2.0's types, its logger and its entry points.
+ * The FMI state machine (the states, which states each call is allowed in,
+ * the refusals) and the instantiation checks are fmi_machine.h's, shared with
+ * the native FMU's libraries; what this library shares with the FMI 3.0 one
+ * (the embedded Python, the bridge calls, the FMU states and their serialized
+ * bytes) is in fmi_python.h, which includes it; here are FMI 2.0's types, its
+ * logger and its entry points.
  *
  * Built by fmu/build.py with -DFMU_GUID="..." (the model description's guid).
  */
@@ -30,20 +33,11 @@
 /* --- FMI 2.0 types: the standard's own header, as FMPy ships it (the build's -I) */
 #include "fmi2FunctionTypes.h"
 
-static const char *const STATE_NAMES[] = {"instantiated", "initialization mode", "step complete", "terminated",
-                                          "lost (after fmi2Fatal)"};
-
-/* FMI 2.0's logger takes a printf format, which many hosts (FMPy) show unformatted: pass the message
- * itself as the format, with every '%' doubled, so both kinds of host show it as it is. */
+/* FMI 2.0's logger takes a printf format: the message as one that shows as it is (fmi2_format_of) */
 static void emit(const Instance *inst, int status, const char *category, const char *text)
 {
     char format[2048];
-    size_t o = 0;
-    for (const char *p = text; *p && o + 2 < sizeof format; p++) {
-        if (*p == '%') format[o++] = '%';
-        format[o++] = *p;
-    }
-    format[o] = '\0';
+    fmi2_format_of(text, format, sizeof format);
     ((fmi2CallbackLogger)inst->logger)(inst->env, inst->name, (fmi2Status)status, category, format);
 }
 
@@ -59,27 +53,15 @@ FMI2_EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuT
     Instance probe = {0};
     probe.name = (char *)(instanceName ? instanceName : "?");
     probe.emit = emit;
-    probe.standard = "FMI 2.0";
-    probe.state_names = STATE_NAMES;
     probe.fmi = 2;
     probe.logging_on = loggingOn != fmi2False;
     if (functions != NULL) {
         probe.logger = (void (*)(void))functions->logger;
         probe.env = functions->componentEnvironment;
     }
-    if (instanceName == NULL || instanceName[0] == '\0') {
-        logf_error(&probe, "fmi2Instantiate: the instance name must not be empty");
+    if (!fmi2_instantiation_ok(&probe, instanceName, fmuType == fmi2CoSimulation, (int)fmuType, fmuGUID, FMU_GUID,
+                               fmuResourceLocation))
         return NULL;
-    }
-    if (fmuType != fmi2CoSimulation) {
-        logf_error(&probe, "fmi2Instantiate: this FMU is for co-simulation only, got fmuType %d", (int)fmuType);
-        return NULL;
-    }
-    if (fmuGUID == NULL || strcmp(fmuGUID, FMU_GUID) != 0) {
-        logf_error(&probe, "fmi2Instantiate: GUID %s does not match this FMU's %s", fmuGUID ? fmuGUID : "NULL",
-                   FMU_GUID);
-        return NULL;
-    }
     return new_instance(&probe, "fmi2Instantiate", fmuResourceLocation, "fmi2_instantiate", visible != fmi2False);
 }
 
@@ -88,7 +70,7 @@ FMI2_EXPORT void fmi2FreeInstance(fmi2Component c) { free_instance((Instance *)c
 FMI2_EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
                                            const fmi2String categories[])
 {
-    CHECK(c, "fmi2SetDebugLogging", ANY_LIVE);
+    CHECK(c, "fmi2SetDebugLogging", SET_DEBUG_LOGGING_STATES);
     (void)nCategories;
     (void)categories;  /* every category: the messages carry pythonfmu's logStatus* names */
     inst->logging_on = loggingOn != fmi2False;
@@ -98,29 +80,31 @@ FMI2_EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingO
 FMI2_EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
                                            fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime)
 {
-    CHECK(c, "fmi2SetupExperiment", INSTANTIATED);
+    CHECK(c, "fmi2SetupExperiment", SETUP_EXPERIMENT_STATES);
     return call_bridge_locked(inst, "setup_experiment", "(idd id)", toleranceDefined != fmi2False, tolerance,
                               startTime, stopTimeDefined != fmi2False, stopTime);
 }
 
 FMI2_EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c)
 {
-    return transition(c, "fmi2EnterInitializationMode", INSTANTIATED, "enter_initialization_mode", INIT_MODE);
+    return transition(c, "fmi2EnterInitializationMode", ENTER_INITIALIZATION_STATES, "enter_initialization_mode",
+                      INIT_MODE);
 }
 
 FMI2_EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c)
 {
-    return transition(c, "fmi2ExitInitializationMode", INIT_MODE, "exit_initialization_mode", STEP_MODE);
+    return transition(c, "fmi2ExitInitializationMode", EXIT_INITIALIZATION_STATES, "exit_initialization_mode",
+                      STEP_MODE);
 }
 
 FMI2_EXPORT fmi2Status fmi2Terminate(fmi2Component c)
 {
-    return transition(c, "fmi2Terminate", STEP_MODE, "terminate", TERMINATED);
+    return transition(c, "fmi2Terminate", TERMINATE_STATES, "terminate", TERMINATED);
 }
 
 FMI2_EXPORT fmi2Status fmi2Reset(fmi2Component c)
 {
-    return transition(c, "fmi2Reset", ANY_LIVE, "reset", INSTANTIATED);
+    return transition(c, "fmi2Reset", RESET_STATES, "reset", INSTANTIATED);
 }
 
 /* --- getting and setting values */
@@ -208,21 +192,21 @@ FMI2_EXPORT fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference v
 FMI2_EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
                                   fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint)
 {
-    CHECK(c, "fmi2DoStep", STEP_MODE);
+    CHECK(c, "fmi2DoStep", DO_STEP_STATES);
     (void)noSetFMUStatePriorToCurrentPoint;
     return call_bridge_locked(inst, "do_step", "(dd)", currentCommunicationPoint, communicationStepSize);
 }
 
 FMI2_EXPORT fmi2Status fmi2CancelStep(fmi2Component c)
 {
-    CHECK(c, "fmi2CancelStep", ANY_LIVE);
+    CHECK(c, "fmi2CancelStep", UNDECLARED_FMI2_STATES);
     logf_error(inst, "fmi2CancelStep refused: fmi2DoStep never returns fmi2Pending here");
     return fmi2Error;
 }
 
 FMI2_EXPORT fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value)
 {
-    CHECK(c, "fmi2GetStatus", INITIALIZED);
+    CHECK(c, "fmi2GetStatus", GET_STATUS_STATES);
     (void)s;
     (void)value;
     return fmi2Discard;  /* FMI 2.0: the status is only asked for after fmi2Pending, which never happens */
@@ -230,7 +214,7 @@ FMI2_EXPORT fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fm
 
 FMI2_EXPORT fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value)
 {
-    CHECK(c, "fmi2GetRealStatus", INITIALIZED);
+    CHECK(c, "fmi2GetRealStatus", GET_STATUS_STATES);
     (void)s;
     (void)value;
     return fmi2Discard;
@@ -238,7 +222,7 @@ FMI2_EXPORT fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s
 
 FMI2_EXPORT fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value)
 {
-    CHECK(c, "fmi2GetIntegerStatus", INITIALIZED);
+    CHECK(c, "fmi2GetIntegerStatus", GET_STATUS_STATES);
     (void)s;
     (void)value;
     return fmi2Discard;
@@ -246,7 +230,7 @@ FMI2_EXPORT fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKin
 
 FMI2_EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value)
 {
-    CHECK(c, "fmi2GetBooleanStatus", INITIALIZED);
+    CHECK(c, "fmi2GetBooleanStatus", GET_STATUS_STATES);
     if (s != fmi2Terminated || value == NULL) return fmi2Discard;
     *value = fmi2False;  /* the crane never asks the master to stop */
     return fmi2OK;
@@ -254,7 +238,7 @@ FMI2_EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKin
 
 FMI2_EXPORT fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value)
 {
-    CHECK(c, "fmi2GetStringStatus", INITIALIZED);
+    CHECK(c, "fmi2GetStringStatus", GET_STATUS_STATES);
     (void)s;
     (void)value;
     return fmi2Discard;
@@ -297,7 +281,7 @@ FMI2_EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b
 
 static fmi2Status unsupported(fmi2Component c, const char *call)
 {
-    CHECK(c, call, ANY_LIVE);
+    CHECK(c, call, UNDECLARED_FMI2_STATES);
     logf_error(inst, "%s refused: not supported by this FMU (see its modelDescription.xml capabilities)", call);
     return fmi2Error;
 }

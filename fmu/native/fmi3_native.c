@@ -3,7 +3,10 @@
  * Written for this project from the FMI 3.0 standard (section 2.2 common functions, section 4
  * co-simulation).  The instances are those of the FMI 2.0 layer (fmi2_native.c, included below:
  * the same variables, checks, kernels, FMU states and messages); each FMI 3.0 function maps to the
- * FMI 2.0 one of the same meaning.  FMI 3.0 differs where it must:
+ * FMI 2.0 one of the same meaning, so the state machine is FMI 2.0's (fmi_machine.h, which
+ * fmi2_native.c includes: its table of which states each call is allowed in, and its refusals naming
+ * FMI 2.0's states), and fmi3InstantiateCoSimulation makes its instance with the same instantiation
+ * checks.  FMI 3.0 differs where it must:
  * - the independent variable `time` (value reference TIME_VR, after the signal table's);
  * - fmi3EnterInitializationMode carries the experiment's start time (fmi2SetupExperiment's);
  * - no event mode, no intermediate update, no clocks: those calls answer fmi3Error;
@@ -39,6 +42,19 @@ FMI3_EXPORT fmi3Status fmi3SetDebugLogging(fmi3Instance c, fmi3Boolean loggingOn
     return fmi2SetDebugLogging(c, loggingOn, nCategories, categories);
 }
 
+/* The instance to be of an instantiate call, with its name and FMI 3.0's logger (fmi_machine.h's `probe`). */
+static Instance probe_of(fmi3String instanceName, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
+                         fmi3LogMessageCallback logMessage)
+{
+    Instance probe;
+    memset(&probe, 0, sizeof probe);
+    probe.name = (char *)(instanceName ? instanceName : "?");
+    probe.logging_on = loggingOn;
+    probe.env = instanceEnvironment;
+    probe.logger3 = (void (*)(void *, int, const char *, const char *))logMessage;
+    return probe;
+}
+
 FMI3_EXPORT fmi3Instance fmi3InstantiateCoSimulation(
     fmi3String instanceName, fmi3String instantiationToken, fmi3String resourcePath, fmi3Boolean visible,
     fmi3Boolean loggingOn, fmi3Boolean eventModeUsed, fmi3Boolean earlyReturnAllowed,
@@ -46,43 +62,15 @@ FMI3_EXPORT fmi3Instance fmi3InstantiateCoSimulation(
     fmi3InstanceEnvironment instanceEnvironment, fmi3LogMessageCallback logMessage,
     fmi3IntermediateUpdateCallback intermediateUpdate)
 {
+    (void)visible;
     (void)earlyReturnAllowed;
     (void)requiredIntermediateVariables;
     (void)intermediateUpdate;
-    Instance probe;
-    memset(&probe, 0, sizeof probe);
-    probe.name = (char *)(instanceName ? instanceName : "?");
-    probe.env = instanceEnvironment;
-    probe.logger3 = (void (*)(void *, int, const char *, const char *))logMessage;
-    if (eventModeUsed) {
-        logf_error(&probe, "fmi3InstantiateCoSimulation: this FMU has no event mode (hasEventMode = false)");
+    Instance probe = probe_of(instanceName, loggingOn, instanceEnvironment, logMessage);
+    if (!fmi3_instantiation_ok(&probe, instanceName, instantiationToken, FMU_GUID, eventModeUsed,
+                               nRequiredIntermediateVariables, resourcePath))
         return NULL;
-    }
-    if (nRequiredIntermediateVariables != 0) {
-        logf_error(&probe, "fmi3InstantiateCoSimulation: this FMU provides no intermediate update");
-        return NULL;
-    }
-    if (instantiationToken == NULL || strcmp(instantiationToken, FMU_GUID) != 0) {
-        logf_error(&probe, "fmi3InstantiateCoSimulation: instantiation token %s does not match this FMU's %s",
-                   instantiationToken ? instantiationToken : "NULL", FMU_GUID);
-        return NULL;
-    }
-    if (resourcePath == NULL) {
-        logf_error(&probe, "fmi3InstantiateCoSimulation: no resource path");
-        return NULL;
-    }
-    if (instanceName == NULL || instanceName[0] == '\0') {
-        logf_error(&probe, "fmi3InstantiateCoSimulation: the instance name must not be empty");
-        return NULL;
-    }
-    Instance *inst = fmi2Instantiate(instanceName, fmi2CoSimulation, FMU_GUID, resourcePath, NULL, visible, loggingOn);
-    if (inst == NULL) {
-        logf_error(&probe, "fmi3InstantiateCoSimulation: out of memory");
-        return NULL;
-    }
-    inst->env = instanceEnvironment;
-    inst->logger3 = probe.logger3;
-    return inst;
+    return new_instance(&probe, "fmi3InstantiateCoSimulation", resourcePath);
 }
 
 FMI3_EXPORT fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
@@ -93,10 +81,8 @@ FMI3_EXPORT fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, f
     (void)instantiationToken;
     (void)resourcePath;
     (void)visible;
-    (void)loggingOn;
-    if (logMessage) logMessage(instanceEnvironment, fmi2Error, "logStatusError",
-                               "fmi3InstantiateModelExchange: this FMU is for co-simulation only");
-    (void)instanceName;
+    Instance probe = probe_of(instanceName, loggingOn, instanceEnvironment, logMessage);
+    refuse_interface(&probe, "fmi3InstantiateModelExchange", 3, 0);
     return NULL;
 }
 
@@ -107,16 +93,14 @@ FMI3_EXPORT fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceNa
                                                            fmi3LogMessageCallback logMessage, void *clockUpdate,
                                                            void *lockPreemption, void *unlockPreemption)
 {
-    (void)instanceName;
     (void)instantiationToken;
     (void)resourcePath;
     (void)visible;
-    (void)loggingOn;
     (void)clockUpdate;
     (void)lockPreemption;
     (void)unlockPreemption;
-    if (logMessage) logMessage(instanceEnvironment, fmi2Error, "logStatusError",
-                               "fmi3InstantiateScheduledExecution: this FMU is for co-simulation only");
+    Instance probe = probe_of(instanceName, loggingOn, instanceEnvironment, logMessage);
+    refuse_interface(&probe, "fmi3InstantiateScheduledExecution", 3, 0);
     return NULL;
 }
 
@@ -133,10 +117,11 @@ FMI3_EXPORT fmi3Status fmi3ExitInitializationMode(fmi3Instance c) { return fmi2E
 FMI3_EXPORT fmi3Status fmi3Terminate(fmi3Instance c) { return fmi2Terminate(c); }
 FMI3_EXPORT fmi3Status fmi3Reset(fmi3Instance c) { return fmi2Reset(c); }
 
+/* What this FMU does not declare (event mode, clocks, other types, ...): refused with `what`, its
+ * reason, in any state (UNDECLARED_FMI3_STATES). */
 static fmi3Status refuse(fmi3Instance c, const char *what)
 {
-    Instance *inst = (Instance *)c;
-    if (!instance_ok(inst, what)) return fmi2Error;
+    CHECK(c, what, UNDECLARED_FMI3_STATES);
     logf_error(inst, "%s", what);
     return fmi2Error;
 }

@@ -3,10 +3,12 @@
  * Written for this project from the FMI 3.0 standard (section 2.3 common functions, section 4
  * co-simulation and its state machine, here without event mode: instantiated, initialization mode,
  * step mode, terminated).  The function declarations are the standard's own headers
- * (fmi3Functions.h, as FMPy ships them), so the compiler checks every signature.  The Python slave,
- * its bridge and everything the FMI 2.0 library does alike are shared (fmi_python.h); this file
- * adds FMI 3.0's logger, its instantiation and initialization, its typed getters and setters and
- * fmi3DoStep's outputs.  A refused call returns fmi3Error with a message and changes nothing.
+ * (fmi3Functions.h, as FMPy ships them), so the compiler checks every signature.  The state machine
+ * (which states each call is allowed in) and the instantiation checks are fmi_machine.h's, shared
+ * with the FMI 2.0 library and the native FMU; the Python slave, its bridge and everything the FMI
+ * 2.0 library does alike are fmi_python.h's, which includes it.  This file adds FMI 3.0's logger, its
+ * instantiation and initialization, its typed getters and setters and fmi3DoStep's outputs.  A
+ * refused call returns fmi3Error with a message and changes nothing.
  *
  * The variables are the FMI 2.0 FMU's (Float64, Boolean, String, same value references) and the
  * independent variable `time`.  Functions of interface types or capabilities this FMU does not
@@ -23,9 +25,6 @@
 #error "compile with -DFMU_TOKEN=\"<instantiationToken of modelDescription.xml>\""
 #endif
 
-static const char *const STATE_NAMES[] = {"instantiated", "initialization mode", "step mode", "terminated",
-                                          "lost (after fmi3Fatal)"};
-
 static void emit(const Instance *inst, int status, const char *category, const char *text)
 {
     ((fmi3LogMessageCallback)inst->logger)(inst->env, (fmi3Status)status, category, text);
@@ -33,7 +32,7 @@ static void emit(const Instance *inst, int status, const char *category, const c
 
 #define REFUSE(c, call, ...)                        \
     do {                                            \
-        CHECK(c, call, ANY_LIVE | LOST);            \
+        CHECK(c, call, UNDECLARED_FMI3_STATES);     \
         logf_error(inst, __VA_ARGS__);              \
         return fmi3Error;                           \
     } while (0)
@@ -45,11 +44,25 @@ FMI3_Export const char *fmi3GetVersion(void) { return fmi3Version; }
 FMI3_Export fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t nCategories,
                                            const fmi3String categories[])
 {
-    CHECK(instance, "fmi3SetDebugLogging", ANY_LIVE);
+    CHECK(instance, "fmi3SetDebugLogging", SET_DEBUG_LOGGING_STATES);
     (void)nCategories;
     (void)categories;  /* every category: the messages carry pythonfmu's logStatus* names */
     inst->logging_on = loggingOn;
     return fmi3OK;
+}
+
+/* The instance to be of an instantiate call, with its name and logger (fmi_machine.h's `probe`). */
+static Instance probe_of(fmi3String instanceName, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
+                         fmi3LogMessageCallback logMessage)
+{
+    Instance probe = {0};
+    probe.name = (char *)(instanceName ? instanceName : "?");
+    probe.emit = emit;
+    probe.fmi = 3;
+    probe.logging_on = loggingOn;
+    probe.logger = (void (*)(void))logMessage;
+    probe.env = instanceEnvironment;
+    return probe;
 }
 
 FMI3_Export fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
@@ -57,11 +70,9 @@ FMI3_Export fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, f
                                                       fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
                                                       fmi3LogMessageCallback logMessage)
 {
-    (void)instantiationToken, (void)resourcePath, (void)visible, (void)loggingOn;
-    if (logMessage != NULL)
-        logMessage(instanceEnvironment, fmi3Error, "logStatusError",
-                   "fmi3InstantiateModelExchange: this FMU is for co-simulation only");
-    (void)instanceName;
+    (void)instantiationToken, (void)resourcePath, (void)visible;
+    Instance probe = probe_of(instanceName, loggingOn, instanceEnvironment, logMessage);
+    refuse_interface(&probe, "fmi3InstantiateModelExchange", 3, 0);
     return NULL;
 }
 
@@ -71,11 +82,10 @@ FMI3_Export fmi3Instance fmi3InstantiateScheduledExecution(
     fmi3ClockUpdateCallback clockUpdate, fmi3LockPreemptionCallback lockPreemption,
     fmi3UnlockPreemptionCallback unlockPreemption)
 {
-    (void)instanceName, (void)instantiationToken, (void)resourcePath, (void)visible, (void)loggingOn;
+    (void)instantiationToken, (void)resourcePath, (void)visible;
     (void)clockUpdate, (void)lockPreemption, (void)unlockPreemption;
-    if (logMessage != NULL)
-        logMessage(instanceEnvironment, fmi3Error, "logStatusError",
-                   "fmi3InstantiateScheduledExecution: this FMU is for co-simulation only");
+    Instance probe = probe_of(instanceName, loggingOn, instanceEnvironment, logMessage);
+    refuse_interface(&probe, "fmi3InstantiateScheduledExecution", 3, 0);
     return NULL;
 }
 
@@ -88,33 +98,10 @@ FMI3_Export fmi3Instance fmi3InstantiateCoSimulation(
 {
     /* the crane never returns early and has no intermediate variables: both are only allowed */
     (void)earlyReturnAllowed, (void)requiredIntermediateVariables, (void)intermediateUpdate;
-    Instance probe = {0};
-    probe.name = (char *)(instanceName ? instanceName : "?");
-    probe.emit = emit;
-    probe.standard = "FMI 3.0";
-    probe.state_names = STATE_NAMES;
-    probe.fmi = 3;
-    probe.logging_on = loggingOn;
-    probe.logger = (void (*)(void))logMessage;
-    probe.env = instanceEnvironment;
-    if (instanceName == NULL || instanceName[0] == '\0') {
-        logf_error(&probe, "fmi3InstantiateCoSimulation: the instance name must not be empty");
+    Instance probe = probe_of(instanceName, loggingOn, instanceEnvironment, logMessage);
+    if (!fmi3_instantiation_ok(&probe, instanceName, instantiationToken, FMU_TOKEN, eventModeUsed,
+                               nRequiredIntermediateVariables, resourcePath))
         return NULL;
-    }
-    if (instantiationToken == NULL || strcmp(instantiationToken, FMU_TOKEN) != 0) {
-        logf_error(&probe, "fmi3InstantiateCoSimulation: instantiation token %s does not match this FMU's %s",
-                   instantiationToken ? instantiationToken : "NULL", FMU_TOKEN);
-        return NULL;
-    }
-    if (eventModeUsed) {
-        logf_error(&probe, "fmi3InstantiateCoSimulation: this FMU has no event mode (hasEventMode=\"false\")");
-        return NULL;
-    }
-    if (nRequiredIntermediateVariables > 0) {
-        logf_error(&probe, "fmi3InstantiateCoSimulation: this FMU provides no intermediate variables, %zu asked for",
-                   nRequiredIntermediateVariables);
-        return NULL;
-    }
     return new_instance(&probe, "fmi3InstantiateCoSimulation", resourcePath, "fmi3_instantiate", visible);
 }
 
@@ -125,19 +112,20 @@ FMI3_Export fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Bo
                                                    fmi3Boolean stopTimeDefined, fmi3Float64 stopTime)
 {
     /* FMI 2.0's fmi2SetupExperiment and fmi2EnterInitializationMode in one */
-    CHECK(instance, "fmi3EnterInitializationMode", INSTANTIATED);
+    CHECK(instance, "fmi3EnterInitializationMode", ENTER_INITIALIZATION_STATES);
     int status = call_bridge_locked(inst, "setup_experiment", "(idd id)", (int)toleranceDefined, tolerance,
                                     startTime, (int)stopTimeDefined, stopTime);
     if (status > ST_WARNING) return (fmi3Status)status;
-    int entered = transition(instance, "fmi3EnterInitializationMode", INSTANTIATED, "enter_initialization_mode",
-                             INIT_MODE);
+    int entered = transition(instance, "fmi3EnterInitializationMode", ENTER_INITIALIZATION_STATES,
+                             "enter_initialization_mode", INIT_MODE);
     return (fmi3Status)(entered > status ? entered : status);
 }
 
 FMI3_Export fmi3Status fmi3ExitInitializationMode(fmi3Instance instance)
 {
     /* without event mode, co-simulation goes on in step mode */
-    return transition(instance, "fmi3ExitInitializationMode", INIT_MODE, "exit_initialization_mode", STEP_MODE);
+    return transition(instance, "fmi3ExitInitializationMode", EXIT_INITIALIZATION_STATES, "exit_initialization_mode",
+                      STEP_MODE);
 }
 
 FMI3_Export fmi3Status fmi3EnterEventMode(fmi3Instance instance)
@@ -147,12 +135,12 @@ FMI3_Export fmi3Status fmi3EnterEventMode(fmi3Instance instance)
 
 FMI3_Export fmi3Status fmi3Terminate(fmi3Instance instance)
 {
-    return transition(instance, "fmi3Terminate", STEP_MODE, "terminate", TERMINATED);
+    return transition(instance, "fmi3Terminate", TERMINATE_STATES, "terminate", TERMINATED);
 }
 
 FMI3_Export fmi3Status fmi3Reset(fmi3Instance instance)
 {
-    return transition(instance, "fmi3Reset", ANY_LIVE, "reset", INSTANTIATED);
+    return transition(instance, "fmi3Reset", RESET_STATES, "reset", INSTANTIATED);
 }
 
 /* --- getting and setting values: Float64, Boolean and String; this FMU has no variable of another type */
@@ -298,7 +286,7 @@ FMI3_Export fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 currentComm
                                   fmi3Boolean *eventHandlingNeeded, fmi3Boolean *terminateSimulation,
                                   fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime)
 {
-    CHECK(instance, "fmi3DoStep", STEP_MODE);
+    CHECK(instance, "fmi3DoStep", DO_STEP_STATES);
     (void)noSetFMUStatePriorToCurrentPoint;
     int status = call_bridge_locked(inst, "do_step", "(dd)", currentCommunicationPoint, communicationStepSize);
     /* no events, never a request to stop, never early; a discarded step leaves the crane where it was */

@@ -1,12 +1,13 @@
 /* What OffshoreCrane.fmu's FMI 2.0 and FMI 3.0 libraries share: the embedded Python and the bridge.
  *
  * Included once by fmi2_python.c and once by fmi3_python.c (static functions: each library is one
- * translation unit).  Everything here is the same in both standards: the status values (fmi2Status
- * and fmi3Status are both OK, Warning, Discard, Error, Fatal = 0..4), the calling-sequence states a
- * co-simulation slave without event mode goes through, the Python slave (``fmu/offshore_crane.py``,
- * whose bridge answers every call with (status, payload, messages) and never raises), the FMU
- * states and their serialized bytes (the format is the bridge's, ``serialize_state``).  What differs
- * is the includer's: the types, the logger's signature (``emit``), the entry points.
+ * translation unit).  The layers: fmi_machine.h, which the native FMU's library includes too, holds
+ * the FMI state machine (the states, the table of which states each call is allowed in, CHECK) and
+ * the instantiation checks; this header adds what both Python libraries do alike: the Python slave
+ * (``fmu/offshore_crane.py``, whose bridge answers every call with (status, payload, messages) and
+ * never raises), the FMU states and their serialized bytes (the format is the bridge's,
+ * ``serialize_state``).  What differs is the includer's: the types, the logger's signature (``emit``),
+ * the entry points.
  *
  * Every Python object reference is owned by exactly one C field and released once (see the
  * README's "The FMU" for what pythonfmu 0.7 got wrong).  Python runs in the host's interpreter (an
@@ -24,27 +25,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-/* fmi2Status and fmi3Status alike (plain ints: each converts to either enum without a warning) */
-#define ST_OK 0
-#define ST_WARNING 1
-#define ST_DISCARD 2
-#define ST_ERROR 3
-#define ST_FATAL 4
-
-/* the calling-sequence state machine (FMI 2.0 section 4.2.4, FMI 3.0 section 4.2 without event
- * mode), one bit per state */
-enum {
-    INSTANTIATED = 1,  /* after instantiation and reset */
-    INIT_MODE = 2,     /* between entering and exiting initialization mode */
-    STEP_MODE = 4,     /* initialized; a discarded step leaves the state untouched, so it stays here */
-    TERMINATED = 8,
-    LOST = 16          /* after a fatal error: only freeing the instance */
-};
-#define ANY_LIVE (INSTANTIATED | INIT_MODE | STEP_MODE | TERMINATED)
-#define INITIALIZED (STEP_MODE | TERMINATED)
-#define GET_STATES (INIT_MODE | STEP_MODE | TERMINATED)
-#define SET_STATES (INSTANTIATED | INIT_MODE | STEP_MODE)
 
 #define STATE_MAGIC 0x0FC2A7E5u
 
@@ -67,64 +47,24 @@ struct Instance {
     void *env;
     void (*logger)(void);    /* the host's callback, as emit casts it back */
     Emit emit;
-    const char *standard;    /* "FMI 2.0" or "FMI 3.0", in messages */
-    const char *const *state_names;  /* the standard's names of the five states, in bit order */
-    int fmi;                 /* 2 or 3: the serialized states say which FMU saved them */
+    int fmi;                 /* 2 or 3: the standard of the refusals and of the serialized states */
     int logging_on;
-    int machine;
+    int machine;             /* the state machine's state (fmi_machine.h) */
     PyObject *bridge;        /* owned */
     char **strings;          /* the last string getter's answers, valid until its next call */
     size_t n_strings;
     SavedState *states;      /* every FMU state of this instance not yet freed */
 };
 
-#include "live_instances.h"
-
-static const char *state_name(const Instance *inst, int machine)
-{
-    for (int i = 0; i < 5; i++)
-        if (machine == (1 << i)) return inst->state_names[i];
-    return "?";
-}
+/* the state machine (fmi_machine.h) reads and writes these */
+#define FMI_MACHINE_STATE(inst) ((inst)->machine)
+#define FMI_MACHINE_VERSION(inst) ((inst)->fmi)
+#include "fmi_machine.h"
 
 static void log_text(const Instance *inst, int status, const char *category, const char *text)
 {
     if (inst->logger != NULL && inst->emit != NULL) inst->emit(inst, status, category, text);
 }
-
-static void logf_error(const Instance *inst, const char *fmt, ...)
-{
-    char text[1024];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(text, sizeof text, fmt, ap);
-    va_end(ap);
-    log_text(inst, ST_ERROR, "logStatusError", text);
-}
-
-/* The state machine: is `call` allowed now?  If not, say why and change nothing. */
-static int allowed(Instance *inst, const char *call, int states)
-{
-    if (inst->machine & states) return 1;
-    logf_error(inst, "%s refused: not allowed when the instance is %s (%s co-simulation state machine)", call,
-               state_name(inst, inst->machine), inst->standard);
-    return 0;
-}
-
-/* Is `c` a live instance of this library?  A freed one is refused with a message to its host's
- * logger when it is one of the last freed (live_instances.h), any other pointer silently. */
-static int instance_ok(const void *c, const char *call)
-{
-    if (live_has(c)) return 1;
-    Instance note;
-    if (live_freed_note(c, &note)) logf_error(&note, "%s refused: the instance was freed; nothing was done", call);
-    return 0;
-}
-
-#define CHECK(c, call, states)                                   \
-    Instance *inst = (Instance *)(c);                            \
-    if (!instance_ok(inst, call)) return ST_ERROR;               \
-    if (!allowed(inst, call, states)) return ST_ERROR
 
 /* --- Python */
 
@@ -230,13 +170,6 @@ static PyObject *vr_list(const unsigned int vr[], size_t nvr)
     return list;
 }
 
-static int vr_ok(Instance *inst, const char *call, const unsigned int vr[], size_t nvr, const void *values)
-{
-    if (nvr == 0 || (vr != NULL && values != NULL)) return 1;
-    logf_error(inst, "%s refused: NULL value reference or value array for %zu values", call, nvr);
-    return 0;
-}
-
 static void free_strings(Instance *inst)
 {
     for (size_t i = 0; i < inst->n_strings; i++) free(inst->strings[i]);
@@ -265,32 +198,6 @@ static int ensure_python(void)
     if (!Py_IsInitialized()) return 0;
     PyEval_SaveThread();  /* release the GIL: every call below takes it with PyGILState_Ensure */
     return 1;
-}
-
-/* "file:///a/b%20c/" -> "/a/b c" (RFC 8089 file URIs, as FMI 2.0 passes fmuResourceLocation); a
- * plain path (FMI 3.0's resourcePath) is kept as it is, without its trailing separators. */
-static char *resource_path(const char *uri)
-{
-    const char *p = uri;
-    int is_uri = 1;
-    if (strncmp(p, "file://localhost/", 17) == 0) p += 16;
-    else if (strncmp(p, "file:///", 8) == 0) p += 7;
-    else if (strncmp(p, "file:/", 6) == 0) p += 5;
-    else is_uri = 0;
-    char *out = malloc(strlen(p) + 1), *o = out;
-    if (out == NULL) return NULL;
-    for (; *p; p++) {
-        unsigned hex;
-        if (is_uri && p[0] == '%' && p[1] && p[2] && sscanf(p + 1, "%2x", &hex) == 1) {
-            *o++ = (char)hex;
-            p += 2;
-        } else {
-            *o++ = *p;
-        }
-    }
-    while (o > out + 1 && o[-1] == '/') o--;
-    *o = '\0';
-    return out;
 }
 
 /* Import the slave module named in resources/slavemodule.txt and make its bridge with `factory`. */
@@ -335,35 +242,22 @@ static PyObject *make_bridge(const char *resources, const char *factory, const c
     return bridge;
 }
 
-/* The instance the includer's checked instantiation arguments describe (`probe`: its name, logger,
- * standard), with its Python slave; NULL, with the reason logged, if it cannot be made. */
+/* The instance the includer's instantiation arguments describe, checked by instantiation_ok (`probe`:
+ * its name, logger, standard), with its Python slave; NULL, with the reason logged, if it cannot be
+ * made. */
 static Instance *new_instance(const Instance *probe, const char *call, const char *resource_location,
                               const char *factory, int visible)
 {
-    if (resource_location == NULL) {
-        logf_error(probe, "%s: no resource location", call);
-        return NULL;
-    }
     if (!ensure_python()) {
         logf_error(probe, "%s: cannot start Python", call);
         return NULL;
     }
-    char *resources = resource_path(resource_location);
-    Instance *inst = calloc(1, sizeof *inst);
-    char *name = strdup(probe->name);
-    if (resources == NULL || inst == NULL || name == NULL) {
-        free(resources);
-        free(inst);
-        free(name);
-        logf_error(probe, "%s: out of memory", call);
-        return NULL;
-    }
-    *inst = *probe;
-    inst->name = name;
-    inst->machine = INSTANTIATED;
+    char *resources;
+    Instance *inst = allocate_instance(probe, call, resource_location, &resources);
+    if (inst == NULL) return NULL;
     char why[2048];
     PyGILState_STATE gil = PyGILState_Ensure();
-    inst->bridge = make_bridge(resources, factory, name, visible, inst->logging_on, why, sizeof why);
+    inst->bridge = make_bridge(resources, factory, inst->name, visible, inst->logging_on, why, sizeof why);
     PyGILState_Release(gil);
     free(resources);
     if (inst->bridge == NULL || !live_add(inst)) {
@@ -374,7 +268,7 @@ static Instance *new_instance(const Instance *probe, const char *call, const cha
             Py_CLEAR(inst->bridge);
             PyGILState_Release(gil);
         }
-        free(name);
+        free(inst->name);
         free(inst);
         return NULL;
     }
@@ -564,7 +458,7 @@ static int reusable(Instance *inst, const char *call, void **slot)
 
 static int get_state(void *c, const char *call, void **slot)
 {
-    CHECK(c, call, ANY_LIVE);
+    CHECK(c, call, FMU_STATE_STATES);
     if (!reusable(inst, call, slot)) return ST_ERROR;
     PyGILState_STATE gil = PyGILState_Ensure();
     PyObject *python;
@@ -581,7 +475,7 @@ static int get_state(void *c, const char *call, void **slot)
 
 static int set_state(void *c, const char *call, void *state)
 {
-    CHECK(c, call, ANY_LIVE);
+    CHECK(c, call, FMU_STATE_STATES);
     SavedState *s = (SavedState *)state;
     if (!our_state(inst, call, s)) return ST_ERROR;
     if (!(s->machine & INITIALIZED) != !(inst->machine & INITIALIZED)) {
@@ -600,7 +494,7 @@ static int set_state(void *c, const char *call, void *state)
 
 static int free_state(void *c, const char *call, void **slot)
 {
-    CHECK(c, call, ANY_LIVE | LOST);
+    CHECK(c, call, FREE_FMU_STATE_STATES);
     if (slot == NULL || *slot == NULL) return ST_OK;  /* freeing NULL does nothing */
     SavedState *s = (SavedState *)*slot;
     if (!our_state(inst, call, s)) return ST_ERROR;
@@ -639,7 +533,7 @@ static int serialized_bytes(Instance *inst, const char *call, SavedState *s)
  * into bytes[size], which must be exactly that size. */
 static int serialized(void *c, const char *call, void *state, size_t *size_out, void *bytes, size_t size)
 {
-    CHECK(c, call, ANY_LIVE);
+    CHECK(c, call, FMU_STATE_STATES);
     SavedState *s = (SavedState *)state;
     if (!our_state(inst, call, s)) return ST_ERROR;
     if (size_out == NULL && bytes == NULL) {
@@ -668,7 +562,7 @@ static int serialized(void *c, const char *call, void *state, size_t *size_out, 
  * checksum, build, every value) and refuses what does not fit; here, the state machine's state. */
 static int deserialize(void *c, const char *call, const void *bytes, size_t size, void **slot)
 {
-    CHECK(c, call, ANY_LIVE);
+    CHECK(c, call, FMU_STATE_STATES);
     if (!reusable(inst, call, slot)) return ST_ERROR;
     if (bytes == NULL && size > 0) {
         logf_error(inst, "%s refused: NULL bytes", call);

@@ -276,7 +276,7 @@ def test_defect12_second_free_and_calls_after_free_do_not_crash(unzipped, name):
 
 def test_the_native_fmu_ships_its_checksum_and_guard_sources(native):
     names = zipfile.ZipFile(native["fmu"]).namelist()
-    assert "sources/sha256.h" in names and "sources/live_instances.h" in names
+    assert "sources/sha256.h" in names and "sources/live_instances.h" in names and "sources/fmi_machine.h" in names
 
 
 def test_long_mode_flips_ten_thousand_bits():

@@ -293,6 +293,142 @@ def test_fmi3_serialised_state_continues_bit_for_bit_in_another_instance(native3
         fmu.freeInstance()
 
 
+def _refusals_alike(instantiation, token_argument: str, libraries: dict, cases: dict) -> dict[str, str]:
+    """Each case's one refusal message, the same from every library (``name: (library, its GUID or
+    token)``, the token written <token>): the native one's, by case.  ``instantiation(library, **asked)``
+    is _fmi2_instantiation or _fmi3_instantiation."""
+    refusals = {}
+    for case, asked in cases.items():
+        answers = {}
+        for name, (library, token) in libraries.items():
+            made, messages = instantiation(library, **{token_argument: token.encode(), **asked})
+            assert not made and len(messages) == 1, (case, name, messages)
+            answers[name] = messages[0].replace(token, "<token>")
+        assert answers["native"] == answers["python"], (case, answers)
+        refusals[case] = answers["native"]
+    return refusals
+
+
+def _fmi2_instantiation(library: Path, **asked) -> tuple[bool, list[str]]:
+    """fmi2Instantiate of ``library`` called with ``asked`` over the defaults, through ctypes; (made an
+    instance, the messages logged).  The logger is FMI 2.0's, called here with the message as its format."""
+    import ctypes
+
+    log = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p)
+    messages: list[str] = []
+    logger = log(lambda _env, _name, _status, _category, text: messages.append(text.decode()))
+
+    class Callbacks(ctypes.Structure):  # fmi2CallbackFunctions
+        _fields_ = [("logger", log), ("allocateMemory", ctypes.c_void_p), ("freeMemory", ctypes.c_void_p),
+                    ("stepFinished", ctypes.c_void_p), ("componentEnvironment", ctypes.c_void_p)]
+
+    callbacks = Callbacks(logger, None, None, None, None)
+    lib = ctypes.CDLL(str(library))
+    instantiate = lib.fmi2Instantiate
+    instantiate.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p, ctypes.POINTER(Callbacks),
+                            ctypes.c_int, ctypes.c_int]
+    instantiate.restype = ctypes.c_void_p
+    args = {"name": b"crane", "fmu_type": 1, "guid": b"", "resources": b"file:///nowhere/resources", **asked}
+    instance = instantiate(args["name"], args["fmu_type"], args["guid"], args["resources"], ctypes.byref(callbacks),
+                           0, 0)
+    if instance:
+        lib.fmi2FreeInstance(ctypes.c_void_p(instance))
+    return bool(instance), messages
+
+
+def test_both_fmi2_fmus_refuse_the_same_instantiations_alike(native, unzipped_fmu):
+    """One set of instantiation checks (fmu/native/fmi_machine.h) for the native and the Python FMI 2.0
+    libraries: the same refusals, in the same order, with the same messages (each FMU names its GUID)."""
+    libraries = {"native": (native["so"], native["guid"]),
+                 "python": (Path(unzipped_fmu) / "binaries" / "linux64" / "OffshoreCrane.so",
+                            fmpy.read_model_description(str(unzipped_fmu)).guid)}
+    cases = {
+        "no name": {"name": b""},
+        "NULL name": {"name": None},
+        "model exchange": {"fmu_type": 0},
+        "wrong GUID": {"guid": b"{not-this-one}"},
+        "NULL GUID": {"guid": None},
+        "no resources": {"resources": None},
+        "empty name and model exchange": {"name": b"", "fmu_type": 0},  # the order: the name first
+    }
+    refusals = _refusals_alike(_fmi2_instantiation, "guid", libraries, cases)
+    assert all(text.startswith("fmi2Instantiate: ") for text in refusals.values()), refusals
+    assert refusals["empty name and model exchange"] == "fmi2Instantiate: the instance name must not be empty"
+
+
+def _fmi3_instantiation(library: Path, **asked) -> tuple[bool, list[str]]:
+    """fmi3InstantiateCoSimulation (or, ``interface=...``, another instantiate function) of ``library``
+    called with ``asked`` over the defaults, through ctypes; (made an instance, the messages logged)."""
+    import ctypes
+
+    log = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p)
+    messages: list[str] = []
+    logger = log(lambda _env, _status, _category, text: messages.append(text.decode()))
+    lib = ctypes.CDLL(str(library))
+    interface = asked.pop("interface", "CoSimulation")
+    args = {"name": b"crane", "token": b"", "resources": b"/nowhere/resources/", "event_mode": False,
+            "n_intermediate": 0, **asked}
+    if interface == "CoSimulation":
+        instantiate = lib.fmi3InstantiateCoSimulation
+        instantiate.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_char_p, ctypes.c_bool, ctypes.c_bool,
+                                ctypes.c_bool, ctypes.c_bool, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p,
+                                log, ctypes.c_void_p]
+        call = (args["name"], args["token"], args["resources"], False, False, args["event_mode"], False, None,
+                args["n_intermediate"], None, logger, None)
+    else:
+        clock_callbacks = 3 if interface == "ScheduledExecution" else 0  # clock update, lock and unlock preemption
+        instantiate = getattr(lib, f"fmi3Instantiate{interface}")
+        instantiate.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_char_p, ctypes.c_bool, ctypes.c_bool,
+                                ctypes.c_void_p, log] + [ctypes.c_void_p] * clock_callbacks
+        call = (args["name"], args["token"], args["resources"], False, False, None, logger) + (None,) * clock_callbacks
+    instantiate.restype = ctypes.c_void_p
+    instance = instantiate(*call)
+    if instance:
+        lib.fmi3FreeInstance(ctypes.c_void_p(instance))
+    return bool(instance), messages
+
+
+def test_both_fmi3_fmus_refuse_the_same_instantiations_alike(native3, unzipped_fmu3, tmp_path):
+    """One set of instantiation checks (fmu/native/fmi_machine.h) for the native and the Python FMI 3.0
+    libraries: the same refusals, in the same order, with the same messages (each FMU names its token)."""
+    unzipped = fmpy.extract(str(native3), unzipdir=str(tmp_path / "native3"))
+    libraries = {}
+    for name, root in (("native", Path(unzipped)), ("python", Path(unzipped_fmu3))):
+        token = fmpy.read_model_description(str(root)).guid
+        libraries[name] = (root / "binaries" / "x86_64-linux" / "OffshoreCrane.so", token)
+    cases = {
+        "no name": {"name": b""},
+        "wrong token": {"token": b"{not-this-one}"},
+        "event mode": {"event_mode": True},
+        "intermediate variables": {"n_intermediate": 2},
+        "no resources": {"resources": None},
+        "empty name and event mode": {"name": b"", "event_mode": True},  # the order: the name first
+        "model exchange": {"interface": "ModelExchange"},
+        "scheduled execution": {"interface": "ScheduledExecution"},
+    }
+    refusals = _refusals_alike(_fmi3_instantiation, "token", libraries, cases)
+    assert all(text.startswith("fmi3Instantiate") for text in refusals.values()), refusals
+    assert refusals["empty name and event mode"].endswith(": the instance name must not be empty"), refusals
+
+
+def test_fmi3_resource_path_is_a_path_not_a_uri(native3, tmp_path):
+    """FMI 3.0 passes resourcePath as a file path: a folder named with a URI escape ("%20") is found as
+    it is, not decoded to a space (the shared resource_path keeps plain paths)."""
+    from fmpy.fmi3 import FMU3Slave
+
+    md = fmpy.read_model_description(str(native3))
+    unzipped = fmpy.extract(str(native3), unzipdir=str(tmp_path / "crane%20fmu"))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU3Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="OffshoreCrane", instanceName="a")
+    fmu.instantiate()
+    fmu.enterInitializationMode(startTime=0.0)
+    fmu.exitInitializationMode()  # reads resources/models/<case>.img under the escaped folder's name
+    fmu.doStep(0.0, DT)
+    assert fmu.getFloat64([vr["time"]]) == pytest.approx([DT])
+    fmu.terminate()
+    fmu.freeInstance()
+
+
 @pytest.mark.parametrize(("argv", "message"), [
     (["--cpu", "host"], "`--cpu` is an option of --native builds"),
     (["--native", "--model", "vessel"], "--native builds the crane FMU"),
