@@ -1,11 +1,16 @@
 """Build ``OffshoreCrane.fmu``: the pythonfmu slave with the core bundled inside.
 
-The core goes into the FMU's resources as ``crane_core_<hash>/crane_model``
-and the slave module as ``offshore_crane_<hash>.py``, where ``<hash>`` is a
-digest of the bundled sources: two different builds never share module
-names in one host process, and a host's own ``crane_model`` is never picked
-up by mistake.  ``resources/requirements.txt`` names every runtime
-dependency with the version bounds of ``pyproject.toml``.
+The core goes into the FMU's resources as ``crane_core_<hash>/crane_model``,
+the FMI layer the slave imports (``FMI_LAYER``: ``core``, ``units``,
+``state_bytes``, ``bridge``) as ``crane_core_<hash>/fmu`` and the slave module
+as ``offshore_crane_<hash>.py``, where ``<hash>`` is a digest of the bundled
+sources: two different builds never share module names in one host process,
+and a host's own ``crane_model`` or ``fmu`` is never picked up by mistake.
+The slave module is the source's with its one import of the layer, ``from fmu
+import ...``, pointed at the bundle's copy (``bundle_script``); the layer's
+modules import each other relatively and ``core`` finds the core beside them.
+``resources/requirements.txt`` names every runtime dependency with the
+version bounds of ``pyproject.toml``.
 
 The bundled core carries its numba cache: the build runs the slave once in a
 process of its own (``_warm_kernels``), which compiles the kernels into
@@ -49,7 +54,7 @@ from pathlib import Path
 import crane_model
 from crane_model.api.files import written_whole
 
-from . import offshore_crane
+from . import core, offshore_crane
 from .build_cache import build_key, cached
 from .description import fmi3_description
 
@@ -57,6 +62,9 @@ FMU_NAME = f"{offshore_crane.MODEL_NAME}.fmu"
 RUNTIME_DEPENDENCIES = ("numpy", "numba")  # what the bundled core imports
 FALLBACK_BOUNDS = {"numpy": "numpy>=1.26,<3", "numba": "numba>=0.59,<1"}
 SCRIPT = Path(offshore_crane.__file__)
+# the FMI layer's modules the slaves import (offshore_crane.py, vessel.py), bundled as crane_core_<hash>/fmu
+FMI_LAYER = tuple(Path(__file__).resolve().parent / name for name in ("core.py", "units.py", "state_bytes.py",
+                                                                     "bridge.py"))
 NATIVE = Path(__file__).resolve().parent / "native"
 NATIVE_SOURCE = NATIVE / "fmi2_python.c"
 NATIVE_SOURCE3 = NATIVE / "fmi3_python.c"
@@ -65,6 +73,8 @@ LIVE_HEADER = NATIVE / "live_instances.h"  # fmi_python.h includes it
 FMU3_NAME = f"{offshore_crane.MODEL_NAME}-fmi3.fmu"
 FMI3_PLATFORM = "x86_64-linux"  # FMI 3.0's name of the platform FMI 2.0 calls linux64
 CORE = Path(crane_model.__file__).parent
+PACKAGE_MARKER = "crane_core_package.txt"  # names the bundled package, for tools that look inside an FMU
+LAYER_IMPORT = "from fmu import "  # the slave scripts' one import of the layer, which bundle_script points
 SOURCE_STAMP = 1_700_000_000  # s since 1970: the bundled sources' modification time, which numba's cache checks
 
 
@@ -73,9 +83,9 @@ def _core_files() -> list[Path]:
 
 
 def build_hash() -> str:
-    """Digest of everything bundled: the core's files and the slave script."""
+    """Digest of everything bundled: the core's files, the FMI layer, the slave script and our libraries' C."""
     digest = hashlib.sha256()
-    for path in [*_core_files(), SCRIPT, NATIVE_SOURCE, NATIVE_SOURCE3, NATIVE_HEADER, LIVE_HEADER]:
+    for path in [*_core_files(), *FMI_LAYER, SCRIPT, NATIVE_SOURCE, NATIVE_SOURCE3, NATIVE_HEADER, LIVE_HEADER]:
         digest.update(str(path.relative_to(path.parents[1])).encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()[:12]
@@ -112,20 +122,37 @@ def build_fmu(out_dir: str | Path = ".", fmi_version: int = 2, *, use_cache: boo
 
 
 def bundle_core(folder: Path, tag: str) -> tuple[str, list[Path]]:
-    """Copy the core into ``folder`` as the package ``crane_core_<tag>`` with the markers the slaves read
-    (the package's name, the sources' time stamp, the requirements); returns the package's name and the
-    project files to hand to pythonfmu's builder (the package first)."""
+    """Copy the core and the FMI layer into ``folder`` as the package ``crane_core_<tag>`` (``crane_model``
+    and ``fmu`` in it, fmu/core.py says why) with the markers beside it (the package's name, for tools that
+    look inside an FMU; the sources' time stamp, which ``core`` restores; the requirements); returns the
+    package's name and the project files to hand to pythonfmu's builder (the package first)."""
     package = f"crane_core_{tag}"
     bundle = folder / package
     bundle.mkdir()
-    (bundle / "__init__.py").write_text(f'"""crane_model {crane_model.__version__}, bundled for the FMU."""\n')
+    (bundle / "__init__.py").write_text(f'"""crane_model {crane_model.__version__} and its FMI layer, bundled for '
+                                        'the FMU."""\n')
     shutil.copytree(CORE, bundle / "crane_model", ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc"))
+    (bundle / "fmu").mkdir()
+    (bundle / "fmu" / "__init__.py").write_text('"""The FMI layer the slave imports (fmu/build.py, FMI_LAYER)."""\n')
+    for path in FMI_LAYER:
+        shutil.copy2(path, bundle / "fmu" / path.name)
     files = [bundle]
-    for name, text in ((offshore_crane.PACKAGE_MARKER, package), (offshore_crane.STAMP_MARKER, str(SOURCE_STAMP)),
+    for name, text in ((PACKAGE_MARKER, package), (core.STAMP_MARKER, str(SOURCE_STAMP)),
                        ("requirements.txt", "\n".join(requirements()))):
         (folder / name).write_text(text + "\n", encoding="utf-8")
         files.append(folder / name)
     return package, files
+
+
+def bundle_script(source: Path, target: Path, package: str) -> None:
+    """Write the slave script ``source`` as ``target`` with its import of the FMI layer (``LAYER_IMPORT``, one
+    line) pointed at the bundle's copy, ``package``.fmu (``bundle_core``): the rest of it is the same bytes."""
+    lines = source.read_text(encoding="utf-8").splitlines(keepends=True)
+    imports = [i for i, line in enumerate(lines) if line.startswith(LAYER_IMPORT)]
+    if len(imports) != 1:
+        raise RuntimeError(f"{source.name}: expected one line starting {LAYER_IMPORT!r}, found {len(imports)}")
+    lines[imports[0]] = lines[imports[0]].replace(LAYER_IMPORT, f"from {package}.fmu import ", 1)
+    target.write_text("".join(lines), encoding="utf-8")
 
 
 def _build_crane_fmu(out_dir: Path) -> Path:
@@ -136,8 +163,8 @@ def _build_crane_fmu(out_dir: Path) -> Path:
     with tempfile.TemporaryDirectory(prefix="offshore_crane_fmu_") as tmp:
         tmp = Path(tmp)
         script = tmp / f"offshore_crane_{tag}.py"
-        shutil.copy2(SCRIPT, script)
         package, project_files = bundle_core(tmp, tag)
+        bundle_script(SCRIPT, script, package)
         bundle = project_files[0]
         _warm_kernels(tmp, script.stem, bundle)
         target = out_dir / FMU_NAME
@@ -216,24 +243,27 @@ def compile_library(what: str, out: Path, flags: list[str], inputs: list[str]) -
     return out
 
 
-def compile_native(guid: str, out: Path, fmi_version: int = 2) -> Path:
+def compile_native(guid: str, out: Path, fmi_version: int = 2, *, integers: bool = False) -> Path:
     """Compile our FMI 2.0 library for this FMU's ``guid`` into ``out`` (a shared library); with
-    ``fmi_version=3`` the FMI 3.0 one, ``guid`` its instantiation token."""
+    ``fmi_version=3`` the FMI 3.0 one, ``guid`` its instantiation token.  ``integers``: the FMU has Integer
+    variables (the vessel), which the FMI 2.0 library's fmi2GetInteger/fmi2SetInteger then ask the bridge
+    for; without, they answer themselves (the crane has none: any value reference is unknown)."""
     source = NATIVE_SOURCE if fmi_version == 2 else NATIVE_SOURCE3
     token = f'-DFMU_GUID="{guid}"' if fmi_version == 2 else f'-DFMU_TOKEN="{guid}"'
-    return compile_library(f"the FMU's library ({source.name})", out,
-                           ["-fvisibility=hidden", f"-I{sysconfig.get_paths()['include']}", token], [str(source)])
+    flags = ["-fvisibility=hidden", f"-I{sysconfig.get_paths()['include']}", token]
+    return compile_library(f"the FMU's library ({source.name})", out, flags + (["-DFMU_INTEGERS"] if integers else []),
+                           [str(source)])
 
 
-def replace_linux_library(fmu: Path, work: Path, extra: dict[str, bytes]) -> None:
-    """Put our library in place of pythonfmu's ``binaries/linux64`` one, its source in ``sources/`` and
-    the ``extra`` files (name in the FMU -> content) in."""
+def replace_linux_library(fmu: Path, work: Path, extra: dict[str, bytes], *, integers: bool = False) -> None:
+    """Put our library in place of pythonfmu's ``binaries/linux64`` one (``integers``: as ``compile_native``),
+    its source in ``sources/`` and the ``extra`` files (name in the FMU -> content) in."""
     with zipfile.ZipFile(fmu) as z:
         entries = [(info, z.read(info)) for info in z.infolist()]
     description = next(data for info, data in entries if info.filename == "modelDescription.xml").decode()
     guid = re.search(r'\bguid="([^"]+)"', description).group(1)
     identifier = re.search(r'<CoSimulation[^>]*\bmodelIdentifier="([^"]+)"', description).group(1)
-    library = compile_native(guid, work / f"{identifier}.so")
+    library = compile_native(guid, work / f"{identifier}.so", integers=integers)
     replaced = {f"binaries/linux64/{identifier}.so": library.read_bytes(),
                 **{f"sources/{path.name}": path.read_bytes() for path in (NATIVE_SOURCE, NATIVE_HEADER, LIVE_HEADER)},
                 **extra}

@@ -19,7 +19,8 @@ from pythonfmu import Fmi2Causality
 
 from crane_model.signals import INPUTS, OUTPUTS, PARAMETERS
 
-from .offshore_crane import DISPLAY_UNITS, MODEL_NAME, OffshoreCrane, _fmi_number, unit_definitions
+from .offshore_crane import MODEL_NAME, OffshoreCrane
+from .units import DISPLAY_UNITS, fmi_number, unit_definitions
 
 TYPE_OF = {"real": "Float64", "bool": "Boolean", "string": "String"}
 
@@ -27,7 +28,7 @@ TYPE_OF = {"real": "Float64", "bool": "Boolean", "string": "String"}
 def _start(sig) -> str:
     if sig.kind == "bool":
         return "true" if sig.default else "false"
-    return sig.default if sig.kind == "string" else _fmi_number(sig.default)
+    return sig.default if sig.kind == "string" else fmi_number(sig.default)
 
 
 GENERATION_TOOL = "offshore-crane-sim fmu/description.py"
@@ -52,8 +53,8 @@ def fmi3_description(token: str, *, generation_tool: str = GENERATION_TOOL) -> s
     for category, description in slave.log_categories.items():
         SubElement(categories, "Category", name=category, description=description)
     ex = OffshoreCrane.default_experiment  # class attributes: pythonfmu sets the instance's to None
-    SubElement(root, "DefaultExperiment", startTime=_fmi_number(ex.start_time), stopTime=_fmi_number(ex.stop_time),
-               stepSize=_fmi_number(ex.step_size))
+    SubElement(root, "DefaultExperiment", startTime=fmi_number(ex.start_time), stopTime=fmi_number(ex.stop_time),
+               stepSize=fmi_number(ex.step_size))
     variables = SubElement(root, "ModelVariables")
     time_vr = len(slave.vars)
     SubElement(variables, "Float64", name="time", valueReference=str(time_vr), causality="independent",
@@ -72,9 +73,9 @@ def fmi3_description(token: str, *, generation_tool: str = GENERATION_TOOL) -> s
                 if sig.unit in DISPLAY_UNITS:
                     attrib["displayUnit"] = DISPLAY_UNITS[sig.unit][0]
             if math.isfinite(sig.minimum):
-                attrib["min"] = _fmi_number(sig.minimum)
+                attrib["min"] = fmi_number(sig.minimum)
             if math.isfinite(sig.maximum):
-                attrib["max"] = _fmi_number(sig.maximum)
+                attrib["max"] = fmi_number(sig.maximum)
         has_start = var.causality != Fmi2Causality.output
         if has_start and sig.kind != "string":
             attrib["start"] = _start(sig)

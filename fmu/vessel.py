@@ -10,45 +10,34 @@ under the crane FMU's input names (``base_x`` ... ``base_yaw_ddot``), so an SSP 
 name to name. The outputs are the state at the end of the step (the wrench is held over a step):
 they depend on no input directly.
 
-Our linux64 library (fmu/native/fmi2_python.c) calls ``fmi2_instantiate`` below; the bridge is the
-crane FMU's (``offshore_crane.Fmi2Bridge``, with Integer variables added), so both FMUs answer FMI
-calls alike. Inside a built FMU the bundled core and the crane slave module are found through the
-marker files ``fmu/vessel_build.py`` writes.
+Our linux64 library (fmu/native/fmi2_python.c, built with its Integer functions for the vessel) calls
+``fmi2_instantiate`` below; the bridge is the crane FMU's (``bridge.Fmi2Bridge``, with the Integer
+getter and setter added), so both FMUs answer FMI calls alike. Inside a built FMU the core and the FMI
+layer (``core``, ``units``, ``state_bytes``, ``bridge``) are bundled in one package unique to the build,
+which ``resources/crane_core_package.txt`` names (``fmu/vessel_build.py``, ``fmu/core.py``).
 """
 
 from __future__ import annotations
 
 import importlib
 import math
-import sys
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 from pythonfmu import DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 
-HERE = Path(__file__).resolve().parent
-CRANE_MODULE_MARKER = "crane_slave_module.txt"  # inside a built FMU: the crane slave module's name
+# the crane FMU's FMI layer; in a built FMU its copy in the build's package (build.bundle_script points this
+# line there)
+from fmu import bridge, core, state_bytes, units
 
-
-def _import_crane_slave():
-    marker = HERE / CRANE_MODULE_MARKER
-    if marker.exists():
-        if str(HERE) not in sys.path:
-            sys.path.insert(0, str(HERE))
-        return importlib.import_module(marker.read_text(encoding="utf-8").strip())
-    return importlib.import_module("fmu.offshore_crane")
-
-
-crane_slave = _import_crane_slave()
-cm = crane_slave.cm
+cm = core.cm
 vm = importlib.import_module(cm.__name__ + ".sea.vessel_motion")
 # the built-in hulls' data, read now: a host that loads the FMU again imports this module's cached copy,
 # whose files it deleted with the first extraction (as the crane slave's built-in spec)
 vm.preload()
-OK, DISCARD, ERROR = crane_slave.OK, crane_slave.DISCARD, crane_slave.ERROR
-_answers, Refused = crane_slave._answers, crane_slave.Refused
+OK, DISCARD, ERROR = bridge.OK, bridge.DISCARD, bridge.ERROR
+answers, Refused = bridge.answers, bridge.Refused
 
 MODEL_NAME = "Vessel"
 # a communication step longer than this many RK4 steps is discarded, as the crane FMU discards one longer
@@ -83,7 +72,7 @@ def _unit_of(output: str) -> str:
 class Vessel(Fmi2Slave):
     """FMI 2.0 co-simulation slave of the crane's vessel (crane_model.sea.vessel_motion)."""
 
-    author, license, version = crane_slave.OffshoreCrane.author, crane_slave.OffshoreCrane.license, cm.__version__
+    author, license, version = "offshore-crane-sim", "MIT", cm.__version__  # the crane FMU's (OffshoreCrane)
     description = "6-DOF crane vessel in waves, linear seakeeping, two-way coupled to the crane's base wrench"
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=STOP_TIME, step_size=COMMUNICATION_STEP)
 
@@ -97,7 +86,7 @@ class Vessel(Fmi2Slave):
         self.inputs: dict[str, float] = {name: 0.0 for name in vm.WRENCH_INPUTS}
         self.outputs: dict[str, float] = {name: 0.0 for name in vm.OUTPUT_NAMES}
         self._provisional_key: tuple | None = None
-        self._changed: set[str] = set()  # the crane's protocol (offshore_crane.Fmi2Bridge); inputs need no check
+        self._changed: set[str] = set()  # the crane's protocol (bridge.Fmi2Bridge); inputs need no check
         self._units: dict[str, str] = {}
         self._limits: dict[str, tuple[float, float]] = {}
         store = self.params
@@ -135,10 +124,9 @@ class Vessel(Fmi2Slave):
         from xml.etree.ElementTree import Element, SubElement
 
         root = super().to_xml(model_options or {})
-        units = sorted(set(self._units.values()))
         unit_defs = Element("UnitDefinitions")
-        for unit in units:
-            base = crane_slave.BASE_UNITS[unit]
+        for unit in sorted(set(self._units.values())):
+            base = units.BASE_UNITS[unit]
             SubElement(SubElement(unit_defs, "Unit", name=unit), "BaseUnit", {k: str(v) for k, v in base.items()})
         root.insert(list(root).index(root.find("CoSimulation")) + 1, unit_defs)
         variables = root.find("ModelVariables")
@@ -263,17 +251,10 @@ class Vessel(Fmi2Slave):
         self.start_time = state["start_time"]
 
 
-class VesselBridge(crane_slave.Fmi2Bridge):
+class VesselBridge(bridge.Fmi2Bridge):
     """The crane FMU's bridge to our C library around a Vessel, with its Integer parameters."""
 
-    def __init__(self, instance_name: str, resources: str, visible: bool):
-        self._kwargs = {"instance_name": instance_name, "resources": resources, "visible": bool(visible)}
-        self.slave = Vessel(**self._kwargs)
-        kinds = {**crane_slave.KIND_OF, Integer: "Integer"}
-        self._kind = {vr: kinds[type(v)] for vr, v in self.slave.vars.items()}
-        self._variable = dict(self.slave.vars)
-
-    @_answers
+    @answers
     def exit_initialization_mode(self):
         try:
             self.slave._initialize()
@@ -281,36 +262,31 @@ class VesselBridge(crane_slave.Fmi2Bridge):
             raise Refused(f"{MODEL_NAME} initialization failed: {exc}") from exc
         return OK, None
 
-    @_answers
-    def reset(self):
-        self.slave = Vessel(**self._kwargs)
-        return OK, None
-
-    @_answers
+    @answers
     def set_state(self, state: dict[str, Any]):
         slave = self.slave
         if state["sim"] is not None and slave.sim is not None:
             shapes = [np.shape(a) for a in slave.sim.get_state()[1:]]
             if [np.shape(a) for a in state["sim"][1:]] != shapes:
                 raise Refused("fmi2SetFMUstate: the state's vessel arrays are not this vessel's")
-        return crane_slave.Fmi2Bridge.set_state.__wrapped__(self, state)
+        return bridge.Fmi2Bridge.set_state.__wrapped__(self, state)
 
-    @_answers
+    @answers
     def serialize_state(self, state: dict[str, Any], fmi: int, machine: int):
         sim = state["sim"]
-        return OK, crane_slave.pack_state(MODEL_NAME, {
+        return OK, state_bytes.pack_state(MODEL_NAME, {
             **{k: state[k] for k in ("params", "inputs", "outputs", "start_time")},
             "sim": None if sim is None else [sim[0], *(np.asarray(a).tolist() for a in sim[1:])]}, fmi, machine)
 
-    @_answers
+    @answers
     def deserialize_state(self, data: bytes, fmi: int):
         try:
-            raw, machine = crane_slave.unpack_state(data, fmi, MODEL_NAME)
+            raw, machine = state_bytes.unpack_state(data, fmi, MODEL_NAME)
             return OK, (_state_from_json(self.slave, raw), machine)
-        except crane_slave.StateFormatError as exc:
+        except state_bytes.StateFormatError as exc:
             raise Refused(f"fmi2DeSerializeFMUstate refused: {exc}") from exc
 
-    @_answers
+    @answers
     def get_integer(self, vrs: list[int]):
         self._check(vrs, "Integer")
         return OK, self.slave.get_integer(vrs)
@@ -319,7 +295,7 @@ class VesselBridge(crane_slave.Fmi2Bridge):
         lo, hi = self.slave._limits[name]  # every settable Real and Integer of the vessel has limits
         return lo, hi, self.slave._units.get(name, "")
 
-    @_answers
+    @answers
     def set_integer(self, vrs: list[int], values: list[int]):
         self._check(vrs, "Integer", setting=True)
         for vr, value in zip(vrs, values, strict=True):  # checked at set time, as the Reals (issue 23, defect 11)
@@ -334,20 +310,20 @@ class VesselBridge(crane_slave.Fmi2Bridge):
 
 def _state_from_json(slave: Vessel, raw: Any) -> dict[str, Any]:
     """The state dict of a serialized vessel state, every name and value checked against the slave's."""
-    number = crane_slave.json_number
+    number = state_bytes.json_number
     if not isinstance(raw, dict) or set(raw) != {"params", "inputs", "outputs", "start_time", "sim"}:
-        raise crane_slave.StateFormatError("not a vessel state (params, inputs, outputs, start_time, sim)")
+        raise state_bytes.StateFormatError("not a vessel state (params, inputs, outputs, start_time, sim)")
     state: dict[str, Any] = {"changed": set(), "spec": None, "start_time": number("`start_time`", raw["start_time"])}
     for key, names in (("params", slave.params), ("inputs", slave.inputs), ("outputs", slave.outputs)):
         values = raw[key]
         if not isinstance(values, dict) or sorted(values) != sorted(names):
-            raise crane_slave.StateFormatError(f"`{key}`: not the FMU's {key}")
+            raise state_bytes.StateFormatError(f"`{key}`: not the FMU's {key}")
         state[key] = {name: value if isinstance(names[name], str) and isinstance(value, str)
                       else number(f"`{key}.{name}`", value) for name, value in values.items()}
         for name, value in values.items():  # an Integer parameter stays an int
             if isinstance(names[name], int) and not isinstance(names[name], bool):
                 if not float(value).is_integer():
-                    raise crane_slave.StateFormatError(f"`{key}.{name}`: not a whole number, got {value!r}")
+                    raise state_bytes.StateFormatError(f"`{key}.{name}`: not a whole number, got {value!r}")
                 state[key][name] = int(value)
     sim = raw["sim"]
     if sim is None:
@@ -357,10 +333,10 @@ def _state_from_json(slave: Vessel, raw: Any) -> dict[str, Any]:
                         *(np.array([number(f"`sim[{i}]`", v) for v in a], dtype=np.float64)
                           for i, a in enumerate(sim[1:], start=1)))
     else:
-        raise crane_slave.StateFormatError("`sim`: not a vessel motion state (t, y, wrench, acceleration)")
+        raise state_bytes.StateFormatError("`sim`: not a vessel motion state (t, y, wrench, acceleration)")
     return state
 
 
 def fmi2_instantiate(instance_name: str, resources: str, visible: int, logging_on: int) -> VesselBridge:
     """The C library's fmi2Instantiate: a new vessel."""
-    return VesselBridge(instance_name, resources, bool(visible))
+    return VesselBridge(Vessel, instance_name, resources, bool(visible))

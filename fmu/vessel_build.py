@@ -2,10 +2,10 @@
 ``crane_on_vessel.ssp`` (SSP 1.0) and an OSP system structure for libcosim.
 
 The vessel FMU is built as the crane's (fmu/build.py, whose functions this reuses): pythonfmu writes
-the model description, the slave module ``vessel_<hash>.py`` and the bundled core go into the
-resources, and our linux64 library (fmu/native/fmi2_python.c) replaces pythonfmu's. The vessel's
-bridge to that library is the crane slave's, so ``offshore_crane_<hash>.py`` is bundled too
-(``resources/crane_slave_module.txt`` names it). The vessel needs no numba kernel: nothing is
+the model description, the slave module ``vessel_<hash>.py`` and the bundled core and FMI layer
+(``crane_core_<hash>``, ``build.bundle_core``: the vessel's bridge is the crane's, ``bridge.py``) go
+into the resources, and our linux64 library (fmu/native/fmi2_python.c, with ``integers=True``: the
+vessel has Integer parameters) replaces pythonfmu's. The vessel needs no numba kernel: nothing is
 compiled at build time.
 
 The system: ``SystemStructure.ssd`` (and ``OspSystemStructure.xml``) connect every one of the
@@ -21,7 +21,6 @@ do not belong in the repository.
 from __future__ import annotations
 
 import hashlib
-import shutil
 import tempfile
 import zipfile
 from collections.abc import Callable
@@ -32,12 +31,11 @@ import crane_model
 from crane_model.api.files import written_whole
 from crane_model.sea import vessel_motion as vm
 
-from . import build, offshore_crane, vessel
+from . import build, vessel
 from .build_cache import build_key, cached
 
 FMU_NAME = f"{vessel.MODEL_NAME}.fmu"
 SCRIPT = Path(vessel.__file__)
-CRANE_SCRIPT = Path(offshore_crane.__file__)
 SSP_NAME = "crane_on_vessel.ssp"
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "ssp"
 # the crane of the example: the paper's 10 t load hanging 30 m below the boom head, the boom at 30 deg
@@ -66,15 +64,11 @@ def _build_vessel_fmu(out_dir: Path) -> Path:
 
     out_dir.mkdir(parents=True, exist_ok=True)
     tag = vessel_hash()
-    crane_module = f"offshore_crane_{tag}"
     with tempfile.TemporaryDirectory(prefix="vessel_fmu_") as tmp:
         tmp = Path(tmp)
         script = tmp / f"vessel_{tag}.py"
-        shutil.copy2(SCRIPT, script)
-        shutil.copy2(CRANE_SCRIPT, tmp / f"{crane_module}.py")
         package, project_files = build.bundle_core(tmp, tag)
-        (tmp / vessel.CRANE_MODULE_MARKER).write_text(crane_module + "\n", encoding="utf-8")
-        project_files += [tmp / f"{crane_module}.py", tmp / vessel.CRANE_MODULE_MARKER]
+        build.bundle_script(SCRIPT, script, package)
         target = out_dir / FMU_NAME
         with written_whole(target) as partial:  # the old FMU or the whole new one, never pythonfmu's half
             try:
@@ -82,8 +76,7 @@ def _build_vessel_fmu(out_dir: Path) -> Path:
                                              canGetAndSetFMUstate=True, canSerializeFMUstate=True)
             finally:
                 build.forget_build_modules(tmp, script.stem, package)
-                build.forget_build_modules(tmp, crane_module, package)
-            build.replace_linux_library(Path(built), tmp / "native", {})
+            build.replace_linux_library(Path(built), tmp / "native", {}, integers=True)
     return target
 
 

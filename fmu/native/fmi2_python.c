@@ -125,10 +125,23 @@ FMI2_EXPORT fmi2Status fmi2Reset(fmi2Component c)
 
 /* --- getting and setting values */
 
+/* Integer values: only the vessel's FMU has Integer variables (its library is built with -DFMU_INTEGERS,
+ * fmu/vessel_build.py), and asks its bridge for them.  The crane has none: its library answers here,
+ * without calling Python, that every value reference is unknown as an Integer. */
+#ifdef FMU_INTEGERS
 static void store_integer(void *values, size_t i, PyObject *item)
 {
     ((fmi2Integer *)values)[i] = (int)PyLong_AsLong(item);
 }
+static PyObject *integer_item(const void *values, size_t i) { return PyLong_FromLong(((const fmi2Integer *)values)[i]); }
+#else
+static fmi2Status no_integers(Instance *inst, const char *call, const fmi2ValueReference vr[], size_t nvr)
+{
+    if (nvr == 0) return fmi2OK;
+    logf_error(inst, "%s refused: unknown value reference %u: this FMU has no Integer variables", call, vr[0]);
+    return fmi2Error;
+}
+#endif
 
 static void store_boolean(void *values, size_t i, PyObject *item)
 {
@@ -148,7 +161,11 @@ FMI2_EXPORT fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference 
 {
     CHECK(c, "fmi2GetInteger", GET_STATES);
     if (!vr_ok(inst, "fmi2GetInteger", vr, nvr, value)) return fmi2Error;
+#ifdef FMU_INTEGERS
     return get_into_c(inst, "fmi2GetInteger", "get_integer", vr, nvr, value, store_integer);
+#else
+    return no_integers(inst, "fmi2GetInteger", vr, nvr);
+#endif
 }
 
 FMI2_EXPORT fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
@@ -167,7 +184,6 @@ FMI2_EXPORT fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference v
     return get_strings(inst, "fmi2GetString", vr, nvr, value);
 }
 
-static PyObject *integer_item(const void *values, size_t i) { return PyLong_FromLong(((const fmi2Integer *)values)[i]); }
 static PyObject *boolean_item(const void *values, size_t i) { return PyBool_FromLong(((const fmi2Boolean *)values)[i]); }
 
 FMI2_EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
@@ -183,7 +199,11 @@ FMI2_EXPORT fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference 
 {
     CHECK(c, "fmi2SetInteger", SET_STATES);
     if (!vr_ok(inst, "fmi2SetInteger", vr, nvr, value)) return fmi2Error;
+#ifdef FMU_INTEGERS
     return set_from_c(inst, "set_integer", vr, nvr, value, integer_item);
+#else
+    return no_integers(inst, "fmi2SetInteger", vr, nvr);
+#endif
 }
 
 FMI2_EXPORT fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,

@@ -92,6 +92,28 @@ def test_bundled_core_has_a_build_unique_name(fmu_path):
     assert not any(n.startswith("resources/crane_model/") for n in names)
     module = zipfile.ZipFile(fmu_path).read("resources/slavemodule.txt").decode().strip()
     assert module == "offshore_crane_" + package.removeprefix("crane_core_")
+    # the FMI layer is in the same package, and the script imports that copy (fmu/build.py, bundle_script)
+    assert {f"resources/{package}/fmu/{name}.py" for name in ("core", "units", "state_bytes", "bridge")} <= set(names)
+    assert not any(n.startswith("resources/fmu/") for n in names)
+    script = zipfile.ZipFile(fmu_path).read(f"resources/{module}.py").decode()
+    assert f"\nfrom {package}.fmu import bridge, core, units\n" in script and "\nfrom fmu import" not in script
+
+
+def test_the_library_answers_integer_calls_itself(driver):
+    """The crane has no Integer variable: our library answers fmi2GetInteger and fmi2SetInteger without
+    calling Python (issue 24; the wording is the C library's, the bridge has no Integer methods), fmi2OK
+    for no value references and fmi2Error naming the first otherwise, a Real's as unknown as any."""
+    d = driver(**HANGING)
+    d.initialize()
+    assert d.fmu.getInteger([]) == []
+    d.fmu.setInteger([], [])
+    for call, args in (("getInteger", ([d.vr["load_z"]],)), ("setInteger", ([d.vr["load_mass"], 7], [1, 2]))):
+        d.messages.clear()
+        with pytest.raises(FMICallException) as refused:
+            getattr(d.fmu, call)(*args)
+        assert refused.value.status == 3
+        assert d.messages == [(3, f"fmi2{call[0].upper()}{call[1:]} refused: unknown value reference "
+                                  f"{args[0][0]}: this FMU has no Integer variables")]
 
 
 def test_hanging_load_at_rest_keeps_dynamic_coefficient_one(fmu_path):

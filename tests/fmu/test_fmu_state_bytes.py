@@ -14,7 +14,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 
-from fmu.offshore_crane import _HEADER, STATE_MAGIC
+from fmu.state_bytes import _HEADER, STATE_MAGIC
 
 HOST = Path(__file__).with_name("state_host.py")
 HANGING = {"load_start": "hanging", "base_motion": "paper_eq38"}
