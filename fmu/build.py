@@ -79,13 +79,14 @@ SOURCE_STAMP = 1_700_000_000  # s since 1970: the bundled sources' modification 
 
 
 def _core_files() -> list[Path]:
-    return sorted(p for p in CORE.rglob("*") if p.is_file() and "__pycache__" not in p.parts)
+    """The sources of the package ``bundle_core`` writes, ``crane_core_<hash>``: the core's and the FMI layer's."""
+    return [*sorted(p for p in CORE.rglob("*") if p.is_file() and "__pycache__" not in p.parts), *FMI_LAYER]
 
 
 def build_hash() -> str:
     """Digest of everything bundled: the core's files, the FMI layer, the slave script and our libraries' C."""
     digest = hashlib.sha256()
-    for path in [*_core_files(), *FMI_LAYER, SCRIPT, NATIVE_SOURCE, NATIVE_SOURCE3, NATIVE_HEADER, LIVE_HEADER]:
+    for path in [*_core_files(), SCRIPT, NATIVE_SOURCE, NATIVE_SOURCE3, NATIVE_HEADER, LIVE_HEADER]:
         digest.update(str(path.relative_to(path.parents[1])).encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()[:12]
