@@ -228,12 +228,18 @@ FMI3_Export fmi3Status fmi3SetString(fmi3Instance instance, const fmi3ValueRefer
     return set_from_c(inst, "set_string", valueReferences, nValueReferences, values, string_item);
 }
 
-/* A type this FMU has no variable of: nothing to get or set; any value reference is refused. */
-static fmi3Status no_such_type(fmi3Instance instance, const char *call, int states, size_t nValueReferences)
+/* A type this FMU has no variable of (every integer type among them): nothing to get or set, answered
+ * here without calling Python; any value reference is unknown, and the first is named. */
+static fmi3Status no_such_type(fmi3Instance instance, const char *call, int states,
+                               const fmi3ValueReference valueReferences[], size_t nValueReferences)
 {
     CHECK(instance, call, states);
     if (nValueReferences == 0) return fmi3OK;
-    logf_error(inst, "%s refused: this FMU has no variable of this type (only Float64, Boolean and String)", call);
+    if (valueReferences == NULL)
+        logf_error(inst, "%s refused: NULL value references for %zu values", call, nValueReferences);
+    else
+        logf_error(inst, "%s refused: unknown value reference %u: this FMU has no variable of this type (only "
+                   "Float64, Boolean and String)", call, valueReferences[0]);
     return fmi3Error;
 }
 
@@ -241,14 +247,14 @@ static fmi3Status no_such_type(fmi3Instance instance, const char *call, int stat
     FMI3_Export fmi3Status fmi3Get##Type(fmi3Instance instance, const fmi3ValueReference valueReferences[],      \
                                          size_t nValueReferences, CType values[], size_t nValues)                \
     {                                                                                                            \
-        (void)valueReferences, (void)values, (void)nValues;                                                      \
-        return no_such_type(instance, "fmi3Get" #Type, GET_STATES, nValueReferences);                           \
+        (void)values, (void)nValues;                                                                             \
+        return no_such_type(instance, "fmi3Get" #Type, GET_STATES, valueReferences, nValueReferences);          \
     }                                                                                                            \
     FMI3_Export fmi3Status fmi3Set##Type(fmi3Instance instance, const fmi3ValueReference valueReferences[],      \
                                          size_t nValueReferences, const CType values[], size_t nValues)          \
     {                                                                                                            \
-        (void)valueReferences, (void)values, (void)nValues;                                                      \
-        return no_such_type(instance, "fmi3Set" #Type, SET_STATES, nValueReferences);                           \
+        (void)values, (void)nValues;                                                                             \
+        return no_such_type(instance, "fmi3Set" #Type, SET_STATES, valueReferences, nValueReferences);          \
     }
 
 NO_SUCH_TYPE(Float32, fmi3Float32)
@@ -265,30 +271,30 @@ FMI3_Export fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueRefer
                                      size_t nValueReferences, size_t valueSizes[], fmi3Binary values[],
                                      size_t nValues)
 {
-    (void)valueReferences, (void)valueSizes, (void)values, (void)nValues;
-    return no_such_type(instance, "fmi3GetBinary", GET_STATES, nValueReferences);
+    (void)valueSizes, (void)values, (void)nValues;
+    return no_such_type(instance, "fmi3GetBinary", GET_STATES, valueReferences, nValueReferences);
 }
 
 FMI3_Export fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                                      size_t nValueReferences, const size_t valueSizes[], const fmi3Binary values[],
                                      size_t nValues)
 {
-    (void)valueReferences, (void)valueSizes, (void)values, (void)nValues;
-    return no_such_type(instance, "fmi3SetBinary", SET_STATES, nValueReferences);
+    (void)valueSizes, (void)values, (void)nValues;
+    return no_such_type(instance, "fmi3SetBinary", SET_STATES, valueReferences, nValueReferences);
 }
 
 FMI3_Export fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                                     size_t nValueReferences, fmi3Clock values[])
 {
-    (void)valueReferences, (void)values;
-    return no_such_type(instance, "fmi3GetClock", GET_STATES, nValueReferences);
+    (void)values;
+    return no_such_type(instance, "fmi3GetClock", GET_STATES, valueReferences, nValueReferences);
 }
 
 FMI3_Export fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference valueReferences[],
                                     size_t nValueReferences, const fmi3Clock values[])
 {
-    (void)valueReferences, (void)values;
-    return no_such_type(instance, "fmi3SetClock", SET_STATES, nValueReferences);
+    (void)values;
+    return no_such_type(instance, "fmi3SetClock", SET_STATES, valueReferences, nValueReferences);
 }
 
 /* --- stepping */

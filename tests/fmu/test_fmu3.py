@@ -106,8 +106,11 @@ def test_a_bad_parameter_is_fmi3_error_with_a_message(unzipped_fmu3):
     with pytest.raises(FMICallException):
         fmu.setFloat64([fmu.vr["load_z"]], [1.0])  # an output
     assert any("`load_z` is an output" in m for _, m in messages)
+    messages.clear()
     with pytest.raises(FMICallException):
-        fmu.getInt32([fmu.vr["load_z"]])  # no Int32 variables
+        fmu.getInt32([fmu.vr["load_z"]])  # no Int32 variables: the library answers, naming the reference
+    assert messages == [(FMI3_ERROR, f"fmi3GetInt32 refused: unknown value reference {fmu.vr['load_z']}: this FMU "
+                                     "has no variable of this type (only Float64, Boolean and String)")]
     with pytest.raises(FMICallException):
         fmu.enterInitializationMode()  # the state machine: not again
     fmu.terminate()
