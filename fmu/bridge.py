@@ -28,6 +28,11 @@ from .state_bytes import StateFormatError, deserialize_state, serialize_state
 OK, WARNING, DISCARD, ERROR, FATAL = 0, 1, 2, 3, 4  # fmi2Status, as the C library reads it
 
 
+
+def article(kind: str) -> str:
+    """``kind`` with its indefinite article: a Real, an Integer."""
+    return f"{'an' if kind[0] in 'AEIOU' else 'a'} {kind}"
+
 class Refused(Exception):
     """A call the FMU refuses: fmi2Error with this message, and nothing changed."""
 
@@ -95,7 +100,7 @@ class Fmi2Bridge:
             if var is None:
                 raise Refused(f"unknown value reference {vr}")
             if self._kind[vr] != kind:
-                raise Refused(f"value reference {vr} is `{var.name}`, a {self._kind[vr]}, not a {kind}")
+                raise Refused(f"value reference {vr} is `{var.name}`, {article(self._kind[vr])}, not {article(kind)}")
             if not setting:
                 continue
             if var.causality == Fmi2Causality.output:
@@ -264,7 +269,7 @@ class Fmi3Bridge(Fmi2Bridge):
             if setting:
                 raise Refused("`time` is the independent variable: it cannot be set")
             if kind != self.REAL:
-                raise Refused(f"value reference {self.time_vr} is `time`, a {self.REAL}, not a {kind}")
+                raise Refused(f"value reference {self.time_vr} is `time`, {article(self.REAL)}, not {article(kind)}")
             vrs = [vr for vr in vrs if vr != self.time_vr]
         super()._check(vrs, kind, setting)
 

@@ -623,7 +623,7 @@ FMI2_EXPORT fmi2Status fmi2Reset(fmi2Component c)
 static fmi2Status check_vrs(Instance *inst, const char *call, const fmi2ValueReference vr[], size_t nvr, int kind,
                             int setting)
 {
-    static const char *const KINDS[] = {"Real", "Boolean", "String", "Integer"};
+    static const char *const KINDS[] = {"a Real", "a Boolean", "a String", "an Integer"};
     for (size_t i = 0; i < nvr; i++) {
         const Variable *var = variable(vr[i]);
         if (var == NULL) {
@@ -631,7 +631,7 @@ static fmi2Status check_vrs(Instance *inst, const char *call, const fmi2ValueRef
             return fmi2Error;
         }
         if (var->kind != kind) {
-            logf_error(inst, "%s: value reference %u is `%s`, a %s, not a %s", call, vr[i], var->name,
+            logf_error(inst, "%s: value reference %u is `%s`, %s, not %s", call, vr[i], var->name,
                        KINDS[var->kind], KINDS[kind]);
             return fmi2Error;
         }

@@ -4,7 +4,7 @@
  * functions, section 4 co-simulation and its calling-sequence state machine).
  * It replaces pythonfmu's linux64 library: the FMI state machine is enforced
  * here, before Python is called, and a refused call returns fmi2Error with a
- * message and changes nothing.  The Python side (``fmu/offshore_crane.py``,
+ * message and changes nothing.  The Python side (``fmu/bridge.py``,
  * ``Fmi2Bridge``) answers every call with (status, payload, messages) and
  * never raises; fmi2Fatal comes only from Python saying the instance is lost,
  * or from a call into Python that failed in a way it could not report.

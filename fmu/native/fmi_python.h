@@ -4,8 +4,8 @@
  * translation unit).  The layers: fmi_machine.h, which the native FMU's library includes too, holds
  * the FMI state machine (the states, the table of which states each call is allowed in, CHECK) and
  * the instantiation checks; this header adds what both Python libraries do alike: the Python slave
- * (``fmu/offshore_crane.py``, whose bridge answers every call with (status, payload, messages) and
- * never raises), the FMU states and their serialized bytes (the format is the bridge's,
+ * (``fmu/offshore_crane.py``, whose bridge ``fmu/bridge.py`` answers every call with (status, payload, messages) and
+ * never raises), the FMU states and their serialized bytes (the format is ``fmu/state_bytes.py``'s,
  * ``serialize_state``).  What differs is the includer's: the types, the logger's signature (``emit``),
  * the entry points.
  *
