@@ -159,7 +159,8 @@ def cmd_replay(args: argparse.Namespace) -> int:
             paths = replay.plot_recording(rec, args.out)
             print("wrote: " + ", ".join(str(p) for p in paths))
             return 0
-        result = replay.resimulate_log(args.file, args.tolerance)
+        result = replay.resimulate_log(args.file, args.tolerance, announce=lambda rows, span: print(
+            f"{PROG}: replay: re-simulating {rows} rows ({span:.6g} s) of {args.file}", file=sys.stderr, flush=True))
     except OSError as err:
         where = err.filename if err.filename is not None else args.file
         return error(f"replay: {where}: {err.strerror or err}")

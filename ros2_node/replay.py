@@ -150,9 +150,11 @@ class Resimulation:
         return self.within and self.recording.complete
 
 
-def resimulate_log(path: str | os.PathLike, tolerance: float = 1e-6) -> Resimulation:
+def resimulate_log(path: str | os.PathLike, tolerance: float = 1e-6,
+                   announce: Callable[[int, float], None] | None = None) -> Resimulation:
     """Re-run the logged run (see the module's docstring); the work is bounded by the log's own
-    rows: a log whose times do not fit its output step is refused, not run."""
+    rows: a log whose times do not fit its output step is refused, not run.  ``announce(rows, span)``
+    is called once the log is checked, before the core runs (the CLI says what it re-simulates)."""
     rec = read_recording(path)
     record = rec.record()
     problems = _check_record(record)
@@ -184,6 +186,8 @@ def resimulate_log(path: str | os.PathLike, tolerance: float = 1e-6) -> Resimula
     if span > 2 * rows + 10:  # the node's rows come every output step, give or take a late update
         raise LogError(f"{path}: {rows} rows span {t_last - t_first:.6g} s, which at the output step of "
                        f"{step:g} s is {span} rows: the log's times do not fit its output step")
+    if announce is not None:
+        announce(rows, t_last - t_first)
     history, _ = run_in_slices(sim, t_last, float(step), _on_grid(schedule, sim.t, float(step)))
     n = min(rows, len(history["time"]))
     deviations, within = {}, True

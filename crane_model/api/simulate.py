@@ -11,6 +11,7 @@ good state (and, for ``run``, the history so far).
 from __future__ import annotations
 
 import math
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -181,6 +182,22 @@ def check_steps_per_run(duration: float, internal_step: float) -> None:
             f"at most {MAX_STEPS_PER_RUN * internal_step:g} s ({MAX_STEPS_PER_RUN:d} RK4 steps per run)")
 
 
+def _without_the_gil(kernel: Callable[..., Any], *args: Any) -> Any:
+    """``kernel(*args)`` (compiled with nogil) in a thread of its own while this thread waits, so that a
+    signal is taken here within a twentieth of a second however long the kernel runs (issue 23: every
+    command and the node end within 2 s of SIGTERM; a fine discretization's set-up takes 10 s).  On an
+    exception here (KeyboardInterrupt) the kernel finishes on its own in the background, on arrays that
+    nothing reads any more, and the exception goes on."""
+    answer: list[Any] = []
+    worker = threading.Thread(target=lambda: answer.append(kernel(*args)), name="crane-setup", daemon=True)
+    worker.start()
+    while worker.is_alive():
+        worker.join(0.05)
+    if not answer:
+        raise CraneError(f"the compiled set-up {getattr(kernel, '__name__', kernel)} gave no answer")
+    return answer[0]
+
+
 class Simulator:
     """A crane simulation: the state, its inputs and the stepping.
 
@@ -215,8 +232,9 @@ class Simulator:
             self.set_inputs(**inputs)
         n = 2 * model.nq
         info = np.zeros(IK.N_INFO)
-        status = IK.setup_simulation(model.kernel, self.data, IK.setup_vector(self.params, float(start_time)),
-                                     np.zeros((n, n)), np.zeros(IK.work_size(model.nq, model.n_struct)), info)
+        status = _without_the_gil(IK.setup_simulation, model.kernel, self.data,
+                                  IK.setup_vector(self.params, float(start_time)), np.zeros((n, n)),
+                                  np.zeros(IK.work_size(model.nq, model.n_struct)), info)
         if status != IK.InitStatus.OK:
             raise setup_error(status, info, self.params, model.name, model.structure == "crane")
         self.statics = StaticsResult(int(info[IK.Info.ITERATIONS]), float(info[IK.Info.RESIDUAL]))

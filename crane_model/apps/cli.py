@@ -398,9 +398,18 @@ def _end_children() -> None:
     def descendants() -> list[psutil.Process]:
         return [c for c in _quietly(psutil.Process().children, [], recursive=True) if c.pid != tracker]
 
-    for child in descendants():  # all stopped first, so that none (a Dask nanny) starts another
-        with contextlib.suppress(psutil.Error):
-            child.suspend()
+    # all stopped first, so that none (a Dask nanny) starts another, and again until no new one turns up:
+    # a process a nanny was forking when it was stopped is listed only now, and were its parent killed
+    # first it would be an orphan writing a traceback (a spawn's EOFError) into the command's stderr
+    stopped: set[int] = set()
+    for _ in range(10):
+        fresh = [c for c in descendants() if c.pid not in stopped]
+        if not fresh:
+            break
+        for child in fresh:
+            stopped.add(child.pid)
+            with contextlib.suppress(psutil.Error):
+                child.suspend()
     children = descendants()
     for child in children:
         with contextlib.suppress(psutil.Error):

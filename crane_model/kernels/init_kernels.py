@@ -751,7 +751,9 @@ def choose_step(requested, stable):
     return requested
 
 
-@njit(**KERNEL)
+# nogil: the caller may run it in a thread of its own and stay able to take a signal meanwhile (the set-up of
+# K40W40J40 takes about 10 s; api/simulate.py _without_the_gil)
+@njit(**KERNEL, nogil=True)
 def setup_simulation(model, data, setup, mat, work, info):
     """A simulator's whole set-up (``Simulator.__init__`` after the parameter checks) on ``data`` made
     by ``dynamics.make_data`` with its inputs held, scratch ``mat`` (2 nq x 2 nq) and ``work``

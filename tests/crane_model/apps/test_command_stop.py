@@ -146,7 +146,10 @@ def long_log(tmp_path_factory) -> Path:
 
 
 def test_replay_resimulate_ends_within_2s_of_sigterm(long_log, tmp_path):
-    run = _stop(["replay", str(long_log), "--resimulate"], lambda err, _p: True, tmp_path / "nothing", settle=4.0)
+    # the signal while it re-simulates (its first line says so), not while Python imports the core: a
+    # cold clone's start under load took more than the 4 s this test once waited blind
+    run = _stop(["replay", str(long_log), "--resimulate"], lambda err, _p: "re-simulating" in err,
+                tmp_path / "nothing", settle=0.2)  # its 60 s re-simulate in about 1.5 s
     _assert_stopped(run, "replay")
 
 
