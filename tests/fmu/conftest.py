@@ -84,3 +84,36 @@ def fmu3_path(fmu_path, tmp_path_factory):
 @pytest.fixture(scope="session")
 def unzipped_fmu3(fmu3_path, tmp_path_factory) -> str:
     return str(extract(str(fmu3_path), unzipdir=str(tmp_path_factory.mktemp("unzipped3"))))
+
+
+_UNZIPPED: dict[str, str] = {}
+
+
+@pytest.fixture
+def unzipped(request, tmp_path_factory):
+    """name -> the unzipped FMU: "python2", "python3" (the pythonfmu FMU in FMI 2.0 and 3.0), "native2",
+    "native3", "vessel"; each built (the session fixtures above) and extracted once a worker, only when a
+    test asks.
+
+    The FMU a test's ``name`` parameter names is fetched here, in the test's set-up, so that its build
+    (1-3 min of compiling the bundled core, or the wait for tests/fmu/artefacts.py's background build)
+    shows in ``--durations`` as the set-up of the first test that needs it.  Fetched in the test's call,
+    it made test_defect6_every_flipped_bit_of_a_serialized_state_is_refused[python2] read as 113-153 s of
+    restores, which take tens of microseconds each."""
+
+    def folder(name: str) -> str:
+        if name not in _UNZIPPED:
+            if name == "python2":
+                _UNZIPPED[name] = request.getfixturevalue("unzipped_fmu")
+            elif name == "python3":
+                _UNZIPPED[name] = request.getfixturevalue("unzipped_fmu3")
+            elif name == "native2":
+                _UNZIPPED[name] = str(request.getfixturevalue("native")["root"])
+            else:
+                built = request.getfixturevalue("native3" if name == "native3" else "vessel_fmu")
+                _UNZIPPED[name] = extract(str(built), unzipdir=str(tmp_path_factory.mktemp(name)))
+        return _UNZIPPED[name]
+
+    if "name" in request.fixturenames:
+        folder(request.getfixturevalue("name"))
+    return folder

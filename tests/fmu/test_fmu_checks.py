@@ -11,8 +11,8 @@ FMI 2.0 and 3.0, the vessel FMU):
 The flips: every bit of the first 4096 bytes of a native state (the header with every parameter,
 input and output) and of its checksum, and 2000 random bits of the rest (the simulation's data
 block, where a flip is as detectable: the digest covers every byte); ``CRANE_FUZZ=long`` flips every
-bit of a native state.  The Python FMUs' and the vessel FMU's states (JSON, parsed per try): 300
-random bits of those positions, 10,000 with ``CRANE_FUZZ=long``.
+bit of a native state.  The Python FMUs' and the vessel FMU's states (a JSON body in the same kind of
+envelope): 300 random bits of those positions, 10,000 with ``CRANE_FUZZ=long``.
 """
 
 from __future__ import annotations
@@ -20,13 +20,14 @@ from __future__ import annotations
 import hashlib
 import math
 import random
+import statistics
 import subprocess
 import sys
+import time
 import zipfile
 from pathlib import Path
 
 import pytest
-from fmpy import extract
 from fmpy.fmi1 import FMICallException
 from fmpy_instance import Instance
 from fuzz_budget import LONG, examples, report
@@ -36,29 +37,6 @@ HERE = Path(__file__).resolve().parent
 ERROR = 3
 HEADER_BYTES = 4096  # every bit of the first bytes of a state: the native header (2.3 kB) and more
 BAD_VALUES = [math.nan, math.inf, -math.inf, 1e308, -1e308]
-
-
-_EXTRACTED: dict[str, str] = {}
-
-
-@pytest.fixture
-def unzipped(request, tmp_path_factory):
-    """name -> the unzipped FMU, each built (session fixtures) and extracted only when a test asks."""
-
-    def folder(name: str) -> str:
-        if name not in _EXTRACTED:
-            if name == "python2":
-                _EXTRACTED[name] = request.getfixturevalue("unzipped_fmu")
-            elif name == "python3":
-                _EXTRACTED[name] = request.getfixturevalue("unzipped_fmu3")
-            elif name == "native2":
-                _EXTRACTED[name] = str(request.getfixturevalue("native")["root"])
-            else:
-                built = request.getfixturevalue("native3" if name == "native3" else "vessel_fmu")
-                _EXTRACTED[name] = extract(str(built), unzipdir=str(tmp_path_factory.mktemp(name)))
-        return _EXTRACTED[name]
-
-    return folder
 
 
 FMUS = ["python2", "python3", "native2", "native3", "vessel"]
@@ -115,39 +93,48 @@ def test_defect6_every_flipped_bit_of_a_serialized_state_is_refused(unzipped, na
         good = fmu.save()
         before = fmu.read()
         rng = random.Random(6)
-        # the native states are checked in C (microseconds); the Python FMUs parse JSON first
+        # every flip is refused by the envelope's check (header, length, SHA-256) before any JSON is parsed:
+        # tens of microseconds a flip (the native FMU's in C, the Python FMUs' in fmu/state_bytes.py)
         positions = _flip_positions(len(good), examples(2000 if name.startswith("native") else 0, long=10_000), rng)
         if LONG and name.startswith("native"):  # every single-bit flip of the state (105,328 for 13,166 bytes)
             positions = list(range(8 * len(good)))
-        if not name.startswith("native"):  # a sample of the header bits too, as costly per flip
+        if not name.startswith("native"):  # a sample of the header bits too
             positions = rng.sample(positions, min(len(positions), examples(300, long=10_000)))
-        accepted = []
+        accepted, seconds = [], []
         for bit in positions:
             data = bytearray(good)
             data[bit // 8] ^= 1 << (bit % 8)
             fmu.messages.clear()
+            start = time.perf_counter()
             try:
                 fmu.restore(bytes(data))
             except FMICallException as exc:
+                seconds.append(time.perf_counter() - start)
                 assert exc.status == ERROR, (bit, exc.status)
                 assert fmu.messages and fmu.messages[-1][0] == ERROR, bit  # with a message
             else:
                 accepted.append(bit)
         assert accepted == [], f"{len(accepted)} of {len(positions)} flipped states accepted"
+        # a refusal is the envelope's check (tens of microseconds through FMPy, C and the bridge): a host
+        # may probe states, so a refused one must not cost what a restore or a step does
+        median = statistics.median(seconds)
+        assert median < 0.005, f"a refused restore takes {median * 1e3:.2f} ms (median of {len(seconds)})"
         assert fmu.read() == before  # the instance is as it was
         if name.startswith("native"):
             assert "SHA-256 checksum does not match" in fmu.messages[-1][1]
         fmu.restore(good)  # and the good bytes are still taken
         fmu.step(0.05, 0.01)
-        print(f"{name}: {len(positions)} flips of a {len(good)}-byte state, all refused")
+        print(f"{name}: {len(positions)} flips of a {len(good)}-byte state, all refused, "
+              f"{median * 1e6:.0f} us each (median; max {max(seconds) * 1e6:.0f} us)")
         report(f"state-byte flips: {name}", flips=len(positions), refused=len(positions) - len(accepted),
-               accepted=len(accepted), state_bytes=len(good))
+               accepted=len(accepted), state_bytes=len(good), refused_median_us=round(median * 1e6, 1),
+               refused_max_us=round(max(seconds) * 1e6, 1))
     finally:
         fmu.close()
 
 
-def test_defect6_native_state_carries_its_sha256(unzipped):
-    fmu = Instance(unzipped("native2"))
+def test_defect6_native_state_carries_its_sha256(native):
+    fmu = Instance(native["root"])
     try:
         fmu.initialize(**CRANE["start"])
         data = fmu.save()

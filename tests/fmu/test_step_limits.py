@@ -16,7 +16,6 @@ import textwrap
 from pathlib import Path
 
 import pytest
-from fmpy import extract
 
 from crane_model.apps.cli import main
 from crane_model.kernels import init_kernels as IK
@@ -129,24 +128,8 @@ FLOOR = (f"expected 0 (the simulator's choice) or at least {IK.MIN_INTERNAL_STEP
 OK, DISCARD, ERROR = 0, 2, 3
 
 
-@pytest.fixture
-def crane_unzipped(request, tmp_path_factory):
-    """name -> the unzipped crane FMU (the session's builds, extracted only when a test asks)."""
-
-    def folder(name: str) -> str:
-        if name == "python2":
-            return request.getfixturevalue("unzipped_fmu")
-        if name == "python3":
-            return request.getfixturevalue("unzipped_fmu3")
-        if name == "native2":
-            return str(request.getfixturevalue("native")["root"])
-        return extract(str(request.getfixturevalue("native3")), unzipdir=str(tmp_path_factory.mktemp(name)))
-
-    return folder
-
-
 @pytest.mark.parametrize("name", ["native2", "native3", "python2", "python3"])
-def test_defect2_every_crane_fmu_refuses_an_internal_step_below_1_us(crane_unzipped, name):
+def test_defect2_every_crane_fmu_refuses_an_internal_step_below_1_us(unzipped, name):
     """1e-9 and 1e-7 s refused by the setter with fmi2Error / fmi3Error and the core's message (the
     value held as it was), 1e-6 s taken; then doStep(0, 1e9) is discarded within a second and a
     0.01 s step (10,000 RK4 steps of 1 us) is taken.  The native FMU's initialization refuses the
@@ -154,7 +137,7 @@ def test_defect2_every_crane_fmu_refuses_an_internal_step_below_1_us(crane_unzip
     refused cleanly and the instance recovers with a good step.  Before the fix the native FMU took
     1e-9 s at set time and at initialization."""
     setter = "fmi2SetReal" if name.endswith("2") else "fmi3SetFloat64"
-    run = subprocess.run([sys.executable, "-c", _FLOOR_HOST, crane_unzipped(name), str(Path(__file__).parent),
+    run = subprocess.run([sys.executable, "-c", _FLOOR_HOST, unzipped(name), str(Path(__file__).parent),
                           name[:-1]], capture_output=True, text=True, timeout=300,
                          env={**os.environ, "PYTHONPATH": str(ROOT)})
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
