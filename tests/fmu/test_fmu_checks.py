@@ -98,8 +98,8 @@ def test_defect6_every_flipped_bit_of_a_serialized_state_is_refused(unzipped, na
         positions = _flip_positions(len(good), examples(2000 if name.startswith("native") else 0, long=10_000), rng)
         if LONG and name.startswith("native"):  # every single-bit flip of the state (105,328 for 13,166 bytes)
             positions = list(range(8 * len(good)))
-        if not name.startswith("native"):  # a sample of the header bits too
-            positions = rng.sample(positions, min(len(positions), examples(300, long=10_000)))
+        if not name.startswith("native"):  # the Python FMUs' states are small (2-3 kB): every bit of them
+            positions = list(range(8 * len(good)))
         accepted, seconds = [], []
         for bit in positions:
             data = bytearray(good)
