@@ -70,7 +70,7 @@ def check_options(fps: float, magnify: float, fmt: str) -> None:
 
 def check_writer(fmt: str) -> None:
     """Refuse a format whose writer is not installed (mp4 without ffmpeg); needs matplotlib."""
-    from matplotlib import animation
+    from matplotlib import animation  # the `plot` extra
 
     if fmt != "gif" and not animation.writers.is_available(WRITERS[fmt]):
         raise InputError(f"`animation_format`: {fmt} needs {WRITERS[fmt]} on the PATH, which is not installed; "
@@ -181,7 +181,7 @@ def _hull(deck: np.ndarray, normal: np.ndarray) -> np.ndarray:
 
 
 def _background_artist() -> type:
-    from matplotlib.artist import Artist
+    from matplotlib.artist import Artist  # the `plot` extra (the class is made when a lift is drawn)
 
     class Background(Artist):
         """A saved region of the canvas, put back first at every draw (what blitting does)."""
@@ -205,7 +205,7 @@ class _Scene:
     """The figure and its artists; :meth:`show` moves them to one picture."""
 
     def __init__(self, plt: Any, posed: list[_Posed], history: Mapping[str, np.ndarray], dpi: float):
-        from matplotlib.patches import Polygon
+        from matplotlib.patches import Polygon  # the `plot` extra
 
         self.views = _Views(posed[0])
         self.fig = fig = plt.figure(figsize=SIZE, dpi=dpi)
@@ -354,7 +354,7 @@ def _gif_writer(fps: float) -> Any:
     cut), which costs more than drawing the frame; a lift's frames share their colours (the same
     figure, the same artists), so the first frame's palette serves them all, and mapping onto a
     fixed palette, undithered, is 30x faster."""
-
+    # the `plot` extra: matplotlib, and Pillow, which it depends on
     from matplotlib.animation import AbstractMovieWriter
     from PIL import Image
 
@@ -381,10 +381,10 @@ def _gif_writer(fps: float) -> Any:
 
 
 def _pyplot() -> Any:
-    import matplotlib
+    import matplotlib  # the `plot` extra
 
     matplotlib.use("Agg")  # files only, never a display
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # the `plot` extra, after the back end is chosen
 
     return plt
 
@@ -410,7 +410,7 @@ def lift_pictures(sim: Any, history: Mapping[str, np.ndarray], out_dir: str | os
     on one figure with the same axes (those that hold every frame), so the still is the
     animation's picture at the peak.  Raises InputError for a bad option, and for ``mp4`` without
     ffmpeg."""
-    from matplotlib import animation
+    from matplotlib import animation  # the `plot` extra
 
     check_options(fps, magnify, fmt)
     if animate:

@@ -348,7 +348,7 @@ class _Stop:
 
 def _quietly(call: Callable[..., Any], default: Any, **kwargs: Any) -> Any:
     """``call(**kwargs)``, or ``default`` for a process that is gone (psutil's errors)."""
-    import psutil
+    import psutil  # distributed's (the `sweep` extra); called by _end_children only, which has it
 
     try:
         return call(**kwargs)
@@ -389,7 +389,7 @@ def _end_children() -> None:
     """Kill this process's child processes (and theirs): a pool's workers, a build's warm-up, a
     benchmark's node, which otherwise outlive a stopped command and go on computing."""
     try:
-        import psutil
+        import psutil  # distributed's (the `sweep` extra), imported when a signal ends the command
     except ImportError:  # the core's own install has no psutil, and starts no processes
         return
 
@@ -698,7 +698,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     import pyarrow  # noqa: F401  (the `sweep` extra)
 
     if args.workers != 0:
-        import distributed  # noqa: F401
+        import distributed  # noqa: F401  (the `sweep` extra: the workers' cluster, asked for before any case)
     try:
         with _end_sweep(args.out):
             result = run_sweep(cases, out, scheduler=args.scheduler, workers=args.workers,

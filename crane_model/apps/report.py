@@ -122,10 +122,10 @@ def write_csv_metadata(path: str | os.PathLike, columns: Iterable[tuple[str, str
 
 
 def _pyplot():
-    import matplotlib
+    import matplotlib  # the `plot` extra: `crane-sim run` writes its CSV without it
 
     matplotlib.use("Agg")  # files only, never a display
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # the `plot` extra, after the back end is chosen
 
     return plt
 

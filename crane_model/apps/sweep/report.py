@@ -79,9 +79,10 @@ def heat_map_figure(cells: Sequence[Mapping[str, Any]], criteria: Any) -> Any:
     (grey: no value); on every cell its verdict (``ok`` or the limiting letter) in white with a dark
     outline, legible on any colour; ``U`` cells (undecided) hatched and framed, failed cells framed in
     black; the letters' legend underneath."""
-    import matplotlib
+    import matplotlib  # the `plot` extra: a sweep writes its tables without it
 
     matplotlib.use("Agg")
+    # the `plot` extra, after the back end is chosen
     import matplotlib.patheffects as effects
     import matplotlib.pyplot as plt
     from matplotlib.patches import Patch, Rectangle
@@ -141,7 +142,7 @@ def heat_map_figure(cells: Sequence[Mapping[str, Any]], criteria: Any) -> Any:
 
 def plot_heat_map(cells: Sequence[Mapping[str, Any]], path: Path, criteria: Any) -> Path:
     """:func:`heat_map_figure` saved as a PNG at ``path``."""
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # the `plot` extra (heat_map_figure chose the back end)
 
     fig = heat_map_figure(cells, criteria)
     fig.savefig(path, dpi=110)

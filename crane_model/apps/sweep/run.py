@@ -108,6 +108,7 @@ def case_path(out_dir: Path, key: str) -> Path:
 
 def write_case(row: Mapping[str, Any], path: Path) -> Path:
     """Write one row as a Parquet file, atomically (temporary file in the same directory, then rename)."""
+    # the `sweep` extra
     import pyarrow as pa
     import pyarrow.parquet as pq
 
@@ -124,7 +125,7 @@ def write_case(row: Mapping[str, Any], path: Path) -> Path:
 
 
 def read_case(path: Path) -> dict[str, Any]:
-    import pyarrow.parquet as pq
+    import pyarrow.parquet as pq  # the `sweep` extra
 
     return pq.read_table(path).to_pylist()[0]
 
@@ -144,7 +145,7 @@ def _default_run_case(case: Case) -> dict[str, Any]:
 def dask_client(scheduler: str | None = None, workers: int | None = None) -> Iterator[Any]:
     """A Client of the cluster at ``scheduler``, or of a new LocalCluster of ``workers`` processes
     (default: every core) with one thread each, bound to 127.0.0.1, no dashboard."""
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import Client, LocalCluster  # the `sweep` extra
 
     if scheduler is not None:
         with Client(scheduler, timeout="30s") as client:
@@ -272,7 +273,7 @@ class _Runner:
                 self.done += 1
                 self._tick()
             return
-        from dask.distributed import as_completed
+        from dask.distributed import as_completed  # the `sweep` extra: a serial sweep runs without it
 
         if self.client is None:
             self.client = self.stack.enter_context(dask_client(self.scheduler, self.workers))
@@ -350,8 +351,7 @@ def cases_table(rows: Sequence[Mapping[str, Any]], columns: Mapping[str, Any] | 
     metadata (``unit``, ``description``) from ``columns`` (default
     :data:`crane_model.apps.sweep.columns.CASE_COLUMNS`), nulls where a value does not apply (so DuckDB, pandas
     and polars see missing values, not NaN or ''; ``empty_is_null=False`` keeps '' as text)."""
-    import pyarrow as pa
-
+    import pyarrow as pa  # the `sweep` extra
 
     columns = CASE_COLUMNS if columns is None else columns
     names: list[str] = []
@@ -373,7 +373,7 @@ def _absent(value: Any, empty_is_null: bool) -> Any:
 
 
 def _write_parquet(table: Any, path: Path) -> Path:
-    import pyarrow.parquet as pq
+    import pyarrow.parquet as pq  # the `sweep` extra
 
     tmp = path.with_name(f".{path.name}.tmp")
     pq.write_table(table, tmp)

@@ -62,7 +62,7 @@ def gumbel_fit(peaks: Iterable[float]) -> tuple[float, float]:
     x = _finite(peaks)
     if x.size < 2 or not np.ptp(x) > 0:
         return math.nan, math.nan
-    from scipy.stats import gumbel_r
+    from scipy.stats import gumbel_r  # the `sweep` extra
 
     mu, beta = gumbel_r.fit(x)
     return float(mu), float(beta)
@@ -153,7 +153,7 @@ def clopper_pearson(k: int, n: int, confidence: float = 0.9) -> tuple[float, flo
     times in ``n`` trials (each bound one-sided at ``confidence``); ``(nan, nan)`` for ``n = 0``."""
     if n <= 0:
         return math.nan, math.nan
-    from scipy.stats import beta
+    from scipy.stats import beta  # the `sweep` extra
 
     upper = 1.0 if k >= n else float(beta.ppf(confidence, k + 1, n - k))
     lower = 0.0 if k <= 0 else float(beta.ppf(1.0 - confidence, k, n - k + 1))
