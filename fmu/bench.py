@@ -17,16 +17,24 @@ per call.
 
 from __future__ import annotations
 
+import argparse
+import json
+import re
 import statistics
+import subprocess
+import sys
 import tempfile
 import time
+import zipfile
+from ctypes import byref
 from pathlib import Path
 from typing import Any
 
 import crane_model as cm
 from crane_model.api.scenarios import SCENARIOS
 
-from .build import build_fmu
+from .build import build_fmu, fmu3_from
+from .native_build import DEFAULT_CPU, build_native_fmu
 
 CASE = "K1W1J1"
 COMM_STEP = 0.01
@@ -50,18 +58,18 @@ def core_run(t_end: float, case: str = CASE) -> float:
 
 def fmu_run(fmu: Path, unzipped: str, t_end: float, case: str = CASE) -> float:
     """One timed FMPy co-simulation of the lift with ``fmu``, FMI 2.0 or 3.0 (its model description says)."""
-    from ctypes import byref
-
-    from fmpy import read_model_description
+    from fmpy import read_model_description  # FMPy, the `fmu` extra's co-simulation host
 
     md = read_model_description(str(fmu))
     three = md.fmiVersion.startswith("3")
     if three:
+        # FMPy's classes of the FMU's FMI version (the `fmu` extra)
         from fmpy.fmi3 import FMU3Slave as Slave
         from fmpy.fmi3 import fmi3Boolean as Bool
         from fmpy.fmi3 import fmi3Float64 as Real
         from fmpy.fmi3 import fmi3ValueReference as Reference
     else:
+        # FMPy's classes of the FMU's FMI version (the `fmu` extra)
         from fmpy.fmi2 import FMU2Slave as Slave
         from fmpy.fmi2 import fmi2Boolean as Bool
         from fmpy.fmi2 import fmi2Real as Real
@@ -133,13 +141,7 @@ print(json.dumps([fmu_run(fmu, unzipped, t_end) for _ in range(repeat)]))
 
 def run_fmu_bench(t_end: float = 40.0, repeat: int = 5, log=None) -> dict[str, Any]:
     """Median wall times of both sides and the speed ratio (core wall / FMU wall)."""
-    import json
-    import subprocess
-    import sys
-
-    from fmpy import extract
-
-    from .build import fmu3_from
+    from fmpy import extract  # FMPy, the `fmu` extra's co-simulation host
 
     walls = {}
     with tempfile.TemporaryDirectory(prefix="crane_fmu_bench_") as tmp:
@@ -224,10 +226,6 @@ def fresh_start(fmu: Path, timeout: float = 600.0) -> dict[str, Any]:
     """One start of ``fmu`` in a fresh FMPy host process: the phases' wall times (s), the process's own
     wall time, and whether the kernels came from the cache.  Raises OSError if the process exits with
     anything but 0 or writes to standard error (glibc reports a corrupted heap there)."""
-    import json
-    import subprocess
-    import sys
-
     start = time.perf_counter()
     run = subprocess.run([sys.executable, "-c", START_SCRIPT, str(fmu)], capture_output=True, text=True,
                          timeout=timeout, check=False)
@@ -240,8 +238,6 @@ def fresh_start(fmu: Path, timeout: float = 600.0) -> dict[str, Any]:
 def run_start_bench(starts: int = STARTS, fmu: Path | None = None, log=None) -> list[dict[str, Any]]:
     """``starts`` fresh host processes, each unzipping the FMU anew, for the FMI 2.0 FMU (``fmu``, or one
     built now) and the FMI 3.0 FMU made of it: median and maximum of each phase, one row per FMU."""
-    from .build import fmu3_from
-
     with tempfile.TemporaryDirectory(prefix="crane_fmu_start_bench_") as tmp:
         if fmu is None:
             fmu = build_fmu(tmp)
@@ -301,12 +297,6 @@ def run_native_bench(t_end: float = 40.0, repeat: int = 5, starts: int = 10, cpu
     """Rows: the native build's time, instantiate + initialise + first step in ``starts`` fresh C
     processes (median), and the step cost of each case against the core's (best of ``repeat`` runs
     of each, taken in turn)."""
-    import re
-    import subprocess
-    import zipfile
-
-    from .native_build import DEFAULT_CPU, build_native_fmu
-
     cpu = cpu or DEFAULT_CPU
     rows: list[dict[str, Any]] = []
     with tempfile.TemporaryDirectory(prefix="crane_native_bench_") as tmp:
@@ -367,8 +357,6 @@ def format_native_rows(rows: list[dict[str, Any]], t_end: float, repeat: int) ->
 
 def main(argv: list[str] | None = None) -> int:
     """``python -m fmu.bench --native [--t-end S] [--repeat N] [--cpu CPU]``: the native FMU's rows."""
-    import argparse
-
     parser = argparse.ArgumentParser(prog="python -m fmu.bench")
     parser.add_argument("--native", action="store_true", help="the native FMU's rows (start-up, step, build)")
     parser.add_argument("--t-end", type=float, default=40.0)

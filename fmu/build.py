@@ -53,6 +53,7 @@ from pathlib import Path
 
 import crane_model
 from crane_model.api.files import written_whole
+from crane_model.signals import INPUTS, OUTPUTS, PARAMETERS
 
 from . import core, offshore_crane
 from .build_cache import build_key, cached
@@ -225,7 +226,7 @@ def _warm_kernels(folder: Path, module: str, bundle: Path) -> None:
 
 def fmi_headers() -> str:
     """The ``-I`` of the standard's FMI headers, as FMPy ships them (the `fmu` extra)."""
-    import fmpy
+    import fmpy  # the `fmu` extra's: only a build with a C compiler reads its headers
 
     return f"-I{Path(fmpy.__file__).parent / 'c-code'}"
 
@@ -314,8 +315,6 @@ def forget_build_modules(folder: Path, module: str, package: str) -> None:
 
 def variable_table_markdown() -> str:
     """The FMU's variables as a Markdown table, from the signal table (the README's FMU table)."""
-    from crane_model.signals import INPUTS, OUTPUTS, PARAMETERS
-
     def cell(text: object) -> str:
         return str(text).replace("|", "\\|")
 

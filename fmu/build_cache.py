@@ -32,6 +32,8 @@ from contextlib import contextmanager
 from importlib import metadata
 from pathlib import Path
 
+import llvmlite.binding as llvm  # numba's code generator (numba's dependency, loaded with it)
+
 import crane_model
 from crane_model.api.files import written_whole
 
@@ -67,8 +69,7 @@ def _compiler() -> str:
 
 
 def _host_cpu() -> str:
-    import llvmlite.binding as llvm  # numba's code generator: its cache is valid for this CPU only
-
+    """The host's CPU and its features: numba's cache is valid for this CPU only."""
     return f"{llvm.get_host_cpu_name()} {llvm.get_host_cpu_features().flatten()}"
 
 

@@ -12,6 +12,8 @@ import argparse
 import subprocess
 import sys
 
+from crane_model.api.discretization import parse_discretization
+from crane_model.api.files import check_out_dir
 from crane_model.apps.cli import PROG, error
 from crane_model.errors import CraneError
 
@@ -51,8 +53,6 @@ def add_build_fmu(sub) -> argparse.ArgumentParser:
 
 
 def cmd_build_fmu(args: argparse.Namespace) -> int:
-    from crane_model.api.files import check_out_dir
-
     from .build import build_fmu  # pythonfmu: an ImportError names the `fmu` extra
 
     try:  # before any build: a bad --out is named at once, not after minutes of compiling
@@ -71,9 +71,7 @@ def cmd_build_fmu(args: argparse.Namespace) -> int:
         return error(f"build-fmu: `{given}` is an option of --native builds")
     if args.native and args.model != "crane":
         return error("build-fmu: --native builds the crane FMU: leave out --model vessel")
-    if args.discretizations is not None:  # before any build, naming the flag (the core's message names
-        from crane_model.api.discretization import parse_discretization  # `discretization`)
-
+    if args.discretizations is not None:  # before any build, naming the flag (the core's names `discretization`)
         for text in (d.strip() for d in args.discretizations.split(",") if d.strip()):
             try:
                 parse_discretization(text)
@@ -86,7 +84,7 @@ def cmd_build_fmu(args: argparse.Namespace) -> int:
     cache = {"use_cache": not args.no_cache, "log": log}
     try:
         if args.native:
-            from . import native_build
+            from . import native_build  # the pythonfmu slave's model description: the `fmu` extra
 
             path = native_build.build_native_fmu(
                 args.out, spec_file=args.spec, fmi_version=args.fmi_version,
@@ -96,7 +94,7 @@ def cmd_build_fmu(args: argparse.Namespace) -> int:
         elif args.fmi_version != 2 and args.model != "crane":
             return error("build-fmu: --fmi-version 3 builds the crane FMU: leave out --model vessel")
         elif args.model == "vessel":
-            from .vessel_build import build_system, build_vessel_fmu
+            from .vessel_build import build_system, build_vessel_fmu  # pythonfmu: the `fmu` extra
 
             path = (build_system if args.ssp else build_vessel_fmu)(args.out, **cache)
         else:

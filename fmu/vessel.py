@@ -22,6 +22,7 @@ from __future__ import annotations
 import importlib
 import math
 from typing import Any
+from xml.etree.ElementTree import Element, SubElement
 
 import numpy as np
 from pythonfmu import DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
@@ -121,8 +122,6 @@ class Vessel(Fmi2Slave):
             self._limits[var.name] = limits
 
     def to_xml(self, model_options: dict[str, str] | None = None):
-        from xml.etree.ElementTree import Element, SubElement
-
         root = super().to_xml(model_options or {})
         unit_defs = Element("UnitDefinitions")
         for unit in sorted(set(self._units.values())):

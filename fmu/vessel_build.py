@@ -30,6 +30,7 @@ from xml.sax.saxutils import quoteattr
 import crane_model
 from crane_model.api.files import written_whole
 from crane_model.sea import vessel_motion as vm
+from crane_model.signals import BY_NAME
 
 from . import build, vessel
 from .build_cache import build_key, cached
@@ -60,7 +61,7 @@ def build_vessel_fmu(out_dir: str | Path = ".", *, use_cache: bool = True,
 
 
 def _build_vessel_fmu(out_dir: Path) -> Path:
-    from pythonfmu.builder import FmuBuilder
+    from pythonfmu.builder import FmuBuilder  # the build tool, not needed at run time
 
     out_dir.mkdir(parents=True, exist_ok=True)
     tag = vessel_hash()
@@ -159,8 +160,6 @@ def system_structure_ssd(crane_parameters: dict | None = None, vessel_parameters
 
 def _kinds() -> dict[str, dict[str, tuple[str, str]]]:
     """The connectors of each element: name -> (SSP type, kind), connected variables and parameters."""
-    from crane_model.signals import BY_NAME
-
     ssp_type = {"real": "Real", "string": "String", "bool": "Boolean"}
     crane = {name: (ssp_type[BY_NAME[name].kind], "parameter") for name in CRANE_PARAMETERS}
     crane.update({name: ("Real", "input") for name in vm.OUTPUT_NAMES})

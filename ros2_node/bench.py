@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+import crane_model as cm
 from crane_model.errors import InputError
 
 from .bench_listener import PHYSICS_STEP, STARTUP_TIMEOUT, UPDATE_PERIOD
@@ -105,8 +106,6 @@ def run_node_bench(cases: Sequence[str] = DEFAULT_CASES, duration: float = 20.0,
                    log: Callable[[str], None] | None = None) -> list[dict[str, Any]]:
     """Run the node at real time for ``duration`` s of wall time per case; one row per case
     (:func:`summarize`).  Raises RuntimeError when the node does not start or a run fails."""
-    import crane_model as cm
-
     if isinstance(duration, bool) or not isinstance(duration, (int, float)) or not 1.0 <= duration <= 3600.0:
         raise InputError(f"`duration`: out of range, got {duration!r}; expected a number from 1 to 3600 s")
     for case in cases:

@@ -65,6 +65,7 @@ def main(argv: list[str]) -> int:
     # a fresh network namespace has its loopback down; outside one this fails harmlessly
     subprocess.run(["ip", "link", "set", "lo", "up"], capture_output=True, check=False)
 
+    # the `ros` extra, in the listener process only: ros2_node.bench imports this module for its constants
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.executors import SingleThreadedExecutor

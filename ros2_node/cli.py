@@ -2,9 +2,9 @@
 ``replay`` and the MCAP log of ``crane-sim run`` (``results.mcap``), registered as entry points in
 pyproject.toml.
 
-This module imports no more than the core's command line: rclpy, mcap and mcap-ros2-support (the
-``ros`` extra) are imported by the handlers, so ``crane-sim --help`` lists the commands without them
-and a command run without them names the extra (``crane_model.apps.cli.main``).
+This module imports none of the ``ros`` extra: rclpy, mcap and mcap-ros2-support are imported by the
+handlers (with the modules of ours that need them), so ``crane-sim --help`` lists the commands without
+them and a command run without them names the extra (``crane_model.apps.cli.main``).
 """
 
 from __future__ import annotations
@@ -14,7 +14,12 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from crane_model.api.files import check_out_dir, is_regular
 from crane_model.apps.cli import PROG, at_most, error, non_negative_float, positive_float
+from crane_model.errors import CraneError
+
+from . import bench  # the measuring side of `bench --node`: rclpy only in its listener process's main
+from .node_parameters import node_help
 
 
 def _least_rate(text: str) -> float:
@@ -59,8 +64,6 @@ ROS_FILE_OPTIONS = ("--params-file", "--log-config-file")  # rcl opens and reads
 def unreadable_files(rest: list[str]) -> list[tuple[str, str]]:
     """``(option, file)`` for each file rcl would read (after ``--ros-args``) that is not a regular file: rcl
     opens a FIFO and waits for a writer without a word (issue 23, the FIFO of defect 8)."""
-    from crane_model.api.files import is_regular
-
     ros = rest.index("--ros-args") if "--ros-args" in rest else len(rest)
     bad = []
     for i in range(ros, len(rest) - 1):
@@ -88,8 +91,6 @@ def cmd_node(args: argparse.Namespace) -> int:
     if help_requested(rest):
         # answered here, before node.py (and with it rclpy) is imported: a request for help must not
         # start the node or join a DDS domain on the host's network (issue 23, defect 9)
-        from .node_parameters import node_help
-
         sys.stdout.write(node_help(PROG))
         return 0
     from . import node  # rclpy and the ROS 2 messages: an ImportError names the `ros` extra
@@ -129,8 +130,6 @@ def add_replay(sub) -> argparse.ArgumentParser:
 
 def cmd_replay(args: argparse.Namespace) -> int:
     # mcap reads the log (the `ros` extra); --resimulate needs no more, --republish rclpy, --plot matplotlib
-    from crane_model import CraneError
-
     from . import replay
     from .log_reader import LogError
 
@@ -140,7 +139,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
                      "replay: --recover: no output file; expected `crane-sim replay --recover FILE OUT`")
     try:
         if args.recover:
-            from .log_recover import recover_log
+            from .log_recover import recover_log  # mcap (the `ros` extra)
 
             print(recover_log(args.file, args.recovered).summary())
             return 0
@@ -150,8 +149,6 @@ def cmd_replay(args: argparse.Namespace) -> int:
             print(f"republished {sum(counts.values())} messages on {len(counts)} topics")
             return 0
         if args.plot:
-            from crane_model.api.files import check_out_dir
-
             check_out_dir(args.out, create=False)  # before the log is read
             rec = replay.read_recording(args.file)
             if not rec.complete:
@@ -202,10 +199,6 @@ def bench_node(args: argparse.Namespace) -> int:
     ``node``): the node at real time per case, its CPU share and the jitter of its topics
     (:mod:`ros2_node.bench`); exit status 1 when a case misses its CPU target."""
     import rclpy  # noqa: F401  (the listener process's; missing, the `ros` extra is named before anything runs)
-
-    from crane_model import CraneError
-
-    from . import bench
 
     cases = list(bench.DEFAULT_CASES) if args.cases is None else [c.strip() for c in args.cases.split(",") if c.strip()]
     if not cases:

@@ -25,6 +25,8 @@ from mcap.exceptions import EndOfFile
 from mcap.records import Channel, Chunk, DataEnd, Footer, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 
+from crane_model.api.files import is_regular
+
 MAGIC = b"\x89MCAP0\r\n"
 MAX_RECORD = 256 * 2**20  # bytes; our chunks are about 1 MiB, a metadata record (the spec) a few kB
 MAX_CHUNK = 256 * 2**20  # bytes of one chunk once decompressed
@@ -83,13 +85,13 @@ def _open_chunk(chunk: Chunk, budget: int) -> bytes:
         raise LogError(f"the chunks hold more than {MAX_DECOMPRESSED} bytes once decompressed; "
                        f"a log that large is refused")
     if chunk.compression == "zstd":
-        import zstandard
+        import zstandard  # mcap's dependency (the `ros` extra), for a zstd chunk
 
         # a stream reader stops at `size + 1` bytes whatever the frame header claims
         with zstandard.ZstdDecompressor().stream_reader(io.BytesIO(chunk.data)) as stream:
             data = stream.read(size + 1)
     elif chunk.compression == "lz4":
-        import lz4.frame
+        import lz4.frame  # mcap's dependency (the `ros` extra), for an lz4 chunk
 
         data = lz4.frame.LZ4FrameDecompressor().decompress(chunk.data, max_length=size + 1)
     elif chunk.compression == "":
@@ -131,8 +133,6 @@ def open_log(path: str | os.PathLike, limit: int = MAX_LOG) -> io.BufferedReader
     never ends, a directory cannot be read.  ``is_regular`` refuses them before anything is opened;
     the file is then opened without blocking and checked again on its descriptor (it could have been
     replaced in between)."""
-    from crane_model.api.files import is_regular
-
     name = os.fspath(path)
     shown = name if name.isprintable() and name.strip() else repr(name)  # a NUL, a newline: quoted
     if not is_regular(name):

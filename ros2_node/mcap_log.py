@@ -34,6 +34,7 @@ from mcap_ros2._dynamic import serialize_dynamic
 
 from crane_model.api.run_record import RunRecord, read_record, record_fields
 from crane_model.errors import InputError
+from crane_model.signals import OUTPUT_NAMES
 
 from .frames import (
     BASE_FRAME,
@@ -49,7 +50,7 @@ from .frames import (
     frame_tree,
     quaternion,
 )
-from .log_reader import LogError
+from .log_reader import LogError, read_log
 from .std_messages import JOINT_STATE, WRENCH, WRENCH_OUTPUTS, base_wrench, joints_only, out_messages, stamp
 
 NODE = "crane_sim"
@@ -298,8 +299,6 @@ def log_record(meta: dict[str, Any], where: str = "the log") -> RunRecord:
 
 def read_metadata(path: str | os.PathLike) -> dict[str, Any]:
     """The run's record and end as stored in the log's metadata (as far as the log is intact)."""
-    from .log_reader import read_log
-
     return decode_metadata(read_log(path, keep=lambda _: False).metadata, str(path))
 
 
@@ -430,8 +429,6 @@ class RunLog:
 
     def write_rows(self, history: dict[str, Any], first: int = 0) -> None:
         """Write the rows ``first:`` of ``history`` (``time``, every output, optionally ``state``)."""
-        from crane_model.signals import OUTPUT_NAMES
-
         log = self.log
         states = history.get("state")
         for row in range(first, len(history["time"])):

@@ -43,7 +43,7 @@ from rcl_interfaces.srv import SetParameters, SetParametersAtomically
 from rclpy.clock import Clock as RosClock
 from rclpy.clock import ClockType
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.lifecycle import LifecycleNode, State, TransitionCallbackReturn
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -940,7 +940,7 @@ class _CraneSim:
         if port != int(port):
             raise cm.InputError(f"`live_port`: not a port, got {port!r}; expected -1 (off), 0 (any free) or 1..65535")
         try:
-            from .live import LiveView
+            from .live import LiveView  # foxglove (the `live` extra): the node runs without it
         except ImportError:
             raise cm.InputError("`live_port`: the live view needs the `live` extra: pip install "
                                 "'offshore-crane-sim[live]'") from None
@@ -1031,10 +1031,8 @@ def _executor():
     0.38 -> 0.22 of a core at K1W1J1).  It is rclpy.experimental in Jazzy; without it, a
     single-threaded executor, also added once."""
     try:
-        from rclpy.experimental import EventsExecutor
+        from rclpy.experimental import EventsExecutor  # experimental: an rclpy may lack it
     except ImportError:  # an rclpy without it
-        from rclpy.executors import SingleThreadedExecutor
-
         return SingleThreadedExecutor()
     return EventsExecutor()
 

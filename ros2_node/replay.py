@@ -13,9 +13,11 @@ recorded outputs over time.  ``republish`` publishes every recorded message agai
 
 from __future__ import annotations
 
+import importlib
 import math
 import os
 import sys
+import time
 from collections import defaultdict
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -29,6 +31,7 @@ from crane_model.api.build import build_simulator, spec_digest
 from crane_model.api.run_record import RunRecord
 from crane_model.api.slices import plan_rows, run_in_slices
 from crane_model.api.spec import spec_from_dict
+from crane_model.apps.report import plot_history
 from crane_model.signals import INPUT_NAMES, OUTPUT_NAMES
 
 from .log_reader import FLOAT64, LogError, LogRead, read_log
@@ -231,8 +234,6 @@ def plot(path: str | os.PathLike, out_dir: str | os.PathLike) -> list[Path]:
 
 
 def plot_recording(rec: Recording, out_dir: str | os.PathLike) -> list[Path]:
-    from crane_model.apps.report import plot_history
-
     history = {"time": rec.times, **rec.outputs}
     return plot_history({rec.path.stem: history}, Path(out_dir))
 
@@ -257,8 +258,6 @@ def subscriber_summary(subscribers: dict[str, int]) -> str:
 
 def python_type(name: str):
     """The rclpy message class of ``pkg/msg/Type``, or None when its package is not installed."""
-    import importlib
-
     pkg, _, type_name = name.partition("/msg/")
     try:
         return getattr(importlib.import_module(f"{pkg}.msg"), type_name)
@@ -275,10 +274,10 @@ def republish(path: str | os.PathLike, rate: float = 1.0, wait_for_subscribers: 
     wall time for every topic to have a subscriber (DDS discovery takes a moment even for a listener
     started first).  ``announce`` is called with the subscriber count per topic before the first message.
     """
-    import time
-
+    # the `ros` extra: --resimulate and --plot run without it
     import rclpy
     from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from rclpy.serialization import deserialize_message
 
     if not (rate > 0 and math.isfinite(rate)):
         raise InputError(f"`rate`: not positive, got {rate!r}; expected a number > 0")
@@ -324,8 +323,6 @@ def republish(path: str | os.PathLike, rate: float = 1.0, wait_for_subscribers: 
             rclpy.spin_once(node, timeout_sec=0.05)
         if announce is not None:
             announce({topic: p.get_subscription_count() for topic, p in publishers.items()})
-        from rclpy.serialization import deserialize_message
-
         start_wall = time.monotonic()
         start_log = records[0][1] if records else 0
         for topic, log_time, data in records:
