@@ -5,11 +5,13 @@ from __future__ import annotations
 
 import ast
 import fnmatch
+import io
 import os
 import re
 import subprocess
 import sys
 import textwrap
+import tokenize
 from pathlib import Path
 
 import pytest
@@ -380,6 +382,123 @@ def test_the_core_uses_no_module_outside_its_dependencies():
                 if top in LAZY_EXTRAS and id(node) not in top_level:
                     continue
                 offences.append(f"{path.relative_to(ROOT)}:{node.lineno} imports {name}")
+    assert offences == []
+
+
+# --------------------------------------------------------------------------- imports inside functions (issue 24)
+
+ALWAYS_THERE = {"numpy", "numba", "llvmlite"}  # the core's dependencies (llvmlite: numba's code generator)
+
+
+def _is_import(node: ast.AST) -> bool:
+    return isinstance(node, (ast.Import, ast.ImportFrom))
+
+
+def _imports_at_import_time(tree: ast.AST) -> list[ast.Import | ast.ImportFrom]:
+    """The module's imports that run when it is imported: all but those inside a function."""
+    found, todo = [], [tree]
+    while todo:
+        for child in ast.iter_child_nodes(todo.pop()):
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
+                continue
+            if _is_import(child):
+                found.append(child)
+            todo.append(child)
+    return found
+
+
+def _targets(node: ast.Import | ast.ImportFrom, name: str, path: Path, modules: dict[str, Path]) -> list[str]:
+    """What ``node`` (in module ``name``) imports: a first-party module's name, or a top-level package's."""
+    if isinstance(node, ast.Import):
+        names = [alias.name for alias in node.names]
+    else:
+        base = node.module or ""
+        if node.level:
+            package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+            up = package.split(".")[:len(package.split(".")) - (node.level - 1)]
+            base = ".".join([*up, *([node.module] if node.module else [])])
+        names = [f"{base}.{alias.name}" if f"{base}.{alias.name}" in modules else base for alias in node.names]
+    targets = []
+    for target in names:
+        if target.partition(".")[0] in PACKAGES:
+            while target and target not in modules:
+                target = target.rpartition(".")[0]
+            targets.append(target)
+        else:
+            targets.append(target.partition(".")[0])
+    return targets
+
+
+def modules_needing_an_extra() -> set[str]:
+    """The first-party modules that import, when imported, a module outside the standard library, numpy and
+    numba, themselves or through a first-party module they import then."""
+    modules = _first_party_modules()
+    needs, edges = set(), {}
+    for name, path in modules.items():
+        edges[name] = set()
+        for node in _imports_at_import_time(ast.parse(path.read_text(encoding="utf-8"), str(path))):
+            for target in _targets(node, name, path, modules):
+                if target in modules:
+                    edges[name].add(target)
+                elif target not in sys.stdlib_module_names and target not in ALWAYS_THERE and target != "__future__":
+                    needs.add(name)
+    grew = True
+    while grew:
+        more = {name for name, targets in edges.items() if targets & needs} - needs
+        needs |= more
+        grew = bool(more)
+    return needs
+
+
+def _commented_imports(source: str, tree: ast.AST) -> set[int]:
+    """The lines of the imports that carry a comment: on one of their lines, on the line above, or heading
+    their run of imports (an import right below a commented import of the same run)."""
+    comment_lines = {tok.start[0] for tok in tokenize.generate_tokens(io.StringIO(source).readline)
+                     if tok.type == tokenize.COMMENT}
+    lines = source.splitlines()
+    commented = set()
+    for node in ast.walk(tree):
+        for field in ("body", "orelse", "finalbody", "handlers"):
+            previous = None
+            for statement in getattr(node, field, []) if isinstance(getattr(node, field, None), list) else []:
+                if not _is_import(statement):
+                    previous = None
+                    continue
+                span = set(range(statement.lineno, statement.end_lineno + 1))
+                above = statement.lineno - 1
+                if span & comment_lines or (above in comment_lines and lines[above - 1].lstrip().startswith("#")) \
+                        or (previous is not None and previous.end_lineno == above and previous.lineno in commented):
+                    commented.add(statement.lineno)
+                previous = statement
+    return commented
+
+
+def test_an_import_inside_a_function_is_of_an_extra_and_says_why():
+    """Inside a function, only a module of an extra is imported, or one of ours that needs an extra when it is
+    imported (:func:`modules_needing_an_extra`), each with a comment on its line or above it (or heading its
+    run of imports) saying which; the standard library, numpy, numba and our modules that need no extra are
+    imported at the top of the module, where the import graph is plain to see (issue 24)."""
+    modules = _first_party_modules()
+    needs = modules_needing_an_extra()
+    assert {"fmu.build", "ros2_node.node", "ros2_node.log_reader", "ros2_node.live"} <= needs
+    assert not needs & {"crane_model", "crane_model.apps.cli", "fmu.cli", "ros2_node.cli", "ros2_node.bench"}
+    offences = []
+    for name, path in modules.items():
+        source = path.read_text(encoding="utf-8")
+        tree = ast.parse(source, str(path))
+        commented = _commented_imports(source, tree)
+        at_import = {id(node) for node in _imports_at_import_time(tree)}
+        for node in ast.walk(tree):
+            if not _is_import(node) or id(node) in at_import:
+                continue
+            where = f"{path.relative_to(ROOT)}:{node.lineno}"
+            for target in _targets(node, name, path, modules):
+                if target in modules and target not in needs:
+                    offences.append(f"{where} imports {target}, which needs no extra, inside a function")
+                elif target in sys.stdlib_module_names or target in ALWAYS_THERE:
+                    offences.append(f"{where} imports {target}, always there, inside a function")
+            if node.lineno not in commented:
+                offences.append(f"{where}: an import inside a function without a comment saying why")
     assert offences == []
 
 
