@@ -133,6 +133,7 @@ def setup_message_source() -> list[str]:
     value by ``shortest``, a figure of ``info`` or a parameter by its format, the caller's words as text)."""
     context = {"model": "c->model", "case": "c->case_name", "load_start": "c->load_start",
                "rope_parameter": "c->rope_parameter", "rope_value": "c->rope_value"}
+    assert set(context) == set(setup_messages.CONTEXT_FIELDS), "a field of the caller's the C layer cannot fill"
     lines = [
         "/* the shortest %g text of `value` that reads back as it, a whole number below 1e16 in full",
         " * (setup_messages.shortest: 1e-09, 0.5236, 10000) */",
@@ -184,6 +185,8 @@ def setup_message_source() -> list[str]:
                 args.append(f"given[{k}]")
             at = match.end()
         form.append(message.template[at:].replace("%", "%%"))
+        if len(pieces) > 4:  # given[4]: the values a message repeats as the user wrote them
+            raise ValueError(f"{status.name}: {len(pieces)} given values, setup_message() holds 4")
         lines += [f"    case INIT_{status.name}:", *(f"        {p}" for p in pieces),
                   f"        snprintf(out, size, {_c_string(''.join(form))}, {', '.join(args)});" if args else
                   f"        snprintf(out, size, \"%s\", {_c_string(''.join(form))});", "        return;"]

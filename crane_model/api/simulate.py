@@ -156,7 +156,7 @@ def _switches(state: SimState) -> np.ndarray:
     return values
 
 
-# --- the parts of a simulator's set-up, each a function of (model, data): the constructor calls them in turn
+# --- what the constructor needs besides the compiled set-up
 @dataclass(frozen=True)
 class StaticsResult:
     """What Newton's method did for the static initial state: the ``iterations`` taken and the

@@ -2,6 +2,8 @@
 that ``Simulator.run`` and ``Simulator.advance`` both go through (bit-identical by construction)."""
 
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -196,9 +198,6 @@ def test_a_process_that_asks_before_it_steps_steps_bit_for_bit_as_one_that_does_
     """numba links the kernels' cached libraries by name as they load: before the Simulator evaluated
     the model once ahead of its set-up, a process that asked joint_efforts before its first step ran
     other compiled code than one that did not (1 ulp from row 10 on; the node against the API)."""
-    import subprocess
-    import sys
-
     runs = [subprocess.run([sys.executable, "-c", ORDER_SCRIPT, order], capture_output=True, text=True, timeout=300)
             for order in ("steps_first", "asks_first")]
     for run in runs:

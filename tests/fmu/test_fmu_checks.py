@@ -95,11 +95,12 @@ def test_defect6_every_flipped_bit_of_a_serialized_state_is_refused(unzipped, na
         rng = random.Random(6)
         # every flip is refused by the envelope's check (header, length, SHA-256) before any JSON is parsed:
         # tens of microseconds a flip (the native FMU's in C, the Python FMUs' in fmu/state_bytes.py)
-        positions = _flip_positions(len(good), examples(2000 if name.startswith("native") else 0, long=10_000), rng)
-        if LONG and name.startswith("native"):  # every single-bit flip of the state (105,328 for 13,166 bytes)
+        # every single-bit flip of the Python FMUs' small states (2-3 kB), and with CRANE_FUZZ=long of the
+        # native ones (105,328 for 13,166 bytes); else the native ones' header, checksum and a sample
+        if LONG or not name.startswith("native"):
             positions = list(range(8 * len(good)))
-        if not name.startswith("native"):  # the Python FMUs' states are small (2-3 kB): every bit of them
-            positions = list(range(8 * len(good)))
+        else:
+            positions = _flip_positions(len(good), examples(2000, long=10_000), rng)
         accepted, seconds = [], []
         for bit in positions:
             data = bytearray(good)

@@ -27,8 +27,8 @@ DT = 0.01
 LIFT = cm.SCENARIOS["paper_section3"]
 LIFT_END = LIFT.t_end  # the whole 40 s section-3 lift: the native run costs 0.3 s, the core's 1 s
 REAL_OUTPUTS = [s.name for s in OUTPUTS if s.kind == "real"]
-# the native FMU and the core run the same compiled kernels from set-ups that agree to rounding
-# (Gaussian elimination against LAPACK's in Newton's last step): measured 1e-12 relative over the lift
+# the native FMU and the core run the same kernels, set-up included, compiled twice (the FMU's object code
+# apart from the core's JIT, whose fused multiply-adds may fall elsewhere): measured 2e-11 relative over the lift
 TOLERANCE = 1e-9
 
 

@@ -10,7 +10,7 @@ from scipy import optimize
 
 import crane_model as cm
 from crane_model.api.build import model_for
-from crane_model.api.setup_messages import SETUP_MESSAGES, fields, shortest
+from crane_model.api.setup_messages import CONTEXT_FIELDS, SETUP_MESSAGES, fields, shortest
 from crane_model.kernels import init_kernels as IK
 from crane_model.kernels.layout import Coord, Sim
 from crane_model.signals import PARAMETER_NAMES
@@ -104,8 +104,7 @@ def test_a_refused_set_up_says_its_status_in_the_tables_words(params, status, wo
 
 def test_every_status_but_ok_has_words_the_c_layer_can_fill():
     assert set(SETUP_MESSAGES) == set(IK.InitStatus) - {IK.InitStatus.OK}
-    known = {*IK.Info.__members__, *PARAMETER_NAMES, "model", "case", "load_start", "rope_parameter",
-             "rope_value"}
+    known = {*IK.Info.__members__, *PARAMETER_NAMES, *CONTEXT_FIELDS}
     for status, message in SETUP_MESSAGES.items():
         for name, form in fields(message.template):
             assert name in known, (status, name)
