@@ -6,10 +6,12 @@ STAMP := $(VENV)/.installed
 
 .PHONY: demo test test-fast lint bench clean
 
+# pip's --no-compile: Python writes each module's bytecode when it first imports it; compiling all of
+# site-packages up front doubled the install's time (BENCHMARKS.md, issue 24)
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[all,dev]'
+	$(BIN)/python -m pip install --quiet --no-compile -e '.[all,dev]'
 	touch $(STAMP)
 
 demo: $(STAMP)

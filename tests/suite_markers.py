@@ -58,6 +58,7 @@ FILES: dict[str, tuple[str, ...]] = {
     "crane_model/test_integrators.py": (),
     "crane_model/kernels/test_jit.py": (),
     "crane_model/test_layering.py": (),
+    "crane_model/test_parameter_route.py": (),
     "crane_model/test_limits.py": (),
     "crane_model/test_modal.py": (),
     "crane_model/test_outputs.py": (),

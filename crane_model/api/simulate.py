@@ -182,6 +182,27 @@ def check_steps_per_run(duration: float, internal_step: float) -> None:
             f"at most {MAX_STEPS_PER_RUN * internal_step:g} s ({MAX_STEPS_PER_RUN:d} RK4 steps per run)")
 
 
+def setup_code(name: str, value: Any) -> float:
+    """The number the compiled set-up's ``setup`` vector holds for parameter ``name`` = ``value``: a
+    number as it is, a string of choices as the index of its value among them, a free-form string 0."""
+    sig = BY_NAME[name]
+    if sig.kind != "string":
+        return float(value)
+    return float(sig.choices.index(value)) if sig.choices else 0.0
+
+
+def setup_vector(params: dict[str, Any], start_time: float) -> np.ndarray:
+    """The ``setup`` vector (``kernels.init_kernels.Setup``'s index space) of checked simulation
+    parameters (:func:`check_parameters`; the model's own, fixed when it is compiled and absent
+    there, are 0: the set-up reads none of them)."""
+    v = np.zeros(IK.N_SETUP)
+    for sig in PARAMETERS:  # the table's order is Setup's
+        if sig.name in params:
+            v[IK.Setup[sig.name.upper()]] = setup_code(sig.name, params[sig.name])
+    v[IK.Setup.START_TIME] = start_time
+    return v
+
+
 def _without_the_gil(kernel: Callable[..., Any], *args: Any) -> Any:
     """``kernel(*args)`` (compiled with nogil) in a thread of its own while this thread waits, so that a
     signal is taken here within a twentieth of a second however long the kernel runs (issue 23: every
@@ -233,7 +254,7 @@ class Simulator:
         n = 2 * model.nq
         info = np.zeros(IK.N_INFO)
         status = _without_the_gil(IK.setup_simulation, model.kernel, self.data,
-                                  IK.setup_vector(self.params, float(start_time)), np.zeros((n, n)),
+                                  setup_vector(self.params, float(start_time)), np.zeros((n, n)),
                                   np.zeros(IK.work_size(model.nq, model.n_struct)), info)
         if status != IK.InitStatus.OK:
             raise setup_error(status, info, self.params, model.name, model.structure == "crane")

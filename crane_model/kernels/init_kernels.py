@@ -25,7 +25,6 @@ from __future__ import annotations
 import math
 from enum import IntEnum
 
-import numpy as np
 from numba import njit
 
 from ..signals import BY_NAME, PARAMETER_NAMES
@@ -90,32 +89,14 @@ N_INFO = len(Info)
 
 
 # The simulation parameters the set-up reads (float64 vector ``setup``), in the signal table's order:
-# a number as it is, a string of choices as the index of its value among them (``setup_code``), a
-# free-form string (the model's own: discretization, spec_file) as 0; the start time after them.
+# a number as it is, a string of choices as the index of its value among them, a free-form string
+# (the model's own: discretization, spec_file) as 0 (``api.simulate.setup_vector``); the start time
+# after them.
 Setup = IntEnum("Setup", {**{name.upper(): i for i, name in enumerate(PARAMETER_NAMES)},
                           "START_TIME": len(PARAMETER_NAMES)})
 N_SETUP = len(Setup)
 HANGING = BY_NAME["load_start"].choices.index("hanging")
 TORQUE_DRIVE = BY_NAME["hoist_drive"].choices.index("torque")
-
-
-def setup_code(name: str, value) -> float:
-    """The number the ``setup`` vector holds for parameter ``name`` = ``value``."""
-    sig = BY_NAME[name]
-    if sig.kind != "string":
-        return float(value)
-    return float(sig.choices.index(value)) if sig.choices else 0.0
-
-
-def setup_vector(params: dict, start_time: float) -> np.ndarray:
-    """The ``setup`` vector of checked simulation parameters (``simulate.check_parameters``; the model's
-    own, fixed when it is compiled and absent there, are 0: the set-up reads none of them)."""
-    v = np.zeros(N_SETUP)
-    for i, name in enumerate(PARAMETER_NAMES):
-        if name in params:
-            v[i] = setup_code(name, params[name])
-    v[Setup.START_TIME] = start_time
-    return v
 
 
 def work_size(nq: int, ns: int) -> int:
