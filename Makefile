@@ -3,8 +3,9 @@ PYTHON ?= python3.11
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+DEMO_PARTS := demo-lift demo-fmu demo-native demo-heaving-deck demo-paper demo-sweep demo-verification demo-ssp
 
-.PHONY: demo test test-fast lint bench clean
+.PHONY: demo $(DEMO_PARTS) test test-fast lint bench clean
 
 # pip's --no-compile: Python writes each module's bytecode when it first imports it; compiling all of
 # site-packages up front doubled the install's time (BENCHMARKS.md, issue 24)
@@ -14,15 +15,37 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet --no-compile -e '.[all,dev]'
 	touch $(STAMP)
 
+# `make demo`: the main job first, the section-3 lift (it compiles the core's kernels into numba's
+# cache), then the tour. Its parts run two at a time (-j2, one a core): the FMUs compile their own
+# copies of the kernels beside the lift; the runs of the tour wait for the lift's compiled kernels
+# rather than compile them again. Each part's output is printed whole when it ends (--output-sync).
+
 demo: $(STAMP)
-	$(BIN)/crane-sim run --scenario paper_section3 --discretization K3W3J3 --out demo
-	@echo "the lift: demo/lift.gif (animation), demo/peak_eta.png (the moment of peak eta)"
-	$(BIN)/crane-sim run --spec examples/specs/heaving_supply_vessel.toml --out demo/heaving_deck
+	@$(MAKE) --no-print-directory -j2 --output-sync=target $(DEMO_PARTS)
+	@echo "make demo: the lift demo/lift.gif (animation), demo/peak_eta.png (the moment of peak eta), demo/results.csv, demo/results.mcap; the tour: demo/OffshoreCrane.fmu, demo/native/, demo/heaving_deck/, demo/paper/report.md, demo/sweep/, demo/verification/report.md, examples/ssp/crane_on_vessel.ssp"
+
+demo-lift: $(STAMP)
+	$(BIN)/crane-sim run --scenario paper_section3 --discretization K3W3J3 --out demo --no-progress
+
+demo-fmu: $(STAMP)
 	$(BIN)/crane-sim build-fmu --out demo
-	$(BIN)/crane-sim paper --part section3 --out demo/paper
-	$(BIN)/crane-sim sweep examples/sweeps/demo.toml --out demo/sweep --workers 2
-	$(BIN)/crane-sim verify --out demo/verification
+
+demo-native: $(STAMP)
 	$(BIN)/crane-sim build-fmu --native --cpu host --out demo/native
+
+demo-heaving-deck: demo-lift
+	$(BIN)/crane-sim run --spec examples/specs/heaving_supply_vessel.toml --out demo/heaving_deck --no-progress
+
+demo-paper: demo-lift
+	$(BIN)/crane-sim paper --part section3 --out demo/paper
+
+demo-sweep: demo-lift
+	$(BIN)/crane-sim sweep examples/sweeps/demo.toml --out demo/sweep --workers 2
+
+demo-verification: demo-lift
+	$(BIN)/crane-sim verify --out demo/verification
+
+demo-ssp: demo-fmu
 	$(BIN)/crane-sim build-fmu --model vessel --ssp --out examples/ssp
 	$(BIN)/python examples/ssp/run_crane_on_vessel.py --duration 20 --slew
 
