@@ -49,9 +49,13 @@ demo-ssp: demo-fmu
 	$(BIN)/crane-sim build-fmu --model vessel --ssp --out examples/ssp
 	$(BIN)/python examples/ssp/run_crane_on_vessel.py --duration 20 --slew
 
+# pytest-xdist workers for `make test`: two a core, as many tests wait on processes that run at real
+# time (ROS nodes, FMU hosts, the SIGTERM checks) more than they compute (BENCHMARKS.md, issue 24)
+TEST_WORKERS ?= $(shell echo $$(( 2 * $$(nproc) )))
+
 test: $(STAMP)
 	$(BIN)/python -m ruff check crane_model fmu ros2_node tests examples
-	$(BIN)/python -m pytest -q -n auto --dist loadfile tests
+	$(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile tests
 
 # the in-process tests of the core, in under a minute once its kernels are compiled (BENCHMARKS.md)
 test-fast: $(STAMP)

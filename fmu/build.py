@@ -56,7 +56,7 @@ from crane_model.api.files import written_whole
 from crane_model.signals import INPUTS, OUTPUTS, PARAMETERS
 
 from . import core, offshore_crane
-from .build_cache import build_key, cached
+from .build_cache import build_key, bundled_core_files, cached
 from .description import fmi3_description
 
 FMU_NAME = f"{offshore_crane.MODEL_NAME}.fmu"
@@ -135,7 +135,10 @@ def bundle_core(folder: Path, tag: str) -> tuple[str, list[Path]]:
     bundle.mkdir()
     (bundle / "__init__.py").write_text(f'"""crane_model {crane_model.__version__} and its FMI layer, bundled for '
                                         'the FMU."""\n')
-    shutil.copytree(CORE, bundle / "crane_model", ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc"))
+    for path in bundled_core_files():  # the build key's files exactly: the applications stay out
+        target = bundle / "crane_model" / path
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(CORE / path, target)
     (bundle / "fmu").mkdir()
     (bundle / "fmu" / "__init__.py").write_text('"""The FMI layer the slave imports (fmu/build.py, FMI_LAYER)."""\n')
     for path in FMI_LAYER:

@@ -55,8 +55,20 @@ def cache_dir() -> Path | None:
     return Path(base) / "offshore-crane-sim" / "builds"
 
 
+# the applications (crane-sim's commands, sweeps, paper, verification, reports): no FMU carries or
+# calls them, so an edit of a command or a report rebuilds no FMU (docs/architecture.md's layers)
+NOT_BUNDLED = ("apps",)
+
+
 def _files(root: Path) -> Iterator[Path]:
-    return (p for p in sorted(root.rglob("*")) if p.is_file() and "__pycache__" not in p.parts)
+    return (p for p in sorted(root.rglob("*")) if p.is_file() and "__pycache__" not in p.parts
+            and not (root == CORE and p.relative_to(root).parts[0] in NOT_BUNDLED))
+
+
+def bundled_core_files() -> list[Path]:
+    """The files of ``crane_model`` that an FMU carries or compiles (all but :data:`NOT_BUNDLED`), relative
+    to the package's folder."""
+    return [path.relative_to(CORE) for path in _files(CORE)]
 
 
 def _compiler() -> str:
@@ -184,4 +196,4 @@ def cached(kind: str, key: str, name: str, out_dir: Path, build: Callable[[Path]
         return _copy_out(entry / name, out_dir / name)
 
 
-__all__ = ["ENV", "build_key", "cache_dir", "cached"]
+__all__ = ["ENV", "NOT_BUNDLED", "build_key", "bundled_core_files", "cache_dir", "cached"]

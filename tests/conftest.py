@@ -70,28 +70,37 @@ warm_up(sim.model)
 
 def pytest_sessionstart(session) -> None:
     """On several workers: the core's kernels first, in one process (WARM_CORE: seconds when numba's cache
-    is warm). A whole run (``make test``) then builds every FMU of the suite in one process of its own
-    (tests/fmu/artefacts.py), into the build cache, while the workers run what needs no FMU; a fixture that
-    needs one before it is ready waits on the cache's lock and copies it."""
+    is warm). A whole run (``make test``) also builds every FMU of the suite into the build cache, in
+    processes of their own (tests/fmu/artefacts.py): the Python FMU, which compiles its own copy of the
+    kernels, beside WARM_CORE from the start; the rest once the core's kernels are compiled, while the
+    workers run what needs no FMU. A fixture that needs an FMU before it is ready waits on the cache's lock
+    and copies it."""
     config = session.config
     if LONG or hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):
         return
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))}
-    subprocess.run([sys.executable, "-c", WARM_CORE], cwd=ROOT, env=env, check=True, timeout=1800)
     markexpr = config.getoption("markexpr", "") or ""
     whole = all(Path(arg).resolve() == TESTS for arg in config.args)
-    if not whole or "not fmu" in markexpr or "not slow" in markexpr:
-        return
-    log = ROOT / ".pytest_cache" / "fmu-prebuild.log"
+    prebuild = whole and "not fmu" not in markexpr and "not slow" not in markexpr
+    config.crane_prebuild = []
+    if prebuild:
+        _prebuild(config, "python", env)
+    subprocess.run([sys.executable, "-c", WARM_CORE], cwd=ROOT, env=env, check=True, timeout=1800)
+    if prebuild:
+        _prebuild(config, "after-core", env)
+
+
+def _prebuild(config, part: str, env: dict[str, str]) -> None:
+    log = ROOT / ".pytest_cache" / f"fmu-prebuild-{part}.log"
     log.parent.mkdir(exist_ok=True)
     with open(log, "w") as out:
-        config.crane_prebuild = subprocess.Popen(
-            [sys.executable, str(TESTS / "fmu" / "artefacts.py")], cwd=ROOT, stdout=out, stderr=subprocess.STDOUT,
-            env=env, start_new_session=True)
+        config.crane_prebuild.append(subprocess.Popen(
+            [sys.executable, str(TESTS / "fmu" / "artefacts.py"), part], cwd=ROOT, stdout=out,
+            stderr=subprocess.STDOUT, env=env, start_new_session=True))
 
 
 def pytest_unconfigure(config) -> None:
-    proc = getattr(config, "crane_prebuild", None)
-    if proc is not None and proc.poll() is None:  # the run ended first (a failure with -x, ^C): stop it
-        os.killpg(proc.pid, signal.SIGTERM)
-        proc.wait(timeout=60)
+    for proc in getattr(config, "crane_prebuild", []):
+        if proc.poll() is None:  # the run ended first (a failure with -x, ^C): stop it
+            os.killpg(proc.pid, signal.SIGTERM)
+            proc.wait(timeout=60)

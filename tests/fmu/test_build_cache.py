@@ -124,6 +124,10 @@ def test_the_key_changes_with_every_input(tmp_path, monkeypatch):
     (core / "dynamics.py").write_text("x = 2\n")
     assert build_cache.build_key("native", 2, "host") != base  # a source
     (core / "dynamics.py").write_text("x = 1\n")
+    (core / "apps").mkdir()
+    (core / "apps" / "cli.py").write_text("c = 1\n")
+    assert build_cache.build_key("native", 2, "host") == base  # an application: no FMU carries it
+    assert build_cache.bundled_core_files() == [Path("dynamics.py")]
     adapter = tmp_path / "fmu"
     adapter.mkdir()
     (adapter / "native_build.py").write_text("a = 1\n")

@@ -90,6 +90,8 @@ def test_bundled_core_has_a_build_unique_name(fmu_path):
     assert f"resources/{package}/crane_model/kernels/dynamics.py" in names
     assert f"resources/{package}/crane_model/data/reference_crane.toml" in names
     assert not any(n.startswith("resources/crane_model/") for n in names)
+    # the applications stay out (fmu/build_cache.py, NOT_BUNDLED): an edit of a command rebuilds no FMU
+    assert not any(n.startswith(f"resources/{package}/crane_model/apps/") for n in names)
     module = zipfile.ZipFile(fmu_path).read("resources/slavemodule.txt").decode().strip()
     assert module == "offshore_crane_" + package.removeprefix("crane_core_")
     # the FMI layer is in the same package, and the script imports that copy (fmu/build.py, bundle_script)

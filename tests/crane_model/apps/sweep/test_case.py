@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import tomllib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -27,17 +29,15 @@ from crane_model.sea.vessel import Raos, write_raos_csv
 from crane_model.sea.waves import Sea, WaveComponents, realise
 
 
+# the example sweeps' sea, geometry (alongside, the foot at {0}'s origin) and criteria
+DEMO_SWEEP = Path(__file__).resolve().parents[4] / "examples" / "sweeps" / "demo.toml"
+
+
 def _cases(hs: float, seeds: list[int]) -> list:
-    data = {"sweep": {"discretization": "K0W0J0", "duration": 20.0, "hoist_start": 3.0, "hook_speed": 0.5,
-                      "seeds": seeds, "n_components": 32, "grid": {"hs": [hs], "tp": [8.0], "heading_deg": [240.0],
-                                                                   "load_mass": [10000.0]}},
-            "sea": {"spectrum": "jonswap"},
-            # the example sweeps' geometry (examples/sweeps/demo.toml): alongside, foot at {0}'s origin
-            "crane_vessel": {"raos": "crane_vessel", "point": [0.0, -16.0, 4.0], "location": [-16.0, 0.0],
-                             "heading_deg": 90.0},
-            "supply_vessel": {"raos": "psv", "point": [-25.0, 0.0, 1.5], "location": [53.58, 25.0],
-                              "heading_deg": 90.0},
-            "criteria": {"design_dynamic_coefficient": 1.6, "max_offlead_deg": 6.0, "max_sidelead_deg": 3.0}}
+    data = {key: value for key, value in tomllib.loads(DEMO_SWEEP.read_text()).items() if key != "sweep"}
+    data["sweep"] = {"discretization": "K0W0J0", "duration": 20.0, "hoist_start": 3.0, "hook_speed": 0.5,
+                     "seeds": seeds, "n_components": 32,
+                     "grid": {"hs": [hs], "tp": [8.0], "heading_deg": [240.0], "load_mass": [10000.0]}}
     return expand_cases(parse_sweep(data))
 
 
