@@ -30,12 +30,12 @@ from typing import Any
 from mcap.well_known import MessageEncoding, SchemaEncoding
 from mcap.writer import CompressionType, IndexType
 from mcap.writer import Writer as McapWriter
-from mcap_ros2._dynamic import serialize_dynamic
 
 from crane_model.api.run_record import RunRecord, read_record, record_fields
 from crane_model.errors import InputError
 from crane_model.signals import OUTPUT_NAMES
 
+from .cdr import encoder as cdr_encoder
 from .frames import (
     BASE_FRAME,
     DECK_FRAME,
@@ -146,12 +146,17 @@ def topic(name: str) -> str:
 
 @cache
 def _encoder(type_name: str):
-    return serialize_dynamic(type_name, message_definition(type_name))[type_name]
+    # a generated encoder per type (ros2_node.cdr): mcap_ros2's bytes, an order of magnitude faster
+    return cdr_encoder(type_name, message_definition(type_name))
 
 
 def encode(type_name: str, message: dict[str, Any]) -> bytes:
-    """CDR bytes of ``message`` (a dict of the fields of ``pkg/msg/Type``; missing fields default)."""
+    """CDR bytes of ``message`` (a dict of the fields of ``pkg/msg/Type``; missing fields default):
+    mcap_ros2's bytes (``ros2_node.cdr``)."""
     return _encoder(type_name)(message)
+
+
+FLOAT64 = "std_msgs/msg/Float64"
 
 
 CHUNK_SIZE = 1024 * 1024  # bytes of a chunk before compression
@@ -183,6 +188,8 @@ class McapLog:
         self._writer.start(profile="ros2", library="offshore-crane-sim")
         self._schemas: dict[str, int] = {}
         self._channels: dict[str, int] = {}
+        self._float_channels: dict[str, int] = {}  # output name -> channel of ~/<name> (write_float64)
+        self._float64 = _encoder(FLOAT64)
         self._closed = False
         self.count = 0
         if isinstance(metadata, RunRecord):  # the run record, the first record of every log
@@ -218,8 +225,22 @@ class McapLog:
         self.count += 1
 
     def write_float64(self, names: Iterable[tuple[str, float]], t: float) -> None:
-        for name, value in names:
-            self.write(topic(name), "std_msgs/msg/Float64", {"data": float(value)}, t)
+        """Every ``(name, value)`` as ``std_msgs/Float64`` on ``~/<name>`` at time t: the bulk of a
+        log (every output at every row), so the channel is looked up once per name and the message
+        encoded by the generated encoder directly (the bytes :meth:`write` would write)."""
+        ns = int(round(t * 1e9))
+        channels, add, encode_float64 = self._float_channels, self._writer.add_message, self._float64
+        count = self.count
+        try:
+            for name, value in names:
+                channel = channels.get(name)
+                if channel is None:
+                    channel = channels[name] = self._channel(topic(name), FLOAT64, QOS_RELIABLE)
+                add(channel, log_time=ns, publish_time=ns, data=encode_float64({"data": float(value)}),
+                    sequence=count)
+                count += 1
+        finally:  # the messages written before a bad value stay counted
+            self.count = count
 
     def write_clock(self, t: float) -> None:
         self.write("/clock", "rosgraph_msgs/msg/Clock", {"clock": stamp(t)}, t, best_effort=True)

@@ -91,6 +91,7 @@ FILES: dict[str, tuple[str, ...]] = {
     "fmu/test_step_limits.py": (FMU, SLOW),
     "fmu/test_vessel_fmu.py": (FMU, SLOW),
     # the ROS 2 adapter
+    "ros2_node/test_cdr.py": (ROS,),  # mcap_ros2 (the `ros` extra) is the reference
     "ros2_node/test_live.py": (SLOW,),
     "ros2_node/test_live_clients.py": (SLOW,),
     "ros2_node/test_mcap_log.py": (ROS, SLOW),  # a simulated run logged to MCAP first
