@@ -162,30 +162,49 @@ def bundle_script(source: Path, target: Path, package: str) -> None:
     target.write_text("".join(lines), encoding="utf-8")
 
 
-def _build_crane_fmu(out_dir: Path) -> Path:
+def build_with_bundle(out_dir: Path, source: Path, stem: str, tag: str, fmu_name: str, *,
+                      prepare: Callable[[Path, Path, Path], None] | None = None,
+                      carried: Callable[[Path, Path], dict[str, bytes]] | None = None,
+                      integers: bool = False) -> Path:
+    """Both Python FMUs' build: the slave script ``source`` as ``<stem>_<tag>.py`` beside the bundled core
+    (``bundle_core``) in a temporary folder, ``prepare(folder, script, bundle)``, pythonfmu's builder,
+    then our library in place of pythonfmu's with the files ``carried(folder, bundle)`` names
+    (``replace_linux_library``; ``integers``: the slave answers Integer calls). Writes
+    ``out_dir/fmu_name`` whole or not at all; returns its path."""
     from pythonfmu.builder import FmuBuilder  # the build tool, not needed at run time
 
     out_dir.mkdir(parents=True, exist_ok=True)
-    tag = build_hash()
-    with tempfile.TemporaryDirectory(prefix="offshore_crane_fmu_") as tmp:
-        tmp = Path(tmp)
-        script = tmp / f"offshore_crane_{tag}.py"
-        package, project_files = bundle_core(tmp, tag)
-        bundle_script(SCRIPT, script, package)
+    with tempfile.TemporaryDirectory(prefix=f"{stem}_fmu_") as tmp:
+        folder = Path(tmp)
+        script = folder / f"{stem}_{tag}.py"
+        package, project_files = bundle_core(folder, tag)
+        bundle_script(source, script, package)
         bundle = project_files[0]
-        _warm_kernels(tmp, script.stem, bundle)
-        target = out_dir / FMU_NAME
+        if prepare is not None:
+            prepare(folder, script, bundle)
+        target = out_dir / fmu_name
         with written_whole(target) as partial:  # the old FMU or the whole new one, never pythonfmu's half
             try:
                 built = FmuBuilder.build_FMU(script, dest=partial, project_files=project_files,
                                              canGetAndSetFMUstate=True, canSerializeFMUstate=True)
             finally:
-                forget_build_modules(tmp, script.stem, package)
-            # pythonfmu leaves every __pycache__ out: numba's cache goes in with our library
-            cache = {f"resources/{path.relative_to(tmp).as_posix()}": path.read_bytes()
-                     for path in crane_model.cache_files(bundle / "crane_model")}
-            replace_linux_library(Path(built), tmp / "native", cache)
+                forget_build_modules(folder, script.stem, package)
+            extra = carried(folder, bundle) if carried is not None else {}
+            replace_linux_library(Path(built), folder / "native", extra, integers=integers)
     return target
+
+
+def _numba_cache(folder: Path, bundle: Path) -> dict[str, bytes]:
+    """The bundled kernels' numba cache (``_warm_kernels`` compiled it): pythonfmu leaves every
+    __pycache__ out, so it goes into the FMU with our library."""
+    return {f"resources/{path.relative_to(folder).as_posix()}": path.read_bytes()
+            for path in crane_model.cache_files(bundle / "crane_model")}
+
+
+def _build_crane_fmu(out_dir: Path) -> Path:
+    return build_with_bundle(out_dir, SCRIPT, "offshore_crane", build_hash(), FMU_NAME,
+                             prepare=lambda folder, script, bundle: _warm_kernels(folder, script.stem, bundle),
+                             carried=_numba_cache)
 
 
 # run in a process of its own, from the build folder: what an FMU instance does first

@@ -21,7 +21,6 @@ do not belong in the repository.
 from __future__ import annotations
 
 import hashlib
-import tempfile
 import zipfile
 from collections.abc import Callable
 from pathlib import Path
@@ -61,24 +60,7 @@ def build_vessel_fmu(out_dir: str | Path = ".", *, use_cache: bool = True,
 
 
 def _build_vessel_fmu(out_dir: Path) -> Path:
-    from pythonfmu.builder import FmuBuilder  # the build tool, not needed at run time
-
-    out_dir.mkdir(parents=True, exist_ok=True)
-    tag = vessel_hash()
-    with tempfile.TemporaryDirectory(prefix="vessel_fmu_") as tmp:
-        tmp = Path(tmp)
-        script = tmp / f"vessel_{tag}.py"
-        package, project_files = build.bundle_core(tmp, tag)
-        build.bundle_script(SCRIPT, script, package)
-        target = out_dir / FMU_NAME
-        with written_whole(target) as partial:  # the old FMU or the whole new one, never pythonfmu's half
-            try:
-                built = FmuBuilder.build_FMU(script, dest=partial, project_files=project_files,
-                                             canGetAndSetFMUstate=True, canSerializeFMUstate=True)
-            finally:
-                build.forget_build_modules(tmp, script.stem, package)
-            build.replace_linux_library(Path(built), tmp / "native", {}, integers=True)
-    return target
+    return build.build_with_bundle(out_dir, SCRIPT, "vessel", vessel_hash(), FMU_NAME, integers=True)
 
 
 # --------------------------------------------------------------------------- the system

@@ -29,15 +29,24 @@ def pytest_configure(config) -> None:
     # every xdist worker) goes through one build cache in the checkout: built once, copied after that, and
     # kept for the next run (`CRANE_SIM_BUILD_CACHE=off make test` builds everything afresh).
     os.environ.setdefault("CRANE_SIM_BUILD_CACHE", str(ROOT / ".pytest_cache" / "fmu-builds"))
+    # pytest-xdist hands the files out in the order pytest_collection_modifyitems gives them
+    # (tests/suite_markers.py, FIRST and rank), not by their number of tests
+    config.option.loadscopereorder = False
 
 
 def pytest_collection_modifyitems(config, items) -> None:
     """The markers and time bounds of tests/suite_markers.py. Under ``CRANE_FUZZ=long`` no bound: the
     long fuzzers run for up to an hour a test, and tests/fuzz_campaign.py bounds each surface itself."""
     import pytest
-    from suite_markers import FILES, TESTS, THREAD_TIMEOUT, TIMEOUTS
+    from suite_markers import FILES, TESTS, THREAD_TIMEOUT, TIMEOUTS, rank
 
     tests = Path(__file__).resolve().parent
+
+    def file_of(item) -> str:
+        path = Path(str(item.fspath)).resolve()
+        return path.relative_to(tests).as_posix() if tests in path.parents else ""
+
+    items.sort(key=lambda item: rank(file_of(item)))  # stable: each file's tests stay together, in order
     for item in items:
         path = Path(str(item.fspath)).resolve()
         if tests not in path.parents:

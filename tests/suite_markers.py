@@ -171,3 +171,27 @@ TIMEOUTS: dict[str, float] = {
 
 # files whose tests arm SIGALRM themselves: pytest-timeout watches them from a thread instead
 THREAD_TIMEOUT = ("crane_model/apps/test_subcommand_flags_fuzz.py",)
+
+# The order the workers take the files in (pytest-xdist hands out whole files, in the order collected):
+# the longest that need no FMU first, so that no long file starts last and runs alone at the end (the
+# 100 s soak did, 90 s of a 440 s run); the files that need an FMU last, so that the background build of
+# the suite's FMUs (tests/fmu/artefacts.py) is done before they ask. The rest between, as collected.
+FIRST = (
+    "ros2_node/test_node_log.py",
+    "ros2_node/test_node.py",
+    "ros2_node/test_live_clients.py",
+    "ros2_node/test_node_stop.py",
+    "ros2_node/test_run_log.py",
+    "ros2_node/test_replay_fuzz.py",
+    "crane_model/sea/test_vessel_motion.py",
+    "crane_model/apps/paper/test_paper_command.py",
+    "crane_model/apps/test_cli_fuzz.py",
+)
+
+
+def rank(file: str) -> tuple[int, int]:
+    """Where ``file`` goes in the run's order: the long ones first (in FIRST's order), then the rest,
+    then those that need an FMU."""
+    if file in FIRST:
+        return 0, FIRST.index(file)
+    return (2 if FMU in FILES.get(file, ()) else 1), 0

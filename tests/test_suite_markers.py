@@ -24,13 +24,14 @@ def test_every_test_file_is_in_the_table_and_every_entry_is_a_test_file():
 
 
 def test_every_named_test_and_bound_exists():
-    for key in [*S.TESTS, *S.TIMEOUTS, *S.THREAD_TIMEOUT]:
+    for key in [*S.TESTS, *S.TIMEOUTS, *S.THREAD_TIMEOUT, *S.FIRST]:
         file, _, name = key.partition("::")
         assert file in S.FILES, key
         if name:
             tree = ast.parse((TESTS / file).read_text())
             assert name in {n.name for n in ast.walk(tree) if isinstance(n, ast.FunctionDef)}, key
     assert all(300 < seconds <= 3600 for seconds in S.TIMEOUTS.values()), "pyproject's 300 s is the default"
+    assert not any(S.FMU in S.FILES[file] for file in S.FIRST), "a file that waits for an FMU goes last"
 
 
 def test_the_markers_used_are_the_ones_pyproject_declares():

@@ -17,6 +17,7 @@ import time
 
 import rclpy
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from ros_client import reporting_errors
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
@@ -61,8 +62,4 @@ def main(pid: int, seconds: float, stop: str | None = None) -> None:
 
 
 if __name__ == "__main__":
-    try:
-        main(int(sys.argv[1]), float(sys.argv[2]), *sys.argv[3:4])
-    except Exception as exc:  # noqa: BLE001 - report to the test, which fails with it
-        print(json.dumps({"error": repr(exc)}))
-        sys.exit(1)
+    reporting_errors(main, int(sys.argv[1]), float(sys.argv[2]), *sys.argv[3:4])

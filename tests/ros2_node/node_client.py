@@ -13,6 +13,7 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from ros_client import call_service, reporting_errors, spin_until
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
@@ -55,19 +56,10 @@ def main() -> None:
         rclpy.spin_once(node, timeout_sec=seconds)
 
     def until(cond, wall=60.0, publish=None):
-        start = time.monotonic()
-        while not cond():
-            if time.monotonic() - start > wall:
-                raise TimeoutError("the node did not answer in time")
-            if publish is not None:
-                publish()
-            spin()
+        spin_until(node, cond, wall, publish)
 
     def call(client, request):
-        until(lambda: client.service_is_ready(), wall=30.0)
-        future = client.call_async(request)
-        until(future.done, wall=30.0)
-        return future.result()
+        return call_service(node, client, request)[0]
 
     result: dict = {}
     until(lambda: seen["z"] is not None and seen["clock"] is not None)
@@ -139,8 +131,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    try:
-        main()
-    except Exception as exc:  # noqa: BLE001 - report to the test, which fails with it
-        print(json.dumps({"error": repr(exc)}))
-        sys.exit(1)
+    reporting_errors(main)

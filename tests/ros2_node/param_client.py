@@ -9,12 +9,12 @@ from __future__ import annotations
 
 import json
 import sys
-import time
 
 import rclpy
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import DescribeParameters, GetParameters, ListParameters, SetParameters
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from ros_client import call_service, reporting_errors, spin_until
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
@@ -49,18 +49,10 @@ def main(trials_path: str) -> None:
     node.create_subscription(Float64, f"{NS}/hoist_rope_force", lambda m: seen.__setitem__("force", m.data), 10)
 
     def until(cond, wall=30.0):
-        start = time.monotonic()
-        while not cond():
-            if time.monotonic() - start > wall:
-                raise TimeoutError("the node did not answer in time")
-            rclpy.spin_once(node, timeout_sec=0.02)
+        spin_until(node, cond, wall)
 
     def call(srv_type, name, request):
-        client = node.create_client(srv_type, f"{NS}/{name}")
-        until(client.service_is_ready)
-        future = client.call_async(request)
-        until(future.done)
-        return future.result()
+        return call_service(node, node.create_client(srv_type, f"{NS}/{name}"), request)[0]
 
     result: dict = {}
     # 1. the clock advances (the node runs with use_sim_time:=true)
@@ -105,8 +97,4 @@ def main(trials_path: str) -> None:
 
 
 if __name__ == "__main__":
-    try:
-        main(sys.argv[1])
-    except Exception as exc:  # noqa: BLE001 - report to the test, which fails with it
-        print(json.dumps({"error": repr(exc)}))
-        sys.exit(1)
+    reporting_errors(main, sys.argv[1])

@@ -14,7 +14,6 @@ from __future__ import annotations
 import json
 import math
 import sys
-import time
 
 import rclpy
 from geometry_msgs.msg import PointStamped
@@ -27,6 +26,7 @@ from rcl_interfaces.srv import (
     SetParametersAtomically,
 )
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from ros_client import call_service, spin_until
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 
@@ -103,20 +103,13 @@ def main(requests_path: str, results_path: str) -> None:
     clients = {}
 
     def until(cond, wall=ANSWER_WALL):
-        start = time.monotonic()
-        while not cond():
-            if time.monotonic() - start > wall:
-                raise TimeoutError(f"no answer in {wall:g} s")
-            rclpy.spin_once(node, timeout_sec=0.01)
+        spin_until(node, cond, wall, period=0.01, what=f"no answer in {wall:g} s")
 
     def call(srv_type, name, request):
         if name not in clients:
             clients[name] = node.create_client(srv_type, f"{NS}/{name}")
-            until(clients[name].service_is_ready, wall=120.0)
-        start = time.monotonic()
-        future = clients[name].call_async(request)
-        until(future.done)
-        return future.result(), time.monotonic() - start
+        return call_service(node, clients[name], request, ANSWER_WALL, ready_wall=120.0, period=0.01,
+                            what=f"no answer in {ANSWER_WALL:g} s")
 
     out: dict = {"requests": [], "error": None}
     try:

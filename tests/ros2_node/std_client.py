@@ -7,13 +7,13 @@ Prints one JSON object with what it measured; the test asserts on it.
 from __future__ import annotations
 
 import json
-import sys
 import time
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import AccelStamped, WrenchStamped
 from nav_msgs.msg import Odometry
+from ros_client import reporting_errors, spin_until
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64, Float64MultiArray
 
@@ -45,13 +45,7 @@ def main() -> None:
     accel_pub = node.create_publisher(AccelStamped, f"{NS}/in/base_accel", 10)
 
     def until(cond, wall=60.0, publish=None):
-        start = time.monotonic()
-        while not cond():
-            if time.monotonic() - start > wall:
-                raise TimeoutError("the node did not answer in time")
-            if publish is not None:
-                publish()
-            rclpy.spin_once(node, timeout_sec=0.02)
+        spin_until(node, cond, wall, publish)
 
     until(lambda: all(k in seen for k in ("odom", "joints", "hook", "deck", "force", "heave")))
     j, h = seen["joints"], seen["hook"]
@@ -101,8 +95,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    try:
-        main()
-    except Exception as exc:  # noqa: BLE001 - report to the test, which fails with it
-        print(json.dumps({"error": repr(exc)}))
-        sys.exit(1)
+    reporting_errors(main)

@@ -10,6 +10,7 @@ import time
 import rclpy
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
+from ros_client import call_service, spin_until
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
@@ -50,19 +51,10 @@ def main() -> None:
                              10)
 
     def until(cond, wall=30.0):
-        start = time.monotonic()
-        while not cond():
-            if time.monotonic() - start > wall:
-                raise TimeoutError("the node did not answer in time")
-            rclpy.spin_once(node, timeout_sec=0.02)
+        spin_until(node, cond, wall)
 
     def call(srv_type, name, request):
-        client = node.create_client(srv_type, f"{NS}/{name}")
-        until(client.service_is_ready)
-        start = time.monotonic()
-        future = client.call_async(request)
-        until(future.done)
-        return future.result(), time.monotonic() - start
+        return call_service(node, node.create_client(srv_type, f"{NS}/{name}"), request)
 
     result: dict = {"set": []}
     until(lambda: seen["force"] > 0, wall=120.0)

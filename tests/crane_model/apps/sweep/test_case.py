@@ -28,7 +28,6 @@ from crane_model.sea.lift import run_lift
 from crane_model.sea.vessel import Raos, write_raos_csv
 from crane_model.sea.waves import Sea, WaveComponents, realise
 
-
 # the example sweeps' sea, geometry (alongside, the foot at {0}'s origin) and criteria
 DEMO_SWEEP = Path(__file__).resolve().parents[4] / "examples" / "sweeps" / "demo.toml"
 
