@@ -143,12 +143,17 @@ static int scalars(Instance *inst, const char *call, size_t nvr, size_t nValues)
     return 0;
 }
 
+/* a getter's or setter's first checks: a live instance, one value per value reference */
+static int scalar_call(Instance *inst, const char *call, size_t nvr, size_t nValues)
+{
+    return instance_ok(inst, call) && scalars(inst, call, nvr, nValues);
+}
+
 FMI3_EXPORT fmi3Status fmi3GetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, double values[],
                                       size_t nValues)
 {
     Instance *inst = (Instance *)c;
-    if (!instance_ok(inst, "fmi3GetFloat64")) return fmi2Error;
-    if (!scalars(inst, "fmi3GetFloat64", nvr, nValues)) return fmi2Error;
+    if (!scalar_call(inst, "fmi3GetFloat64", nvr, nValues)) return fmi2Error;
     for (size_t i = 0; i < nvr; i++) {  /* the independent variable: one at a time, the rest at once */
         if (vr[i] != TIME_VR) continue;
         fmi3Status s = fmi2OK;
@@ -169,8 +174,7 @@ FMI3_EXPORT fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference v
                                       const double values[], size_t nValues)
 {
     Instance *inst = (Instance *)c;
-    if (!instance_ok(inst, "fmi3SetFloat64")) return fmi2Error;
-    if (!scalars(inst, "fmi3SetFloat64", nvr, nValues)) return fmi2Error;
+    if (!scalar_call(inst, "fmi3SetFloat64", nvr, nValues)) return fmi2Error;
     for (size_t i = 0; i < nvr; i++)
         if (vr[i] == TIME_VR) return refuse(c, "fmi3SetFloat64: `time` is the independent variable: it cannot be set");
     return fmi2SetReal(c, vr, nvr, values);
@@ -180,8 +184,7 @@ FMI3_EXPORT fmi3Status fmi3GetBoolean(fmi3Instance c, const fmi3ValueReference v
                                       size_t nValues)
 {
     Instance *inst = (Instance *)c;
-    if (!instance_ok(inst, "fmi3GetBoolean")) return fmi2Error;
-    if (!scalars(inst, "fmi3GetBoolean", nvr, nValues)) return fmi2Error;
+    if (!scalar_call(inst, "fmi3GetBoolean", nvr, nValues)) return fmi2Error;
     fmi2Boolean one;
     for (size_t i = 0; i < nvr; i++) {
         fmi3Status s = fmi2GetBoolean(c, &vr[i], 1, &one);
@@ -195,8 +198,7 @@ FMI3_EXPORT fmi3Status fmi3SetBoolean(fmi3Instance c, const fmi3ValueReference v
                                       const fmi3Boolean values[], size_t nValues)
 {
     Instance *inst = (Instance *)c;
-    if (!instance_ok(inst, "fmi3SetBoolean")) return fmi2Error;
-    if (!scalars(inst, "fmi3SetBoolean", nvr, nValues)) return fmi2Error;
+    if (!scalar_call(inst, "fmi3SetBoolean", nvr, nValues)) return fmi2Error;
     for (size_t i = 0; i < nvr; i++) {
         fmi2Boolean one = values[i];
         fmi3Status s = fmi2SetBoolean(c, &vr[i], 1, &one);
@@ -209,8 +211,7 @@ FMI3_EXPORT fmi3Status fmi3GetString(fmi3Instance c, const fmi3ValueReference vr
                                      size_t nValues)
 {
     Instance *inst = (Instance *)c;
-    if (!instance_ok(inst, "fmi3GetString")) return fmi2Error;
-    if (!scalars(inst, "fmi3GetString", nvr, nValues)) return fmi2Error;
+    if (!scalar_call(inst, "fmi3GetString", nvr, nValues)) return fmi2Error;
     return fmi2GetString(c, vr, nvr, values);
 }
 
@@ -218,8 +219,7 @@ FMI3_EXPORT fmi3Status fmi3SetString(fmi3Instance c, const fmi3ValueReference vr
                                      const fmi3String values[], size_t nValues)
 {
     Instance *inst = (Instance *)c;
-    if (!instance_ok(inst, "fmi3SetString")) return fmi2Error;
-    if (!scalars(inst, "fmi3SetString", nvr, nValues)) return fmi2Error;
+    if (!scalar_call(inst, "fmi3SetString", nvr, nValues)) return fmi2Error;
     return fmi2SetString(c, vr, nvr, values);
 }
 
@@ -286,10 +286,11 @@ FMI3_EXPORT fmi3Status fmi3SetClock(fmi3Instance c, const fmi3ValueReference vr[
     return nvr == 0 ? fmi2OK : refuse(c, "fmi3SetClock: this FMU has no clocks");
 }
 
+/* not provided: each answers alike, whatever its arguments */
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-parameter"
 FMI3_EXPORT fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance c, fmi3ValueReference vr, size_t *n)
 {
-    (void)vr;
-    (void)n;
     return refuse(c, "fmi3GetNumberOfVariableDependencies: the dependencies are in the model description");
 }
 
@@ -298,14 +299,9 @@ FMI3_EXPORT fmi3Status fmi3GetVariableDependencies(fmi3Instance c, fmi3ValueRefe
                                                    size_t elementIndicesOfIndependents[], int dependencyKinds[],
                                                    size_t nDependencies)
 {
-    (void)dependent;
-    (void)elementIndicesOfDependent;
-    (void)independents;
-    (void)elementIndicesOfIndependents;
-    (void)dependencyKinds;
-    (void)nDependencies;
     return refuse(c, "fmi3GetVariableDependencies: the dependencies are in the model description");
 }
+#pragma GCC diagnostic pop
 
 /* --- FMU states: FMI 2.0's */
 FMI3_EXPORT fmi3Status fmi3GetFMUState(fmi3Instance c, fmi3FMUState *state) { return fmi2GetFMUstate(c, state); }
@@ -329,19 +325,14 @@ FMI3_EXPORT fmi3Status fmi3DeserializeFMUState(fmi3Instance c, const fmi3Byte se
     return fmi2DeSerializeFMUstate(c, (const fmi2Byte *)serializedState, size, state);
 }
 
+/* not provided: each answers alike, whatever its arguments */
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-parameter"
 FMI3_EXPORT fmi3Status fmi3GetDirectionalDerivative(fmi3Instance c, const fmi3ValueReference unknowns[],
                                                     size_t nUnknowns, const fmi3ValueReference knowns[], size_t nKnowns,
                                                     const double seed[], size_t nSeed, double sensitivity[],
                                                     size_t nSensitivity)
 {
-    (void)unknowns;
-    (void)nUnknowns;
-    (void)knowns;
-    (void)nKnowns;
-    (void)seed;
-    (void)nSeed;
-    (void)sensitivity;
-    (void)nSensitivity;
     return refuse(c, "fmi3GetDirectionalDerivative: not provided (providesDirectionalDerivatives = false)");
 }
 
@@ -349,16 +340,9 @@ FMI3_EXPORT fmi3Status fmi3GetAdjointDerivative(fmi3Instance c, const fmi3ValueR
                                                 const fmi3ValueReference knowns[], size_t nKnowns, const double seed[],
                                                 size_t nSeed, double sensitivity[], size_t nSensitivity)
 {
-    (void)unknowns;
-    (void)nUnknowns;
-    (void)knowns;
-    (void)nKnowns;
-    (void)seed;
-    (void)nSeed;
-    (void)sensitivity;
-    (void)nSensitivity;
     return refuse(c, "fmi3GetAdjointDerivative: not provided (providesAdjointDerivatives = false)");
 }
+#pragma GCC diagnostic pop
 
 FMI3_EXPORT fmi3Status fmi3EnterConfigurationMode(fmi3Instance c)
 {
@@ -399,148 +383,39 @@ FMI3_EXPORT fmi3Status fmi3DoStep(fmi3Instance c, double currentCommunicationPoi
 /* --- model exchange, scheduled execution and clocks: not this FMU's interfaces (co-simulation only,
  * no clocks); present because a host may bind every FMI 3.0 function when it loads the binary */
 #define NOT_HERE(what) return refuse(c, what ": not provided (a co-simulation FMU without clocks)")
+/* they answer every call alike, whatever its arguments */
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-parameter"
 typedef int fmi3IntervalQualifier;
+#define NOT_PROVIDED(Name, ...) \
+    FMI3_EXPORT fmi3Status fmi3##Name(fmi3Instance c, ##__VA_ARGS__) { NOT_HERE("fmi3" #Name); }
 
-FMI3_EXPORT fmi3Status fmi3ActivateModelPartition(fmi3Instance c, fmi3ValueReference clock, double t)
-{
-    (void)clock;
-    (void)t;
-    NOT_HERE("fmi3ActivateModelPartition");
-}
-
-FMI3_EXPORT fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance c) { NOT_HERE("fmi3EnterContinuousTimeMode"); }
-
-FMI3_EXPORT fmi3Status fmi3CompletedIntegratorStep(fmi3Instance c, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
-                                                   fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation)
-{
-    (void)noSetFMUStatePriorToCurrentPoint;
-    (void)enterEventMode;
-    (void)terminateSimulation;
-    NOT_HERE("fmi3CompletedIntegratorStep");
-}
-
-FMI3_EXPORT fmi3Status fmi3SetTime(fmi3Instance c, double time)
-{
-    (void)time;
-    NOT_HERE("fmi3SetTime");
-}
-
-#define STATE_VECTOR(Name, Const)                                                              \
-    FMI3_EXPORT fmi3Status fmi3##Name(fmi3Instance c, Const double values[], size_t n)         \
-    {                                                                                          \
-        (void)values;                                                                          \
-        (void)n;                                                                               \
-        NOT_HERE("fmi3" #Name);                                                                \
-    }
-STATE_VECTOR(SetContinuousStates, const)
-STATE_VECTOR(GetContinuousStateDerivatives, )
-STATE_VECTOR(GetEventIndicators, )
-STATE_VECTOR(GetContinuousStates, )
-STATE_VECTOR(GetNominalsOfContinuousStates, )
-
-FMI3_EXPORT fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance c, size_t *n)
-{
-    (void)n;
-    NOT_HERE("fmi3GetNumberOfEventIndicators");
-}
-
-FMI3_EXPORT fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance c, size_t *n)
-{
-    (void)n;
-    NOT_HERE("fmi3GetNumberOfContinuousStates");
-}
-
-FMI3_EXPORT fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance c) { NOT_HERE("fmi3EvaluateDiscreteStates"); }
-
-FMI3_EXPORT fmi3Status fmi3UpdateDiscreteStates(fmi3Instance c, fmi3Boolean *discreteStatesNeedUpdate,
-                                                fmi3Boolean *terminateSimulation,
-                                                fmi3Boolean *nominalsOfContinuousStatesChanged,
-                                                fmi3Boolean *valuesOfContinuousStatesChanged,
-                                                fmi3Boolean *nextEventTimeDefined, double *nextEventTime)
-{
-    (void)discreteStatesNeedUpdate;
-    (void)terminateSimulation;
-    (void)nominalsOfContinuousStatesChanged;
-    (void)valuesOfContinuousStatesChanged;
-    (void)nextEventTimeDefined;
-    (void)nextEventTime;
-    NOT_HERE("fmi3UpdateDiscreteStates");
-}
-
-FMI3_EXPORT fmi3Status fmi3GetIntervalDecimal(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
-                                              double intervals[], fmi3IntervalQualifier qualifiers[])
-{
-    (void)vr;
-    (void)n;
-    (void)intervals;
-    (void)qualifiers;
-    NOT_HERE("fmi3GetIntervalDecimal");
-}
-
-FMI3_EXPORT fmi3Status fmi3GetIntervalFraction(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
-                                               uint64_t counters[], uint64_t resolutions[],
-                                               fmi3IntervalQualifier qualifiers[])
-{
-    (void)vr;
-    (void)n;
-    (void)counters;
-    (void)resolutions;
-    (void)qualifiers;
-    NOT_HERE("fmi3GetIntervalFraction");
-}
-
-FMI3_EXPORT fmi3Status fmi3GetShiftDecimal(fmi3Instance c, const fmi3ValueReference vr[], size_t n, double shifts[])
-{
-    (void)vr;
-    (void)n;
-    (void)shifts;
-    NOT_HERE("fmi3GetShiftDecimal");
-}
-
-FMI3_EXPORT fmi3Status fmi3GetShiftFraction(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
-                                            uint64_t counters[], uint64_t resolutions[])
-{
-    (void)vr;
-    (void)n;
-    (void)counters;
-    (void)resolutions;
-    NOT_HERE("fmi3GetShiftFraction");
-}
-
-FMI3_EXPORT fmi3Status fmi3SetIntervalDecimal(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
-                                              const double intervals[])
-{
-    (void)vr;
-    (void)n;
-    (void)intervals;
-    NOT_HERE("fmi3SetIntervalDecimal");
-}
-
-FMI3_EXPORT fmi3Status fmi3SetIntervalFraction(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
-                                               const uint64_t counters[], const uint64_t resolutions[])
-{
-    (void)vr;
-    (void)n;
-    (void)counters;
-    (void)resolutions;
-    NOT_HERE("fmi3SetIntervalFraction");
-}
-
-FMI3_EXPORT fmi3Status fmi3SetShiftDecimal(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
-                                           const double shifts[])
-{
-    (void)vr;
-    (void)n;
-    (void)shifts;
-    NOT_HERE("fmi3SetShiftDecimal");
-}
-
-FMI3_EXPORT fmi3Status fmi3SetShiftFraction(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
-                                            const uint64_t counters[], const uint64_t resolutions[])
-{
-    (void)vr;
-    (void)n;
-    (void)counters;
-    (void)resolutions;
-    NOT_HERE("fmi3SetShiftFraction");
-}
+NOT_PROVIDED(ActivateModelPartition, fmi3ValueReference clock, double t)
+NOT_PROVIDED(EnterContinuousTimeMode)
+NOT_PROVIDED(CompletedIntegratorStep, fmi3Boolean noSetFMUStatePriorToCurrentPoint, fmi3Boolean *enterEventMode,
+             fmi3Boolean *terminateSimulation)
+NOT_PROVIDED(SetTime, double time)
+NOT_PROVIDED(SetContinuousStates, const double values[], size_t n)
+NOT_PROVIDED(GetContinuousStateDerivatives, double values[], size_t n)
+NOT_PROVIDED(GetEventIndicators, double values[], size_t n)
+NOT_PROVIDED(GetContinuousStates, double values[], size_t n)
+NOT_PROVIDED(GetNominalsOfContinuousStates, double values[], size_t n)
+NOT_PROVIDED(GetNumberOfEventIndicators, size_t *n)
+NOT_PROVIDED(GetNumberOfContinuousStates, size_t *n)
+NOT_PROVIDED(EvaluateDiscreteStates)
+NOT_PROVIDED(UpdateDiscreteStates, fmi3Boolean *discreteStatesNeedUpdate, fmi3Boolean *terminateSimulation,
+             fmi3Boolean *nominalsOfContinuousStatesChanged, fmi3Boolean *valuesOfContinuousStatesChanged,
+             fmi3Boolean *nextEventTimeDefined, double *nextEventTime)
+NOT_PROVIDED(GetIntervalDecimal, const fmi3ValueReference vr[], size_t n, double intervals[],
+             fmi3IntervalQualifier qualifiers[])
+NOT_PROVIDED(GetIntervalFraction, const fmi3ValueReference vr[], size_t n, uint64_t counters[],
+             uint64_t resolutions[], fmi3IntervalQualifier qualifiers[])
+NOT_PROVIDED(GetShiftDecimal, const fmi3ValueReference vr[], size_t n, double shifts[])
+NOT_PROVIDED(GetShiftFraction, const fmi3ValueReference vr[], size_t n, uint64_t counters[], uint64_t resolutions[])
+NOT_PROVIDED(SetIntervalDecimal, const fmi3ValueReference vr[], size_t n, const double intervals[])
+NOT_PROVIDED(SetIntervalFraction, const fmi3ValueReference vr[], size_t n, const uint64_t counters[],
+             const uint64_t resolutions[])
+NOT_PROVIDED(SetShiftDecimal, const fmi3ValueReference vr[], size_t n, const double shifts[])
+NOT_PROVIDED(SetShiftFraction, const fmi3ValueReference vr[], size_t n, const uint64_t counters[],
+             const uint64_t resolutions[])
+#pragma GCC diagnostic pop
