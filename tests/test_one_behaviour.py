@@ -221,7 +221,8 @@ def cli_run(api_grid, tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("cli")
     sets = [arg for name, value in OVERRIDES.items() for arg in ("--set", f"{name}={value!r}")]
     run = _run([CRANE_SIM, "run", "--scenario", SCENARIO_NAME, "--discretization", DISCRETIZATION,
-                "--t-end", repr(T_END), "--output-step", repr(DT), *sets, "--out", str(out), "--no-progress"],
+                "--t-end", repr(T_END), "--output-step", repr(DT), *sets, "--out", str(out), "--no-progress",
+                "--no-plots"],
                timeout=300)
     assert run.returncode == 0, run.stdout[-3000:]
     return out

@@ -275,7 +275,7 @@ def _check_pictures(args: argparse.Namespace) -> None:
     """The animation's options, refused before the run rather than after it."""
 
     check_options(args.animation_fps, args.magnify, args.animation_format)
-    if not args.no_animation:
+    if not args.no_animation and not args.no_plots:
         try:
             check_writer(args.animation_format)
         except ImportError as err:
@@ -514,13 +514,15 @@ def _run(args: argparse.Namespace, overrides: dict[str, Any], out_dir: Path, sto
         if log is not None:  # a bug: the log says the run is incomplete, the traceback shows
             _finish_quietly(log, "stopped by an unexpected error")
         raise
-    pictures = None if history is None else _pictures(sim, history, out_dir, model.name, args)
+    plots = not args.no_plots
+    pictures = None if history is None or not plots else _pictures(sim, history, out_dir, model.name, args)
     if failure is not None:
         # a signal asks the process to end (within 2 s, issue 23): the log and the CSV are written, the
         # plots and the animation (seconds of matplotlib) are left to `crane-sim replay --plot`
-        return _partial(history, out_dir, model.name, log, failure, record, pictures, plots=stop.signal is None)
+        return _partial(history, out_dir, model.name, log, failure, record, pictures,
+                        plots=plots and stop.signal is None, interrupted=stop.signal is not None)
     try:
-        paths = _write_results(history, out_dir, model.name, record, pictures)
+        paths = _write_results(history, out_dir, model.name, record, pictures, plots=plots)
         paths += log.finish(True)
     except OSError as err:
         return error(f"cannot write the results to {str(out_dir)!r}: {err.strerror or err}")
@@ -538,16 +540,16 @@ def _finish_quietly(log: Any, reason: str) -> None:
 
 def _partial(history: dict[str, np.ndarray] | None, out_dir: Path, label: str, log: Any, failure: str,
              record: RunRecord | None = None, pictures: Callable[[], list[Path]] | None = None,
-             plots: bool = True) -> int:
+             plots: bool = True, interrupted: bool = False) -> int:
     """A run that stopped early: its log says so, the CSV (and with ``plots`` the plots) of the part
-    done are written."""
+    done are written; ``interrupted``: by a signal, which leaves the plots out."""
     paths = []
     try:
         if log is not None:
             paths += log.finish(False, failure)
         if history is not None and len(history["time"]) > 0:
             paths = _write_results(history, out_dir, label, record, pictures, plots) + paths
-            if not plots:
+            if interrupted:
                 note(f"run: interrupted: no PNG plots and no animation (`{PROG} replay {out_dir / 'results.mcap'} "
                      f"--plot --out DIR` draws the plots from the log)")
     except OSError as io_err:
@@ -899,6 +901,9 @@ def _build_parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.Argumen
     run.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     run.add_argument("--no-animation", action="store_true",
                      help="no lift.gif (the still peak_eta.png is written with the plots all the same)")
+    run.add_argument("--no-plots", action="store_true",
+                     help="no PNG plots, no peak_eta.png and no animation: results.csv and results.mcap only "
+                          "(seconds of matplotlib saved; `crane-sim replay DIR/results.mcap --plot` draws them later)")
     run.add_argument("--animation-fps", type=positive_float, default=FPS, metavar="N",
                      help="frames per simulated second of the animation, played at the speed of simulated time "
                           "(default: %(default)g; at most 50; at most 1200 frames, fewer per second for a long run)")

@@ -28,7 +28,8 @@ TYPES = {"std_msgs/msg/Float64", "rosgraph_msgs/msg/Clock", "geometry_msgs/msg/P
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("run")
-    assert main(["run", "--discretization", "K1W1J1", "--t-end", str(T_END), "--out", str(out), "--no-progress",
+    assert main(["run", "--discretization", "K1W1J1", "--t-end", str(T_END),
+                 "--out", str(out), "--no-progress", "--no-plots",
                  "--set", "rope_slack=0.1"]) == 0
     return out
 

@@ -16,7 +16,8 @@ from ros2_node.replay import resimulate, subscriber_summary
 @pytest.fixture(scope="module")
 def log(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("run")
-    assert main(["run", "--discretization", "K0W1J1", "--t-end", "1.5", "--out", str(out), "--no-progress",
+    assert main(["run", "--discretization", "K0W1J1", "--t-end", "1.5",
+                 "--out", str(out), "--no-progress", "--no-plots",
                  "--set", "rope_slack=0.05", "--set", "load_mass=8000"]) == 0
     return out / "results.mcap"
 

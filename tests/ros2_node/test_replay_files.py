@@ -49,7 +49,8 @@ def test_replay_of_what_is_not_a_log_is_one_clear_error(tmp_path, capsys, make, 
 
 def test_replay_of_a_truncated_log_says_how_far_it_goes(tmp_path, capsys):
     out = tmp_path / "run"
-    assert main(["run", "--discretization", "K0W0J0", "--t-end", "0.5", "--out", str(out), "--no-progress"]) == 0
+    assert main(["run", "--discretization", "K0W0J0", "--t-end", "0.5",
+                 "--out", str(out), "--no-progress", "--no-plots"]) == 0
     data = (out / "results.mcap").read_bytes()
     cut = _write(tmp_path / "cut.mcap", data[: len(data) * 2 // 3])
     code = main(["replay", str(cut), "--resimulate"])

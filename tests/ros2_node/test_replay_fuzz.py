@@ -30,7 +30,8 @@ class Log(bytes):
 @pytest.fixture(scope="module")
 def good(tmp_path_factory) -> Log:
     out = tmp_path_factory.mktemp("good")
-    assert main(["run", "--discretization", "K0W0J0", "--t-end", "0.3", "--out", str(out), "--no-progress"]) == 0
+    assert main(["run", "--discretization", "K0W0J0", "--t-end", "0.3",
+                 "--out", str(out), "--no-progress", "--no-plots"]) == 0
     return Log((out / "results.mcap").read_bytes())
 
 

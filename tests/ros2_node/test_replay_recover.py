@@ -18,7 +18,8 @@ from crane_model.apps.cli import main
 @pytest.fixture(scope="module")
 def run_log(tmp_path_factory) -> bytes:
     out = tmp_path_factory.mktemp("run")
-    assert main(["run", "--discretization", "K0W0J0", "--t-end", "2.0", "--out", str(out), "--no-progress"]) == 0
+    assert main(["run", "--discretization", "K0W0J0", "--t-end", "2.0",
+                 "--out", str(out), "--no-progress", "--no-plots"]) == 0
     return (out / "results.mcap").read_bytes()
 
 

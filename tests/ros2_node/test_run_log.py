@@ -110,7 +110,8 @@ def test_a_complete_run_log_says_so():
     import tempfile
 
     with tempfile.TemporaryDirectory() as tmp:
-        assert main(["run", "--discretization", "K0W0J0", "--t-end", "2.5", "--out", tmp, "--no-progress"]) == 0
+        assert main(["run", "--discretization", "K0W0J0", "--t-end", "2.5",
+                     "--out", tmp, "--no-progress", "--no-plots"]) == 0
         meta = read_metadata(Path(tmp) / "results.mcap")
         assert meta["complete"] is True and meta["t_end"] == pytest.approx(2.5) and meta["rows"] == 251
         with open(Path(tmp) / "results.mcap", "rb") as f:
@@ -143,7 +144,8 @@ def test_a_run_stopped_by_the_core_says_so_in_its_log(tmp_path, monkeypatch, cap
         return real_rollout(self, grid, *args)
 
     monkeypatch.setattr(cm.Simulator, "_rollout", diverge_in_the_third_slice)
-    assert main(["run", "--discretization", "K0W0J0", "--t-end", "5", "--out", str(tmp_path), "--no-progress"]) == 2
+    assert main(["run", "--discretization", "K0W0J0", "--t-end", "5",
+                 "--out", str(tmp_path), "--no-progress", "--no-plots"]) == 2
     assert "integration stopped" in capsys.readouterr().err
     meta = read_metadata(tmp_path / "results.mcap")
     assert meta["complete"] is False and "state not finite" in meta["stopped"] and meta["t_end"] == pytest.approx(2.0)

@@ -25,7 +25,8 @@ def test_every_signal_has_its_topic_once():
 
 
 def test_a_run_log_has_exactly_the_tables_topics(tmp_path):
-    assert main(["run", "--discretization", "K0W0J0", "--t-end", "0.2", "--out", str(tmp_path), "--no-progress",
+    assert main(["run", "--discretization", "K0W0J0", "--t-end", "0.2",
+                 "--out", str(tmp_path), "--no-progress", "--no-plots",
                  "--no-animation"]) == 0
     log = read_log(tmp_path / "results.mcap", keep=lambda _: False)
     in_log = {(ch.topic, log.schema_name(ch)) for ch in log.channels.values()}

@@ -59,6 +59,15 @@ def test_run_writes_csv_and_plots(tmp_path, capsys):
     assert "peak dynamic coefficient" in out and "real-time factor" in out
 
 
+def test_run_with_no_plots_writes_the_csv_and_the_log_only(tmp_path, capsys):
+    assert cli.main(["run", "--discretization", "K0W0J0", "--t-end", "2", "--out", str(tmp_path), "--no-plots"]) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results.csv", "results.csv-metadata.json", "results.mcap"]
+    wrote = capsys.readouterr().out.split("wrote: ")[1]
+    assert ".png" not in wrote and ".gif" not in wrote and "results.mcap" in wrote
+    # the same rows as a run with its plots (test_run_writes_csv_and_plots)
+    assert read_csv(tmp_path / "results.csv")[1].shape == (201, 1 + len(OUTPUT_NAMES))
+
+
 def test_results_csv_units_are_in_its_sidecar(tmp_path):
     """results.csv keeps one header row of names; results.csv-metadata.json gives each column's unit."""
     import json
