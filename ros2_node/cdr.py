@@ -1,8 +1,9 @@
 """CDR encoding of ROS 2 messages given as dicts: one generated Python encoder per message type.
 
 mcap_ros2's dynamic encoder (``mcap_ros2._dynamic.serialize_dynamic``) walks the parsed message
-definition for every message and writes each field through a method call; at ~70 us a message it
-was most of the time of writing a run's log.  :func:`encoder` instead writes, once per type, the
+definition for every message and writes each field through a method call: 2 us for a Float64, 47 us
+for a JointState, over 1 ms for a MarkerArray (examples/bench_cdr.py), most of the time of writing a
+run's log.  :func:`encoder` instead writes, once per type, the
 Python source of a function specialised to that type (nested messages inlined, consecutive
 fixed-size fields packed by one precompiled ``struct.Struct``, alignment padding worked out while
 generating wherever the offset is known and at run time only after a string or a dynamic array),

@@ -196,9 +196,9 @@ def setup_vector(params: dict[str, Any], start_time: float) -> np.ndarray:
     parameters (:func:`check_parameters`; the model's own, fixed when it is compiled and absent
     there, are 0: the set-up reads none of them)."""
     v = np.zeros(IK.N_SETUP)
-    for sig in PARAMETERS:  # the table's order is Setup's
+    for i, sig in enumerate(PARAMETERS):  # Setup is made from the table's order
         if sig.name in params:
-            v[IK.Setup[sig.name.upper()]] = setup_code(sig.name, params[sig.name])
+            v[i] = setup_code(sig.name, params[sig.name])
     v[IK.Setup.START_TIME] = start_time
     return v
 

@@ -388,10 +388,11 @@ FMI3_EXPORT fmi3Status fmi3DoStep(fmi3Instance c, double currentCommunicationPoi
 #pragma GCC diagnostic ignored "-Wunused-parameter"
 typedef int fmi3IntervalQualifier;
 #define NOT_PROVIDED(Name, ...) \
-    FMI3_EXPORT fmi3Status fmi3##Name(fmi3Instance c, ##__VA_ARGS__) { NOT_HERE("fmi3" #Name); }
+    FMI3_EXPORT fmi3Status fmi3##Name(fmi3Instance c, __VA_ARGS__) { NOT_HERE("fmi3" #Name); }
 
+FMI3_EXPORT fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance c) { NOT_HERE("fmi3EnterContinuousTimeMode"); }
+FMI3_EXPORT fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance c) { NOT_HERE("fmi3EvaluateDiscreteStates"); }
 NOT_PROVIDED(ActivateModelPartition, fmi3ValueReference clock, double t)
-NOT_PROVIDED(EnterContinuousTimeMode)
 NOT_PROVIDED(CompletedIntegratorStep, fmi3Boolean noSetFMUStatePriorToCurrentPoint, fmi3Boolean *enterEventMode,
              fmi3Boolean *terminateSimulation)
 NOT_PROVIDED(SetTime, double time)
@@ -402,7 +403,6 @@ NOT_PROVIDED(GetContinuousStates, double values[], size_t n)
 NOT_PROVIDED(GetNominalsOfContinuousStates, double values[], size_t n)
 NOT_PROVIDED(GetNumberOfEventIndicators, size_t *n)
 NOT_PROVIDED(GetNumberOfContinuousStates, size_t *n)
-NOT_PROVIDED(EvaluateDiscreteStates)
 NOT_PROVIDED(UpdateDiscreteStates, fmi3Boolean *discreteStatesNeedUpdate, fmi3Boolean *terminateSimulation,
              fmi3Boolean *nominalsOfContinuousStatesChanged, fmi3Boolean *valuesOfContinuousStatesChanged,
              fmi3Boolean *nextEventTimeDefined, double *nextEventTime)
